@@ -1,0 +1,77 @@
+"""The parameter table: defaults, validation messages, one declaration per parameter."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from skidsteer_sim.parameters import (
+    ModelParameters,
+    ParameterError,
+    declared_parameters,
+    model_parameters,
+)
+
+
+def test_defaults_are_the_papers_robot() -> None:
+    params = ModelParameters()
+    assert (params.wheel_radius, params.track_width, params.wheelbase) == (0.08, 0.43, 0.28)
+    assert (params.mass, params.yaw_inertia) == (5.0, 0.45)
+    assert params.normal_load == pytest.approx(5.0 * 9.81 / 4)
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "allowed"),
+    [
+        ("wheel_radius", 0.0, "0 < value <= 2"),
+        ("mass", -5.0, "0 < value <= 10000"),
+        ("friction_stiffness", 0.0, "0 < value <= 50"),
+        ("friction_stiffness", 51.0, "0 < value <= 50"),
+        ("peak_slip", 1.0, "0 < value < 1"),
+        ("peak_slip", 0.0, "0 < value < 1"),
+        ("sliding_ratio", 1.5, "0 <= value <= 1"),
+        ("gravity", math.nan, "0 < value <= 30"),
+        ("model", "kinematic", "one of 'full', 'reduced'"),
+        ("max_substeps", 0, "1 <= value <= 100000"),
+    ],
+)
+def test_invalid_value_names_parameter_value_and_range(
+    name: str, value: object, allowed: str
+) -> None:
+    with pytest.raises(ParameterError) as caught:
+        model_parameters(**{name: value})
+    message = str(caught.value)
+    assert f"'{name}'" in message and repr(value) in message and allowed in message
+
+
+def test_wrong_type_is_refused() -> None:
+    with pytest.raises(ParameterError, match="'mass'.*a number"):
+        model_parameters(mass="heavy")
+    with pytest.raises(ParameterError, match="'rotating_frame_terms'.*boolean"):
+        model_parameters(rotating_frame_terms=1)
+    with pytest.raises(ParameterError, match="'max_substeps'.*integer"):
+        model_parameters(max_substeps=2.5)
+
+
+def test_integers_are_accepted_for_floats_and_stored_as_floats() -> None:
+    params = model_parameters(mass=7, max_substeps=10.0)
+    assert params.mass == 7.0 and isinstance(params.mass, float)
+    assert params.max_substeps == 10 and isinstance(params.max_substeps, int)
+
+
+def test_unknown_parameter_is_refused() -> None:
+    with pytest.raises(ParameterError, match="unknown parameter.*wheel_radios"):
+        model_parameters(wheel_radios=0.1)
+
+
+def test_operative_constraint_bounds_reduced_model_skid() -> None:
+    with pytest.raises(ParameterError, match="'reduced_model_skid' = 0.2.*wheelbase/2 = 0.14"):
+        model_parameters(model="reduced", reduced_model_skid=0.2)
+    assert model_parameters(model="full", reduced_model_skid=0.2).reduced_model_skid == 0.2
+
+
+def test_every_parameter_has_unit_description_and_a_valid_default() -> None:
+    for declared in declared_parameters(ModelParameters):
+        assert declared.spec.description
+        assert declared.coerce(declared.default) == declared.default
