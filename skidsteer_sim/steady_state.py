@@ -12,8 +12,10 @@ from scipy.optimize import root
 from skidsteer_sim.dynamics import velocity_derivative
 from skidsteer_sim.observables import observe
 from skidsteer_sim.parameters import ModelParameters
+from skidsteer_sim.simulation import CommandProfile, simulate
 
 _RESIDUAL_TOLERANCE = 1e-9
+SETTLE_TIME = 30.0  # s from rest before the fallback root search
 
 
 class SteadyStateError(RuntimeError):
@@ -54,9 +56,29 @@ def kinematic_guess(
 def solve_steady_state(
     omega_left: float, omega_right: float, params: ModelParameters | None = None
 ) -> SteadyState:
-    """Solve d(vx, vy, yaw_rate)/dt = 0 (scipy.optimize.root) and derive the diagnostics."""
+    """Solve d(vx, vy, yaw_rate)/dt = 0 (scipy.optimize.root) and derive the diagnostics.
+
+    The root search starts from the kinematic guess; where it fails (beyond the peak slip the
+    law is not smooth), from the state the robot reaches after :data:`SETTLE_TIME` s from rest.
+    """
     model = params if params is not None else ModelParameters()
     vx_guess, yaw_rate_guess = kinematic_guess(omega_left, omega_right, model)
+    try:
+        return _solve_from(vx_guess, 0.0, yaw_rate_guess, omega_left, omega_right, model)
+    except SteadyStateError:
+        profile = CommandProfile.constant(SETTLE_TIME, omega_left, omega_right)
+        settled = simulate(profile, model).final_state()
+        return _solve_from(settled.vx, settled.vy, settled.yaw_rate, omega_left, omega_right, model)
+
+
+def _solve_from(
+    vx_guess: float,
+    vy_guess: float,
+    yaw_rate_guess: float,
+    omega_left: float,
+    omega_right: float,
+    model: ModelParameters,
+) -> SteadyState:
     reduced = model.model == "reduced"
 
     def residual(unknowns: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -64,7 +86,7 @@ def solve_steady_state(
         rates = velocity_derivative(vx, vy, yaw_rate, omega_left, omega_right, model)
         return np.array((rates[0], rates[2]) if reduced else rates)
 
-    guess = [vx_guess, yaw_rate_guess] if reduced else [vx_guess, 0.0, yaw_rate_guess]
+    guess = [vx_guess, yaw_rate_guess] if reduced else [vx_guess, vy_guess, yaw_rate_guess]
     solution = root(residual, np.array(guess), method="hybr", options={"xtol": 1e-13})
     final = np.abs(residual(solution.x)).max()
     if not final < _RESIDUAL_TOLERANCE * max(1.0, model.gravity * model.friction_stiffness):

@@ -1,0 +1,49 @@
+# skidsteer_sim: `make demo` runs the main job, `make test` the test suite.
+# Both create .venv/ on first use (tools/bootstrap_venv.sh).
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+VPY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+# DDS traffic stays on this machine, in a domain of this run's own (tests pick their own too).
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+export ROS_DOMAIN_ID ?= $(shell echo $$(( $$$$ % 90 + 10 )))
+
+.PHONY: venv test lint typecheck pytest demo run reproduce bench docs clean
+
+venv: $(STAMP)
+
+$(STAMP): setup.py setup.cfg package.xml tools/bootstrap_venv.sh
+	bash tools/bootstrap_venv.sh $(PYTHON) $(VENV)
+	touch $@
+
+test: lint typecheck pytest
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check skidsteer_sim test bench tools
+
+typecheck: $(STAMP)
+	$(VENV)/bin/mypy
+
+pytest: $(STAMP)
+	$(VPY) -m pytest
+
+demo: $(STAMP)
+	$(VPY) -m skidsteer_sim.demo
+
+run: $(STAMP)
+	$(VENV)/bin/skidsteer_sim_node --ros-args --params-file config/skidsteer_sim.yaml
+
+reproduce: $(STAMP)
+	$(VPY) tools/reproduce_paper.py
+
+bench: $(STAMP)
+	$(VPY) bench/bench_dynamics.py
+
+docs: $(STAMP)
+	$(VPY) -m skidsteer_sim.parameter_docs yaml > config/skidsteer_sim.yaml
+	$(VPY) -m skidsteer_sim.parameter_docs readme README.md
+
+clean:
+	rm -rf $(VENV) build install log .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,46 @@
+"""ament_python package skidsteer_sim (also installable with pip, see README.md)."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "skidsteer_sim"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", glob("config/*.yaml")),
+    ],
+    python_requires=">=3.11",
+    install_requires=["setuptools", "numpy", "scipy"],
+    extras_require={
+        "analysis": ["matplotlib"],
+        "test": [
+            "pytest",
+            "pytest-timeout",
+            "pyyaml",
+            "types-PyYAML",
+            "matplotlib",
+            "ruff",
+            "mypy",
+            "colcon-common-extensions",
+        ],
+    },
+    zip_safe=True,
+    maintainer="skidsteer_sim maintainers",
+    maintainer_email="maintainers@skidsteer-sim.invalid",
+    description="Skid-steer UGV dynamics simulator with slip and skid (ROS 2 Jazzy node).",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "skidsteer_sim_node = skidsteer_sim.node:main",
+        ],
+        "pytest11": [
+            "skidsteer_sim = skidsteer_sim.testing",
+        ],
+    },
+)

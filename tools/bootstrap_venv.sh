@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Create the project's virtual environment from nothing (make calls this once).
+#  - ROS 2 Jazzy sourced (rclpy importable by the system python): a venv with system site
+#    packages, so the system's rclpy and messages are used, never a pip copy.
+#  - otherwise: a plain venv plus the PyPI wheels of ROS 2 Jazzy's Python stack.
+# Then the package itself, editable, with its test extras.
+set -euo pipefail
+python=${1:-python3}
+venv=${2:-.venv}
+
+if ! command -v "$python" >/dev/null 2>&1; then
+  echo "bootstrap: '$python' not found; install CPython 3.11-3.13 or set PYTHON=..." >&2
+  exit 1
+fi
+
+if "$python" -c "import rclpy" 2>/dev/null; then
+  echo "bootstrap: using the system's ROS 2 (ROS_DISTRO=${ROS_DISTRO:-unset}) via system site packages"
+  "$python" -m venv --system-site-packages "$venv"
+else
+  version=$("$python" -c 'import sys; print(f"{sys.version_info[0]}.{sys.version_info[1]}")')
+  case "$version" in
+    3.11|3.12|3.13) ;;
+    *) echo "bootstrap: $python is Python $version; the ROS 2 Jazzy wheels exist for 3.11-3.13 only (set PYTHON=python3.12, or source /opt/ros/jazzy/setup.bash)" >&2
+       exit 1 ;;
+  esac
+  "$python" -m venv "$venv"
+fi
+
+"$venv/bin/python" -m pip install --quiet --upgrade pip
+if ! "$venv/bin/python" -c "import rclpy" 2>/dev/null; then
+  echo "bootstrap: rclpy not importable; installing the ROS 2 Jazzy wheels from PyPI"
+  "$venv/bin/python" -m pip install --quiet "ros-jazzy-rclpy[fastrtps]==7.1.6" "ros-jazzy-common-interfaces==5.3.6"
+fi
+"$venv/bin/python" -m pip install --quiet -e ".[test]"
+"$venv/bin/python" -c "import rclpy, nav_msgs.msg, diagnostic_msgs.msg, skidsteer_sim; print('bootstrap: ok,', rclpy.__file__)"
