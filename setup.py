@@ -14,9 +14,10 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", glob("config/*.yaml")),
+        ("share/" + package_name + "/config/scenarios", glob("config/scenarios/*.yaml")),
     ],
     python_requires=">=3.11",
-    install_requires=["setuptools", "numpy", "scipy"],
+    install_requires=["setuptools", "numpy", "scipy", "pyyaml", "rosbags>=0.10"],
     extras_require={
         "analysis": ["matplotlib"],
         "test": [
@@ -28,6 +29,8 @@ setup(
             "ruff",
             "mypy",
             "colcon-common-extensions",
+            "mcap",
+            "mcap-ros2-support",
         ],
     },
     zip_safe=True,

@@ -10,27 +10,35 @@ import math
 import signal
 import sys
 import threading
+import time
 from collections.abc import Sequence
 from typing import Any
 
 import rclpy
+import yaml
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
+from skidsteer_sim.observables import Observables
 from skidsteer_sim.parameters import (
     ModelParameters,
     NodeParameters,
     ParameterError,
     ParameterValue,
 )
+from skidsteer_sim.recording import PARAMETERS_KEY, BagRecorder, RecordingError
 from skidsteer_sim.ros_parameters import (
     descriptor,
     from_ros_value,
@@ -38,6 +46,7 @@ from skidsteer_sim.ros_parameters import (
     replace_fields,
     to_ros_value,
 )
+from skidsteer_sim.scenario import ScenarioError, load_scenario
 from skidsteer_sim.simulator import (
     SIDES,
     CommandHold,
@@ -49,7 +58,7 @@ from skidsteer_sim.simulator import (
 
 NODE_NAME = "skidsteer_sim"
 PARAMETERS = parameters_of((ModelParameters, NodeParameters))
-DIAGNOSTICS_PERIOD = 1.0  # s, on the node's clock
+DIAGNOSTICS_PERIOD = 1.0  # s of simulated time between /diagnostics
 MAX_CATCH_UP = 1.0  # s of simulated time one timer callback may run to catch up
 SPIN_TIMEOUT = 0.1  # s: how long a stop request may wait for the executor
 _LEVELS = {
@@ -78,32 +87,126 @@ class SkidSteerSimNode(Node):
 
     def __init__(self, **node_options: Any) -> None:
         super().__init__(NODE_NAME, **node_options)
+        self._log = self.get_logger()  # type: ignore[no-untyped-call]
         model, config = self._declare_tables()
         self._config = config
         self._simulator = Simulator(model, initial_state(config))
         self._commands = CommandHold()
-        self._anchor_ns: int | None = None  # node-clock time of tick 0
+        self._scenario = load_scenario(config.scenario_file) if config.scenario_file else None
+        # Simulated time: tick 0 is the node clock's reading at the first tick (real-time
+        # mode) or 0 (fast mode); tick k is k periods later.
+        self._anchor_ns: int | None = None
+        self._run_start_ns = 0
+        self._wall_start = time.monotonic()
         self._tick_index = 0
         self._late_ticks = 0
+        self._next_diagnostics_ns = 0
         self._reported = EventCounts()  # counters at the last /diagnostics
         self._wheel_speeds = (0.0, 0.0)
-        for side in SIDES:
-            self.create_subscription(
-                Float64, f"wheel_speed_cmd/{side}", self._command_callback(side), 10
-            )
-        self._odom = Odometry()
-        self._odom_pub = self.create_publisher(Odometry, "odom", 10)
-        self._slip_pubs = [self.create_publisher(Float64, f"slip/{side}", 10) for side in SIDES]
-        self._skid_pub = self.create_publisher(Float64, "skid", 10)
-        self._icr_pubs = [
-            self.create_publisher(PointStamped, f"icr/{name}", 10)
-            for name in ("left", "right", "body")
+        self._recorded_command: tuple[float, float] | None = None
+        self.finished = False  # the scenario ended and shutdown_after_scenario is set
+        self._command_topics = [
+            self.resolve_topic_name(f"wheel_speed_cmd/{side}") for side in SIDES
         ]
-        self._diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self._tick_timer = self.create_timer(config.tick_period, self._on_tick)
-        self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
+        if self._scenario is None:
+            for side in SIDES:
+                self.create_subscription(
+                    Float64, f"wheel_speed_cmd/{side}", self._command_callback(side), 10
+                )
+        # Messages are built once and refilled each tick: constructing them costs more than
+        # publishing them.  Frames and covariances change only with parameters.
+        self._odom = Odometry()
+        self._slip_msgs = (Float64(), Float64())
+        self._skid_msg = Float64()
+        self._icr_msgs = (PointStamped(), PointStamped(), PointStamped())
+        self._clock_msg = Clock()
+        self._fill_static_fields(config)
+        self._odom_pub = self._publisher(Odometry, "odom", 10)
+        self._slip_pubs = [self._publisher(Float64, f"slip/{side}", 10) for side in SIDES]
+        self._skid_pub = self._publisher(Float64, "skid", 10)
+        self._icr_pubs = [
+            self._publisher(PointStamped, f"icr/{name}", 10) for name in ("left", "right", "body")
+        ]
+        self._diagnostics_pub = self._publisher(DiagnosticArray, "/diagnostics", 10)
+        self._clock_pub = self._publisher(Clock, "/clock", 10) if config.fast_mode else None
+        self._recorder = self._open_bag(model, config) if config.bag_path else None
+        self._tick_timer = (
+            None if config.fast_mode else self.create_timer(config.tick_period, self._on_tick)
+        )
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+
+    def _fill_static_fields(self, config: NodeParameters) -> None:
+        """Frame ids and covariances of the reused messages (at start and on parameter change)."""
+        self._odom.header.frame_id = config.odom_frame_id
+        self._odom.child_frame_id = config.base_frame_id
+        self._odom.pose.covariance = covariance(config.pose_covariance_diagonal)
+        self._odom.twist.covariance = covariance(config.twist_covariance_diagonal)
+        for point in self._icr_msgs:
+            point.header.frame_id = config.base_frame_id
+
+    def _publisher(self, message_type: Any, topic: str, depth: int) -> Any:
+        """A publisher without rclpy's default QoS-event handlers.
+
+        Each handler would join every wait set, and in fast mode the executor builds one
+        per tick.
+        """
+        return self.create_publisher(
+            message_type,
+            topic,
+            depth,
+            event_callbacks=PublisherEventCallbacks(use_default_callbacks=False),
+        )
+
+    @property
+    def fast_mode(self) -> bool:
+        """Whether the caller drives the ticks with :meth:`fast_tick` (no timer)."""
+        return self._config.fast_mode
+
+    def _open_bag(self, model: ModelParameters, config: NodeParameters) -> BagRecorder:
+        publishers = [
+            self._odom_pub,
+            *self._slip_pubs,
+            self._skid_pub,
+            *self._icr_pubs,
+            self._diagnostics_pub,
+        ]
+        if self._clock_pub is not None:
+            publishers.append(self._clock_pub)
+        topics = {publisher.topic_name: _type_name(publisher.msg_type) for publisher in publishers}
+        topics.update(dict.fromkeys(self._command_topics, "std_msgs/msg/Float64"))
+        parameters = {
+            name: to_ros_value(getattr(model if table is ModelParameters else config, name))
+            for name, (table, _declared) in PARAMETERS.items()
+        }
+        return BagRecorder(
+            config.bag_path,
+            topics=topics,
+            storage=config.bag_storage,
+            flush_period=config.bag_flush_period,
+            custom_data={PARAMETERS_KEY: yaml.safe_dump(parameters, sort_keys=False)},
+        )
+
+    def real_time_factor(self) -> float:
+        """Simulated time since tick 0 over the wall time it took."""
+        wall = time.monotonic() - self._wall_start
+        return (
+            self._elapsed_ns() / _NS_PER_S / wall
+            if self._anchor_ns is not None and wall > 0
+            else 0.0
+        )
+
+    def destroy_node(self) -> None:
+        """Close the bag (summary and metadata written), then destroy the node."""
+        if self._anchor_ns is not None:
+            self._log.info(
+                f"simulated {self._elapsed_ns() / _NS_PER_S:.2f} s, real-time factor "
+                f"{self.real_time_factor():.1f}"
+            )
+        if self._recorder is not None:
+            info = self._recorder.close()
+            self._log.info(f"bag closed: {info.path} ({sum(info.counts.values())} messages)")
+        super().destroy_node()  # type: ignore[no-untyped-call]
 
     # -- parameters -----------------------------------------------------------------------
 
@@ -161,22 +264,30 @@ class SkidSteerSimNode(Node):
         """Valid changes take effect on the next tick; a new update_rate restarts the timer."""
         model, config = self._tables_with(parameters)
         rate_changed = config.update_rate != self._config.update_rate
-        self._simulator.model, self._config = model, config
         if rate_changed:
+            self._reanchor()  # with the old period
+        self._simulator.model, self._config = model, config
+        self._fill_static_fields(config)
+        if rate_changed and self._tick_timer is not None:
             self.destroy_timer(self._tick_timer)
-            self._reanchor()
             self._tick_timer = self.create_timer(config.tick_period, self._on_tick)
 
-    # -- commands and ticks ---------------------------------------------------------------
+    # -- commands and ticks -----------------------------------------------------------------
 
     def _command_callback(self, side: str) -> Any:
+        index = SIDES.index(side)
+
         def receive(message: Float64) -> None:
-            now = self.get_clock().now().nanoseconds / _NS_PER_S
-            if not self._commands.receive(side, message.data, now):
-                self.get_logger().warn(  # type: ignore[no-untyped-call]
+            now_ns = self._now_ns()
+            if not self._commands.receive(side, message.data, now_ns / _NS_PER_S):
+                self._log.warn(
                     f"wheel_speed_cmd/{side}: refused {message.data!r} rad/s (must be finite); "
                     "the last valid command stays",
                     throttle_duration_sec=1.0,
+                )
+            if self._recorder is not None:
+                self._recorder.write(
+                    self._command_topics[index], now_ns, serialize_message(message)
                 )
 
         return receive
@@ -186,7 +297,7 @@ class SkidSteerSimNode(Node):
         return round(self._config.tick_period * _NS_PER_S)
 
     def _reanchor(self) -> None:
-        """Make the current simulated time tick 0 of a new schedule (rate change, clock jump)."""
+        """Make the current simulated time tick 0 of a new schedule (rate change)."""
         if self._anchor_ns is not None:
             self._anchor_ns += self._tick_index * self._period_ns
         self._tick_index = 0
@@ -195,14 +306,25 @@ class SkidSteerSimNode(Node):
         assert self._anchor_ns is not None
         return self._anchor_ns + self._tick_index * self._period_ns
 
+    def _now_ns(self) -> int:
+        """Simulated time now; before tick 0, what tick 0 will be."""
+        if self._anchor_ns is not None:
+            return self._sim_time_ns()
+        return 0 if self.fast_mode else self.get_clock().now().nanoseconds
+
+    def _start(self, now_ns: int) -> None:
+        """Tick 0: anchor the schedule at ``now_ns`` and publish the initial state."""
+        self._anchor_ns = self._run_start_ns = self._next_diagnostics_ns = now_ns
+        self._wall_start = time.monotonic()
+        self._publish_tick()
+
     def _on_tick(self) -> None:
-        """Run every tick that is due on the node's clock, publishing each (none skipped)."""
+        """Real-time mode: run every tick due on the node's clock, publish each, skip none."""
         if not self.context.ok():  # shutting down (SIGINT/SIGTERM): publishing would fail
             return
         now_ns = self.get_clock().now().nanoseconds
         if self._anchor_ns is None:
-            self._anchor_ns = now_ns
-            self._publish_tick()
+            self._start(now_ns)
             return
         # Ticks due, rounded: timer jitter of up to half a period neither skips nor doubles one.
         due = (now_ns - self._anchor_ns + self._period_ns // 2) // self._period_ns
@@ -216,53 +338,97 @@ class SkidSteerSimNode(Node):
         for _ in range(min(behind, limit)):
             self._advance()
 
+    def fast_tick(self) -> None:
+        """Fast mode: one tick now (the caller spins the executor in between)."""
+        if self._anchor_ns is None:
+            self._start(0)
+        else:
+            self._advance()
+
     def _advance(self) -> None:
-        tick_start = self._sim_time_ns() / _NS_PER_S
-        self._wheel_speeds = self._commands.wheel_speeds(tick_start, self._config.cmd_timeout)
+        if self.finished:
+            return
+        tick_start_ns = self._sim_time_ns()
+        self._wheel_speeds = self._command_at(tick_start_ns)
         self._simulator.tick(self._wheel_speeds, self._period_ns / _NS_PER_S)
         self._tick_index += 1
         self._publish_tick()
+        scenario = self._scenario
+        if (
+            scenario is not None
+            and self._config.shutdown_after_scenario
+            and self._elapsed_ns() >= round(scenario.profile.duration * _NS_PER_S)
+        ):
+            self.finished = True
+
+    def _elapsed_ns(self) -> int:
+        """Simulated time since tick 0 of the run (rate changes included)."""
+        return self._sim_time_ns() - self._run_start_ns
+
+    def _command_at(self, tick_start_ns: int) -> tuple[float, float]:
+        """Wheel speeds over the tick: the scenario's, or the held commands (watchdog)."""
+        if self._scenario is None:
+            return self._commands.wheel_speeds(tick_start_ns / _NS_PER_S, self._config.cmd_timeout)
+        elapsed = (tick_start_ns - self._run_start_ns) / _NS_PER_S
+        speeds = self._scenario.profile.wheel_speeds_at(elapsed)
+        if self._recorder is not None and speeds != self._recorded_command:
+            self._recorded_command = speeds
+            for topic, value in zip(self._command_topics, speeds, strict=True):
+                self._recorder.write(topic, tick_start_ns, serialize_message(Float64(data=value)))
+        return speeds
 
     # -- publishing -----------------------------------------------------------------------
 
+    def _publish(self, publisher: Any, message: Any, stamp_ns: int) -> None:
+        """Serialise once; publish the bytes and, when recording, write the same bytes."""
+        data = serialize_message(message)
+        publisher.publish(data)
+        if self._recorder is not None:
+            self._recorder.write(publisher.topic_name, stamp_ns, data)
+
     def _publish_tick(self) -> None:
-        """Publish odom, slips, skid and the three ICRs stamped with the simulated time."""
-        now = stamp(self._sim_time_ns())
+        """Publish odom, slips, skid, the three ICRs (and /clock) stamped with simulated time."""
+        stamp_ns = self._sim_time_ns()
+        now = stamp(stamp_ns)
+        if self._clock_pub is not None:
+            self._clock_msg.clock = now
+            self._publish(self._clock_pub, self._clock_msg, stamp_ns)
         state = self._simulator.state
         seen = self._simulator.observe(self._wheel_speeds)
-        config = self._config
         odom = self._odom
         odom.header.stamp = now
-        odom.header.frame_id = config.odom_frame_id
-        odom.child_frame_id = config.base_frame_id
-        odom.pose.pose.position.x = state.x
-        odom.pose.pose.position.y = state.y
-        odom.pose.pose.orientation.z = math.sin(0.5 * state.yaw)
-        odom.pose.pose.orientation.w = math.cos(0.5 * state.yaw)
-        odom.pose.covariance = covariance(config.pose_covariance_diagonal)
-        odom.twist.twist.linear.x = state.vx
-        odom.twist.twist.linear.y = state.vy
-        odom.twist.twist.angular.z = state.yaw_rate
-        odom.twist.covariance = covariance(config.twist_covariance_diagonal)
-        self._odom_pub.publish(odom)
-        for publisher, value in zip(
-            self._slip_pubs, (seen.slip_left, seen.slip_right), strict=True
+        pose, twist = odom.pose.pose, odom.twist.twist
+        pose.position.x = state.x
+        pose.position.y = state.y
+        pose.orientation.z = math.sin(0.5 * state.yaw)
+        pose.orientation.w = math.cos(0.5 * state.yaw)
+        twist.linear.x = state.vx
+        twist.linear.y = state.vy
+        twist.angular.z = state.yaw_rate
+        self._publish(self._odom_pub, odom, stamp_ns)
+        for publisher, message, value in zip(
+            self._slip_pubs, self._slip_msgs, (seen.slip_left, seen.slip_right), strict=True
         ):
-            publisher.publish(Float64(data=value))
-        self._skid_pub.publish(Float64(data=seen.skid))
-        for publisher, icr_y in zip(
-            self._icr_pubs, (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y), strict=True
+            message.data = value
+            self._publish(publisher, message, stamp_ns)
+        self._skid_msg.data = seen.skid
+        self._publish(self._skid_pub, self._skid_msg, stamp_ns)
+        for publisher, point, icr_y in zip(
+            self._icr_pubs,
+            self._icr_msgs,
+            (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),
+            strict=True,
         ):
-            point = PointStamped()
             point.header.stamp = now
-            point.header.frame_id = config.base_frame_id
             point.point.x, point.point.y = seen.skid, icr_y
-            publisher.publish(point)
+            self._publish(publisher, point, stamp_ns)
+        if stamp_ns >= self._next_diagnostics_ns:
+            self._next_diagnostics_ns = stamp_ns + round(DIAGNOSTICS_PERIOD * _NS_PER_S)
+            self._publish_diagnostics(stamp_ns, seen)
 
-    def _publish_diagnostics(self) -> None:
-        if self._anchor_ns is None or not self.context.ok():
-            return
-        now = self._sim_time_ns() / _NS_PER_S
+    def _publish_diagnostics(self, stamp_ns: int, seen: Observables) -> None:
+        """/diagnostics, once per DIAGNOSTICS_PERIOD of simulated time."""
+        now = stamp_ns / _NS_PER_S
         watchdog = tuple(
             side for side in SIDES if self._commands.expired(side, now, self._config.cmd_timeout)
         )
@@ -271,7 +437,7 @@ class SkidSteerSimNode(Node):
         )
         health = assess(
             self._simulator,
-            self._simulator.observe(self._wheel_speeds),
+            seen,
             watchdog_sides=watchdog,
             totals=totals,
             since_last_report=totals - self._reported,
@@ -285,8 +451,26 @@ class SkidSteerSimNode(Node):
             values=[KeyValue(key=key, value=value) for key, value in health.values],
         )
         array = DiagnosticArray(status=[status])
-        array.header.stamp = stamp(self._sim_time_ns())
-        self._diagnostics_pub.publish(array)
+        array.header.stamp = stamp(stamp_ns)
+        self._publish(self._diagnostics_pub, array, stamp_ns)
+
+
+def _type_name(message_type: Any) -> str:
+    """'nav_msgs/msg/Odometry' of a generated message class."""
+    module = message_type.__module__.split(".")  # e.g. nav_msgs.msg._odometry
+    return f"{module[0]}/msg/{message_type.__name__}"
+
+
+def make_executor(fast_mode: bool) -> Executor:
+    """SingleThreadedExecutor for real-time pacing; in fast mode rclpy's EventsExecutor.
+
+    Fast mode polls the executor once per tick (spin_once with zero timeout, so commands
+    and parameter requests are served between ticks).  Measured here: 145 us per poll for
+    the SingleThreadedExecutor, which rebuilds its wait set each time, 63 us for the
+    EventsExecutor.  Fast mode uses no timers, which sidesteps the EventsExecutor's known
+    timer problems on Jazzy.
+    """
+    return EventsExecutor() if fast_mode else SingleThreadedExecutor()
 
 
 def main(args: list[str] | None = None) -> int:
@@ -299,23 +483,28 @@ def main(args: list[str] | None = None) -> int:
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda _signum, _frame: stop.set())
-    executor = SingleThreadedExecutor()
+    executor: Executor | None = None
     node = None
     try:
         node = SkidSteerSimNode()
+        executor = make_executor(node.fast_mode)
         executor.add_node(node)
-        while not stop.is_set() and rclpy.ok():
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+        timeout = 0.0 if node.fast_mode else SPIN_TIMEOUT
+        while not stop.is_set() and not node.finished and rclpy.ok():
+            executor.spin_once(timeout_sec=timeout)  # commands arrive between ticks
+            if node.fast_mode:
+                node.fast_tick()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ParameterError as error:
+    except (ParameterError, ScenarioError, RecordingError) as error:
         rclpy.logging.get_logger(NODE_NAME).fatal(str(error))
         print(f"{NODE_NAME}: {error}", file=sys.stderr)
         return 2
     finally:
-        executor.shutdown()
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
-            node.destroy_node()  # type: ignore[no-untyped-call]
+            node.destroy_node()
         rclpy.try_shutdown()
     return 0
 

@@ -38,6 +38,7 @@ class ParameterSpec:
     choices: tuple[str, ...] = ()
     length: int | None = None
     kind: str = "number"
+    read_only: bool = False  # set at start only (ROS refuses run-time changes)
 
     def allowed(self) -> str:
         """The allowed values in words, e.g. ``0 < value <= 50``."""
@@ -481,6 +482,66 @@ class NodeParameters:
             "Initial heading of the robot in the odom frame.",
             minimum=-math.pi,
             maximum=math.pi,
+        ),
+    )
+
+    bag_path: str = declare(
+        "",
+        ParameterSpec(
+            "",
+            "Record a rosbag2 of every published topic and every received command to this "
+            "new directory (an existing one is refused). Empty: no recording.",
+            kind="a path; empty = no recording",
+            read_only=True,
+        ),
+    )
+    bag_storage: str = declare(
+        "mcap",
+        ParameterSpec(
+            "",
+            "Storage of the bag: 'mcap' (Jazzy's default) or 'sqlite3'.",
+            choices=("mcap", "sqlite3"),
+            read_only=True,
+        ),
+    )
+    bag_flush_period: float = declare(
+        1.0,
+        ParameterSpec(
+            "s",
+            "Simulated time between durable flushes of the bag: the most a hard crash "
+            "(SIGKILL, power loss) can lose. Shorter = safer, more I/O.",
+            minimum=0.01,
+            maximum=3600.0,
+            read_only=True,
+        ),
+    )
+    scenario_file: str = declare(
+        "",
+        ParameterSpec(
+            "",
+            "Play this scenario file (YAML command profile, see config/scenarios/) instead of "
+            "listening to the command topics. Empty: listen to the topics.",
+            kind="a path; empty = listen to the topics",
+            read_only=True,
+        ),
+    )
+    shutdown_after_scenario: bool = declare(
+        False,
+        ParameterSpec(
+            "",
+            "Exit cleanly (bag closed) when the scenario's last segment ends.",
+            kind="true or false",
+            read_only=True,
+        ),
+    )
+    fast_mode: bool = declare(
+        False,
+        ParameterSpec(
+            "",
+            "Run as fast as the machine allows on simulated time starting at 0, publishing "
+            "/clock; false = real-time pacing on the node's clock.",
+            kind="true or false",
+            read_only=True,
         ),
     )
 

@@ -39,6 +39,7 @@ def descriptor(declared: DeclaredParameter) -> ParameterDescriptor:
         type=_ROS_TYPES[declared.kind],
         description=f"{spec.description}{unit}",
         additional_constraints=f"allowed: {spec.allowed()}",
+        read_only=spec.read_only,
     )
     if spec.minimum is not None and spec.maximum is not None:
         if declared.kind is int:

@@ -131,6 +131,6 @@ def harness(domain_id: int | None = None) -> Iterator[Harness]:
     finally:
         executor.shutdown()
         for simulator in result.simulators:
-            simulator.destroy_node()  # type: ignore[no-untyped-call]
+            simulator.destroy_node()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
