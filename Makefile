@@ -40,6 +40,7 @@ reproduce: $(STAMP)
 
 bench: $(STAMP)
 	$(VPY) bench/bench_dynamics.py
+	$(VPY) bench/bench_fast_mode.py
 
 docs: $(STAMP)
 	$(VPY) -m skidsteer_sim.parameter_docs yaml > config/skidsteer_sim.yaml

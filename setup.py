@@ -41,6 +41,7 @@ setup(
     entry_points={
         "console_scripts": [
             "skidsteer_sim_node = skidsteer_sim.node:main",
+            "skidsteer_sim_analyze = skidsteer_sim.analysis:main",
         ],
         "pytest11": [
             "skidsteer_sim = skidsteer_sim.testing",

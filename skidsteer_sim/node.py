@@ -38,7 +38,7 @@ from skidsteer_sim.parameters import (
     ParameterError,
     ParameterValue,
 )
-from skidsteer_sim.recording import PARAMETERS_KEY, BagRecorder, RecordingError
+from skidsteer_sim.recording import PARAMETERS_KEY, BagWriterProcess, RecordingError
 from skidsteer_sim.ros_parameters import (
     descriptor,
     from_ros_value,
@@ -163,7 +163,7 @@ class SkidSteerSimNode(Node):
         """Whether the caller drives the ticks with :meth:`fast_tick` (no timer)."""
         return self._config.fast_mode
 
-    def _open_bag(self, model: ModelParameters, config: NodeParameters) -> BagRecorder:
+    def _open_bag(self, model: ModelParameters, config: NodeParameters) -> BagWriterProcess:
         publishers = [
             self._odom_pub,
             *self._slip_pubs,
@@ -179,7 +179,7 @@ class SkidSteerSimNode(Node):
             name: to_ros_value(getattr(model if table is ModelParameters else config, name))
             for name, (table, _declared) in PARAMETERS.items()
         }
-        return BagRecorder(
+        return BagWriterProcess(
             config.bag_path,
             topics=topics,
             storage=config.bag_storage,

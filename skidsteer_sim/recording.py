@@ -1,17 +1,23 @@
 """rosbag2 recording with rosbags (Jazzy typestore): raw CDR in, MCAP or sqlite3 out.
 
-The node hands over messages already serialised (rclpy's own CDR serializer), so recording
-costs a byte copy and an index entry per message.  Durability: every ``flush_period`` seconds
+The node hands over messages already serialised (rclpy's own CDR serializer) to a writer
+process (:class:`BagWriterProcess`), so recording costs the tick loop a list append per
+message and one pipe write per batch.  Durability: every ``flush_period`` seconds
 of simulated time the pending data is made durable (MCAP: the open chunk is closed and the
 file flushed; sqlite3: the transaction is committed), so a hard crash loses at most that much;
-a clean close (SIGINT, SIGTERM, end of scenario) writes the summary and metadata.yaml.
+a clean close (SIGINT, SIGTERM, end of scenario) writes the summary and metadata.yaml, and so
+does the writer process when the node dies (end of pipe), losing only the unsent batch.
 No ROS imports here.
 """
 
 from __future__ import annotations
 
+import contextlib
+import multiprocessing
+import signal
 from collections.abc import Mapping
 from dataclasses import dataclass
+from multiprocessing.connection import Connection
 from pathlib import Path
 
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
@@ -106,3 +112,111 @@ class BagRecorder:
             self._closed = True
             self._writer.close()
         return BagInfo(self.path, dict(self.counts))
+
+
+_BATCH = 64  # messages per hand-over to the writer process
+
+
+def _serve(
+    connection: Connection,
+    path: str,
+    topics: dict[str, str],
+    storage: str,
+    flush_period: float,
+    custom_data: dict[str, str],
+) -> None:
+    """Writer process: receive batches, write them with :class:`BagRecorder`, close on EOF.
+
+    Ignores SIGINT/SIGTERM (a Ctrl-C reaches the whole process group): the node decides
+    when the bag ends.  If the node dies, the pipe's EOF still closes the bag properly.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    names = list(topics)
+    try:
+        recorder = BagRecorder(
+            path, topics=topics, storage=storage, flush_period=flush_period, custom_data=custom_data
+        )
+    except RecordingError as error:
+        connection.send(("error", str(error)))
+        return
+    connection.send(("ok", ""))
+    try:
+        while True:
+            try:
+                batch = connection.recv()
+            except (EOFError, OSError):
+                break
+            if batch is None:
+                break
+            for topic_index, stamp_ns, data in batch:
+                recorder.write(names[topic_index], stamp_ns, data)
+    finally:
+        info = recorder.close()
+        with contextlib.suppress(OSError):
+            connection.send(("closed", info.counts))
+
+
+class BagWriterProcess:
+    """:class:`BagRecorder` in a process of its own, so writing never stalls the tick loop.
+
+    ``write`` only appends to a batch that is handed over every ``_BATCH`` messages
+    (one pickle and one pipe write), so the node's cost per message is a few microseconds
+    and the rosbags work runs on another core.  Errors at creation (existing path, no
+    permission) are raised here, before the run starts.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        topics: Mapping[str, str],
+        storage: str = "mcap",
+        flush_period: float = 1.0,
+        custom_data: Mapping[str, str] | None = None,
+    ) -> None:
+        self.path = Path(path)
+        if self.path.exists():  # refuse before a process is spent on it
+            BagRecorder(self.path, topics=topics, storage=storage)
+        context = multiprocessing.get_context("spawn")  # no fork of the DDS threads
+        self._connection, child = context.Pipe()
+        self._process = context.Process(
+            target=_serve,
+            args=(
+                child,
+                str(self.path),
+                dict(topics),
+                storage,
+                flush_period,
+                dict(custom_data or {}),
+            ),
+            name="skidsteer_sim_bag_writer",
+        )
+        self._process.start()
+        child.close()
+        status, message = self._connection.recv()
+        if status != "ok":
+            self._process.join()
+            raise RecordingError(message)
+        self._index = {topic: index for index, topic in enumerate(topics)}
+        self._batch: list[tuple[int, int, bytes]] = []
+        self._info: BagInfo | None = None
+
+    def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
+        """Queue one serialised message of ``topic`` logged at ``stamp_ns``."""
+        self._batch.append((self._index[topic], stamp_ns, data))
+        if len(self._batch) >= _BATCH:
+            self._connection.send(self._batch)
+            self._batch = []
+
+    def close(self) -> BagInfo:
+        """Hand over the rest, let the writer close the bag, wait for it; idempotent."""
+        if self._info is None:
+            if self._batch:
+                self._connection.send(self._batch)
+            self._connection.send(None)
+            status, counts = self._connection.recv()
+            self._process.join()
+            self._connection.close()
+            self._info = BagInfo(self.path, counts if status == "closed" else {})
+        return self._info

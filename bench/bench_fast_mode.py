@@ -1,0 +1,83 @@
+"""Fast-mode real-time factor of the node, with and without recording, side by side.
+
+Runs ``skidsteer_sim_node`` on the paper's left-turn scenario (20 s, 100 Hz ticks, every
+contract topic each tick) in fast mode, alternating runs with and without a bag, and reads
+the real-time factor the node logs at exit (simulated time over the wall time from tick 0,
+start-up excluded).  Prints the medians and the recording cost per tick.
+Run: ``python bench/bench_fast_mode.py [--repeat N]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import statistics
+import subprocess
+import tempfile
+from pathlib import Path
+
+from skidsteer_sim.testing import executable_path, next_domain_id, ros_environment
+
+SCENARIO = Path(__file__).resolve().parent.parent / "config" / "scenarios" / "paper_left_turn.yaml"
+SIMULATED = 20.0
+TICKS = 2000
+
+
+def one_run(bag: Path | None) -> float:
+    """Real-time factor of one fast-mode run of the scenario."""
+    command = [
+        executable_path(), "--ros-args", "-p", f"scenario_file:={SCENARIO}",
+        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true",
+    ]  # fmt: skip
+    if bag is not None:
+        command += ["-p", f"bag_path:={bag}"]
+    result = subprocess.run(
+        command,
+        env=ros_environment(next_domain_id()),
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
+    match = re.search(r"real-time factor ([0-9.]+)", result.stdout + result.stderr)
+    if match is None:
+        raise RuntimeError(
+            f"no real-time factor in the node's output:\n{result.stdout}{result.stderr}"
+        )
+    return float(match.group(1))
+
+
+def measure(repeat: int) -> dict[str, list[float]]:
+    factors: dict[str, list[float]] = {
+        "without recording": [],
+        "with recording (MCAP)": [],
+        "with recording (sqlite3)": [],
+    }
+    with tempfile.TemporaryDirectory() as directory:
+        for index in range(repeat):
+            factors["without recording"].append(one_run(None))
+            factors["with recording (MCAP)"].append(one_run(Path(directory) / f"mcap_{index}"))
+            factors["with recording (sqlite3)"].append(one_run(Path(directory) / f"sqlite_{index}"))
+    return factors
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    arguments = parser.parse_args()
+    factors = measure(arguments.repeat)
+    baseline = statistics.median(factors["without recording"])
+    print(f"Fast mode, paper's left turn ({SIMULATED:g} s, {TICKS} ticks at 100 Hz), "
+          f"{arguments.repeat} runs each")  # fmt: skip
+    print(f"{'run':<26} {'median RTF':>10} {'min':>7} {'max':>7} {'ratio':>6} {'wall us/tick':>13}")
+    for name, values in factors.items():
+        median = statistics.median(values)
+        per_tick = SIMULATED / median / TICKS * 1e6
+        spread = f"{min(values):>7.1f} {max(values):>7.1f}"
+        print(f"{name:<26} {median:>10.1f} {spread} {median / baseline:>6.2f} {per_tick:>13.0f}")
+    cost = SIMULATED / statistics.median(factors["with recording (MCAP)"]) - SIMULATED / baseline
+    print(f"recording cost (MCAP): {cost / TICKS * 1e6:.0f} us per tick of 8 messages")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,314 @@
+"""Recording, fast mode and analysis through the real executable, read back independently."""
+
+from __future__ import annotations
+
+import itertools
+import signal
+import subprocess
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from nav_msgs.msg import Odometry
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.task import Future
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+
+from skidsteer_sim.analysis import AnalysisError, read_run, summarize
+from skidsteer_sim.analysis import main as analyze
+from skidsteer_sim.recording import BagRecorder
+from skidsteer_sim.simulation import rpm
+from skidsteer_sim.steady_state import solve_steady_state
+from skidsteer_sim.testing import SimulatorProcess, executable_path, next_domain_id, ros_environment
+
+pytestmark = pytest.mark.ros
+SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
+TICK_TOPICS = (
+    "/odom",
+    "/slip/left",
+    "/slip/right",
+    "/skid",
+    "/icr/left",
+    "/icr/right",
+    "/icr/body",
+    "/clock",
+)
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+def record(
+    bag: Path, domain_id: int, scenario: str, *extra: str
+) -> subprocess.CompletedProcess[str]:
+    """Play a shipped scenario in fast mode into ``bag``; the node exits at its end."""
+    command = [
+        executable_path(), "--ros-args", "-p", f"scenario_file:={SCENARIOS / scenario}.yaml",
+        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true", "-p", f"bag_path:={bag}",
+        *extra,
+    ]  # fmt: skip
+    return subprocess.run(
+        command,
+        env=ros_environment(domain_id),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+
+
+def rosbags_messages(bag: Path) -> dict[str, list[tuple[int, Any]]]:
+    """Every message read with rosbags: topic -> [(log time, decoded message)]."""
+    messages: dict[str, list[tuple[int, Any]]] = {}
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        for connection, timestamp, raw in reader.messages():
+            messages.setdefault(connection.topic, []).append(
+                (timestamp, reader.deserialize(raw, connection.msgtype))
+            )
+    return messages
+
+
+@pytest.fixture(scope="module")
+def paper_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    bag = tmp_path_factory.mktemp("bags") / "paper_left_turn"
+    result = record(bag, next_domain_id(), "paper_left_turn")
+    assert result.returncode == 0, result.stdout + result.stderr
+    return bag
+
+
+def test_bag_holds_every_tick_of_every_topic(paper_bag: Path) -> None:
+    messages = rosbags_messages(paper_bag)
+    for topic in TICK_TOPICS:
+        assert len(messages[topic]) == 2001, topic  # ticks 0..2000 of 20 s at 100 Hz
+    assert len(messages["/diagnostics"]) == 21  # every simulated second, 0..20
+    stamps = [timestamp for timestamp, _message in messages["/odom"]]
+    assert stamps == [index * 10_000_000 for index in range(2001)]
+    header_stamps = [
+        m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _t, m in messages["/odom"]
+    ]
+    assert header_stamps == stamps  # log time = simulated stamp
+    # Inputs are recorded: the scenario's command, once per change.
+    assert [m.data for _t, m in messages["/wheel_speed_cmd/left"]] == pytest.approx([rpm(60)])
+    assert [m.data for _t, m in messages["/wheel_speed_cmd/right"]] == pytest.approx([rpm(120)])
+    final = messages["/odom"][-1][1]
+    steady = solve_steady_state(rpm(60), rpm(120))
+    assert final.twist.twist.angular.z == pytest.approx(steady.yaw_rate, abs=1e-6)
+    assert messages["/icr/left"][-1][1].header.frame_id == "base_link"
+
+
+def test_independent_mcap_reader_agrees(paper_bag: Path) -> None:
+    counts: Counter[str] = Counter()
+    last_slip = None
+    with (paper_bag / f"{paper_bag.name}.mcap").open("rb") as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        for _schema, channel, _message, decoded in reader.iter_decoded_messages():
+            counts[channel.topic] += 1
+            if channel.topic == "/slip/left":
+                last_slip = decoded.data
+    expected = {topic: len(messages) for topic, messages in rosbags_messages(paper_bag).items()}
+    assert dict(counts) == expected
+    assert last_slip == pytest.approx(solve_steady_state(rpm(60), rpm(120)).slip_left, abs=1e-6)
+
+
+def test_clock_is_monotonic_and_matches_the_stamps(paper_bag: Path) -> None:
+    messages = rosbags_messages(paper_bag)
+    clock = [m.clock.sec * 10**9 + m.clock.nanosec for _t, m in messages["/clock"]]
+    assert all(later > earlier for earlier, later in itertools.pairwise(clock))
+    assert clock == [timestamp for timestamp, _m in messages["/odom"]]
+
+
+def test_analysis_matches_the_dynamics_core(
+    paper_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    summary = summarize(read_run(paper_bag))
+    steady = solve_steady_state(rpm(60), rpm(120))
+    assert summary.duration == pytest.approx(20.0)
+    assert summary.slip_left == pytest.approx(steady.slip_left, abs=1e-6)
+    assert summary.slip_right == pytest.approx(steady.slip_right, abs=1e-6)
+    assert summary.skid == pytest.approx(steady.skid, abs=1e-6)
+    assert summary.turn_radius == pytest.approx(steady.turn_radius, rel=1e-4)
+    assert summary.effective_track_multiplier == pytest.approx(
+        steady.effective_track_multiplier, rel=1e-4
+    )
+    assert summary.distance == pytest.approx(20.0 * steady.vx, rel=0.02)
+    assert analyze([str(paper_bag), "--output", str(tmp_path)]) == 0
+    assert "track multiplier" in capsys.readouterr().out
+    assert (tmp_path / "run.png").stat().st_size > 10_000
+    table = np.genfromtxt(tmp_path / "run.csv", delimiter=",", names=True)
+    assert len(table) == 2001 and table["slip_left"][-1] == pytest.approx(
+        steady.slip_left, abs=1e-6
+    )
+
+
+def test_sqlite3_storage(tmp_path: Path) -> None:
+    bag = tmp_path / "sqlite_run"
+    result = record(bag, next_domain_id(), "straight", "-p", "bag_storage:=sqlite3")
+    assert result.returncode == 0, result.stderr
+    assert (bag / "sqlite_run.db3").exists()
+    messages = rosbags_messages(bag)
+    assert len(messages["/odom"]) == 1001
+    assert messages["/odom"][-1][1].pose.pose.position.y == 0.0
+
+
+def test_scenario_segment_boundaries_at_the_right_simulated_times(tmp_path: Path) -> None:
+    bag = tmp_path / "accelerate_brake"
+    assert record(bag, next_domain_id(), "accelerate_brake").returncode == 0
+    series = read_run(bag).series
+    time_axis, left = series["time"], series["omega_left"]
+
+    def command_at(seconds: float) -> float:
+        return float(left[int(np.argmin(np.abs(time_axis - seconds)))])
+
+    assert command_at(1.0) == pytest.approx(rpm(60))  # halfway up the 2 s ramp
+    assert command_at(4.99) == pytest.approx(rpm(120))  # cruise
+    assert command_at(5.0) == 0.0  # the brake segment starts at 5.00 s exactly
+    assert series["time"][-1] == pytest.approx(8.0)
+    assert abs(series["vx"][-1]) < 1e-3  # at rest at the end
+
+
+def test_existing_bag_path_is_refused(paper_bag: Path) -> None:
+    before = (paper_bag / "metadata.yaml").read_text()
+    result = record(paper_bag, next_domain_id(), "straight")
+    assert result.returncode == 2
+    assert f"bag_path '{paper_bag}' exists already" in result.stderr
+    assert (paper_bag / "metadata.yaml").read_text() == before
+
+
+def test_invalid_scenario_file_is_refused_at_start(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("segments:\n  - {duration: 0, left: 1, right: 1}\n")
+    command = [executable_path(), "--ros-args", "-p", f"scenario_file:={bad}"]
+    result = subprocess.run(
+        command,
+        env=ros_environment(next_domain_id()),
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert result.returncode == 2 and f"{bad}:2: duration must be > 0 s" in result.stderr
+
+
+def _wait_for_sim_time(context: Any, simulator: SimulatorProcess, seconds: float) -> Odometry:
+    """Subscribe to odom until a message stamped at least ``seconds`` arrives."""
+    node = Node("bag_watcher", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    reached: Future = Future()
+
+    def check(message: Odometry) -> None:
+        if message.header.stamp.sec >= seconds and not reached.done():
+            reached.set_result(message)
+
+    node.create_subscription(Odometry, "/odom", check, 100)
+    try:
+        executor.spin_until_future_complete(reached, timeout_sec=60.0)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+    assert reached.done(), simulator.output()
+    return reached.result()
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_signal_mid_run_closes_a_complete_bag(
+    tmp_path: Path, ros_domain_id: int, ros_context: Any, signum: int
+) -> None:
+    bag = tmp_path / "interrupted"
+    long_run = tmp_path / "long.yaml"
+    long_run.write_text("units: rpm\nsegments:\n  - {duration: 3600, left: 60, right: 120}\n")
+    simulator = SimulatorProcess(
+        domain_id=ros_domain_id,
+        parameters={"scenario_file": str(long_run), "fast_mode": True, "bag_path": str(bag)},
+    ).start()
+    seen = _wait_for_sim_time(ros_context, simulator, 5.0)
+    assert simulator.process is not None
+    simulator.process.send_signal(signum)
+    assert simulator.process.wait(timeout=30) == 0, simulator.output()
+    messages = rosbags_messages(bag)
+    stamps = [timestamp for timestamp, _m in messages["/odom"]]
+    ticks = len(stamps)
+    assert stamps == [index * 10_000_000 for index in range(ticks)]  # complete, no gap
+    for topic in TICK_TOPICS:
+        assert len(messages[topic]) == ticks, topic
+    seen_ns = seen.header.stamp.sec * 10**9 + seen.header.stamp.nanosec
+    assert seen_ns in stamps  # what was published before the signal is in the bag
+    assert 5.0 <= ticks / 100 < 3600.0
+
+
+def test_fast_mode_receives_commands_between_ticks(ros_domain_id: int, ros_context: Any) -> None:
+    simulator = SimulatorProcess(
+        domain_id=ros_domain_id, parameters={"fast_mode": True, "cmd_timeout": 0.0}
+    ).start()
+    try:
+        simulator.wait_for_odom(ros_context)
+        node = Node("fast_commander", context=ros_context)
+        executor = SingleThreadedExecutor(context=ros_context)
+        executor.add_node(node)
+        from std_msgs.msg import Float64  # noqa: PLC0415
+
+        publishers = [
+            node.create_publisher(Float64, f"/wheel_speed_cmd/{side}", 10)
+            for side in ("left", "right")
+        ]
+        moving: Future = Future()
+
+        def check(message: Odometry) -> None:
+            if message.twist.twist.linear.x > 0.5 and not moving.done():
+                moving.set_result(message)
+
+        node.create_subscription(Odometry, "/odom", check, 100)
+
+        def command() -> None:
+            for publisher in publishers:
+                publisher.publish(Float64(data=rpm(120)))
+
+        node.create_timer(0.02, command)
+        started = time.monotonic()
+        executor.spin_until_future_complete(moving, timeout_sec=30.0)
+        executor.shutdown()
+        node.destroy_node()
+        assert moving.done(), simulator.output()
+        message = moving.result()
+        simulated = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
+        assert simulated > time.monotonic() - started  # ran ahead of the wall clock
+    finally:
+        assert simulator.stop() == 0
+
+
+def test_analysis_refuses_missing_empty_and_foreign_bags(tmp_path: Path) -> None:
+    with pytest.raises(AnalysisError, match="does not exist"):
+        read_run(tmp_path / "missing")
+    (tmp_path / "not_a_bag").mkdir()
+    with pytest.raises(AnalysisError, match="not a readable rosbag2"):
+        read_run(tmp_path / "not_a_bag")
+    empty = BagRecorder(tmp_path / "empty", topics={"/odom": "nav_msgs/msg/Odometry"})
+    empty.close()
+    with pytest.raises(AnalysisError, match="no odom messages"):
+        read_run(tmp_path / "empty")
+    foreign = BagRecorder(tmp_path / "foreign", topics={"/chatter": "std_msgs/msg/String"})
+    message = TYPESTORE.types["std_msgs/msg/String"](data="hello")
+    foreign.write("/chatter", 1, bytes(TYPESTORE.serialize_cdr(message, "std_msgs/msg/String")))
+    foreign.close()
+    with pytest.raises(AnalysisError, match="not a skidsteer_sim bag"):
+        read_run(tmp_path / "foreign")
+    assert analyze([str(tmp_path / "foreign")]) == 1
+
+
+def test_recorder_flushes_durably_before_close(tmp_path: Path) -> None:
+    """What a hard crash would leave: flushed chunks are on disk before close()."""
+    recorder = BagRecorder(
+        tmp_path / "crash", topics={"/chatter": "std_msgs/msg/String"}, flush_period=1.0
+    )
+    message = TYPESTORE.types["std_msgs/msg/String"](data="x" * 100)
+    data = bytes(TYPESTORE.serialize_cdr(message, "std_msgs/msg/String"))
+    for index in range(300):  # 3 s of simulated time at 100 Hz
+        recorder.write("/chatter", index * 10_000_000, data)
+    on_disk = (tmp_path / "crash" / "crash.mcap").stat().st_size
+    assert on_disk > 200 * len(data)  # at least 2 s were flushed without closing
+    recorder.close()
