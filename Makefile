@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= $(shell echo $$(( $$$$ % 90 + 10 )))
 
-.PHONY: venv test lint typecheck pytest demo run reproduce bench docs clean
+.PHONY: venv test lint typecheck pytest soak demo run reproduce bench docs clean
 
 venv: $(STAMP)
 
@@ -28,6 +28,9 @@ typecheck: $(STAMP)
 
 pytest: $(STAMP)
 	$(VPY) -m pytest
+
+soak: $(STAMP)
+	$(VPY) -m pytest -m slow -s
 
 demo: $(STAMP)
 	$(VPY) -m skidsteer_sim.demo

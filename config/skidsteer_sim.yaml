@@ -27,6 +27,7 @@
     pose_covariance_diagonal: [0.001, 0.001, 0.001, 0.001, 0.001, 0.01]  # 6 numbers, each 0 <= value <= 1e+06
     twist_covariance_diagonal: [0.001, 0.001, 0.001, 0.001, 0.001, 0.01]  # 6 numbers, each 0 <= value <= 1e+06
     cmd_timeout: 0.5  # [s] 0 <= value <= 3600
+    max_wheel_speed: 50.0  # [rad/s] 0 < value <= 10000
     initial_x: 0.0  # [m] -1e+06 <= value <= 1e+06
     initial_y: 0.0  # [m] -1e+06 <= value <= 1e+06
     initial_yaw: 0.0  # [rad] -3.14159 <= value <= 3.14159

@@ -30,6 +30,7 @@ from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
 
 from skidsteer_sim.observables import Observables
 from skidsteer_sim.parameters import (
@@ -54,6 +55,7 @@ from skidsteer_sim.simulator import (
     Simulator,
     assess,
     initial_state,
+    speed_limit,
 )
 
 NODE_NAME = "skidsteer_sim"
@@ -90,7 +92,9 @@ class SkidSteerSimNode(Node):
         self._log = self.get_logger()  # type: ignore[no-untyped-call]
         model, config = self._declare_tables()
         self._config = config
-        self._simulator = Simulator(model, initial_state(config))
+        self._simulator = Simulator(
+            model, initial_state(config), speed_limit=speed_limit(model, config.max_wheel_speed)
+        )
         self._commands = CommandHold()
         self._scenario = load_scenario(config.scenario_file) if config.scenario_file else None
         # Simulated time: tick 0 is the node clock's reading at the first tick (real-time
@@ -102,6 +106,7 @@ class SkidSteerSimNode(Node):
         self._late_ticks = 0
         self._next_diagnostics_ns = 0
         self._reported = EventCounts()  # counters at the last /diagnostics
+        self._last_level = "OK"
         self._wheel_speeds = (0.0, 0.0)
         self._recorded_command: tuple[float, float] | None = None
         self.finished = False  # the scenario ended and shutdown_after_scenario is set
@@ -133,8 +138,11 @@ class SkidSteerSimNode(Node):
         self._tick_timer = (
             None if config.fast_mode else self.create_timer(config.tick_period, self._on_tick)
         )
+        self.create_service(Trigger, "~/reset", self._reset)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+        self._diagnostics_wall = time.monotonic()
+        self._diagnostics_sim_ns = 0
 
     def _fill_static_fields(self, config: NodeParameters) -> None:
         """Frame ids and covariances of the reused messages (at start and on parameter change)."""
@@ -186,6 +194,18 @@ class SkidSteerSimNode(Node):
             flush_period=config.bag_flush_period,
             custom_data={PARAMETERS_KEY: yaml.safe_dump(parameters, sort_keys=False)},
         )
+
+    def _reset(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        """~/reset: initial pose at rest, commands forgotten, numerical fault cleared."""
+        fault = self._simulator.fault
+        self._simulator.reset(initial_state(self._config))
+        self._commands.clear()
+        response.success = True
+        response.message = "reset to the initial pose at rest" + (
+            f" (cleared: {fault})" if fault else ""
+        )
+        self._log.info(response.message)
+        return response
 
     def real_time_factor(self) -> float:
         """Simulated time since tick 0 over the wall time it took."""
@@ -267,6 +287,7 @@ class SkidSteerSimNode(Node):
         if rate_changed:
             self._reanchor()  # with the old period
         self._simulator.model, self._config = model, config
+        self._simulator.speed_limit = speed_limit(model, config.max_wheel_speed)
         self._fill_static_fields(config)
         if rate_changed and self._tick_timer is not None:
             self.destroy_timer(self._tick_timer)
@@ -279,10 +300,18 @@ class SkidSteerSimNode(Node):
 
         def receive(message: Float64) -> None:
             now_ns = self._now_ns()
-            if not self._commands.receive(side, message.data, now_ns / _NS_PER_S):
+            limit = self._config.max_wheel_speed
+            outcome = self._commands.receive(side, message.data, now_ns / _NS_PER_S, limit)
+            if outcome == "refused":
                 self._log.warn(
                     f"wheel_speed_cmd/{side}: refused {message.data!r} rad/s (must be finite); "
                     "the last valid command stays",
+                    throttle_duration_sec=1.0,
+                )
+            elif outcome == "clamped":
+                self._log.warn(
+                    f"wheel_speed_cmd/{side}: {message.data!r} rad/s clamped to "
+                    f"max_wheel_speed = {limit:g} rad/s",
                     throttle_duration_sec=1.0,
                 )
             if self._recorder is not None:
@@ -433,16 +462,31 @@ class SkidSteerSimNode(Node):
             side for side in SIDES if self._commands.expired(side, now, self._config.cmd_timeout)
         )
         totals = EventCounts(
-            self._commands.refused, self._late_ticks, self._simulator.truncated_ticks
+            self._commands.refused,
+            self._commands.clamped,
+            self._late_ticks,
+            self._simulator.truncated_ticks,
         )
+        wall = time.monotonic()
+        elapsed_wall = wall - self._diagnostics_wall
+        factor = (
+            (stamp_ns - self._diagnostics_sim_ns) / _NS_PER_S / elapsed_wall
+            if elapsed_wall > 0
+            else 0.0
+        )
+        self._diagnostics_wall, self._diagnostics_sim_ns = wall, stamp_ns
         health = assess(
             self._simulator,
             seen,
             watchdog_sides=watchdog,
             totals=totals,
             since_last_report=totals - self._reported,
+            real_time_factor=factor,
         )
         self._reported = totals
+        if health.level == "ERROR" and self._last_level != "ERROR":
+            self._log.error(health.message)
+        self._last_level = health.level
         status = DiagnosticStatus(
             level=_LEVELS[health.level],
             name=f"{self.get_name()}: simulation",

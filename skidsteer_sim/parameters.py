@@ -467,6 +467,18 @@ class NodeParameters:
             maximum=3600.0,
         ),
     )
+    max_wheel_speed: float = declare(
+        50.0,
+        ParameterSpec(
+            "rad/s",
+            "Largest wheel speed command accepted; larger magnitudes are clamped to it and "
+            "reported on /diagnostics. Also sets the numerical guard's physical speed bound "
+            "(2 r max_wheel_speed + 1 m/s).",
+            minimum=0.0,
+            maximum=10000.0,
+            minimum_exclusive=True,
+        ),
+    )
     initial_x: float = declare(
         0.0,
         ParameterSpec("m", "Initial X of the robot in the odom frame.", minimum=-1e6, maximum=1e6),

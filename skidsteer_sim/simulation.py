@@ -146,7 +146,10 @@ def simulate(
     initial_state: State | None = None,
     integrator: Integrator | None = None,
 ) -> Trajectory:
-    """Run ``profile`` as the node does: wheel speeds sampled at each tick and held over it."""
+    """Run ``profile`` as the node does: wheel speeds sampled at each tick and held over it.
+
+    Bit-identical to the node's run of the same scenario at ``update_rate = 1/tick``.
+    """
     if not (math.isfinite(tick) and tick > 0.0):
         raise ValueError(f"tick = {tick!r} s is invalid: allowed is > 0")
     model = params if params is not None else ModelParameters()
@@ -155,9 +158,11 @@ def simulate(
     ticks = max(1, round(profile.duration / tick))
     rows: list[Sequence[float]] = []
     substeps: list[int] = []
+    tick_ns = round(tick * 1e9)  # times as the node computes them, from integer nanoseconds
     for index in range(ticks + 1):
-        wheel_speeds = profile.wheel_speeds_at(index * tick)
-        rows.append(_sample(index * tick, state, wheel_speeds, model))
+        time = index * tick_ns / 1e9
+        wheel_speeds = profile.wheel_speeds_at(time)
+        rows.append(_sample(time, state, wheel_speeds, model))
         if index < ticks:
             state, stats = stepper.step(state, wheel_speeds, tick, model)
             substeps.append(stats.substeps)

@@ -30,21 +30,31 @@ class CommandHold:
 
     Before the first command a side is at rest (0 rad/s); a side that has been commanded
     keeps its value until it is older than the timeout, then reads 0 until the next one.
-    Non-finite commands are refused and counted; the last valid one stays.
+    Non-finite commands are refused and counted (the last valid one stays); magnitudes above
+    ``max_wheel_speed`` are clamped and counted.
     """
 
     sides: dict[str, HeldCommand] = field(
         default_factory=lambda: {side: HeldCommand() for side in SIDES}
     )
     refused: int = 0
+    clamped: int = 0
 
-    def receive(self, side: str, omega: float, now: float) -> bool:
-        """Store a command for ``side``; False (and counted) if it is NaN or infinite."""
+    def receive(self, side: str, omega: float, now: float, max_wheel_speed: float) -> str:
+        """Store a command for ``side``: "accepted", "clamped" or "refused" (non-finite)."""
         if not math.isfinite(omega):
             self.refused += 1
-            return False
-        self.sides[side] = HeldCommand(omega, now)
-        return True
+            return "refused"
+        limited = max(-max_wheel_speed, min(max_wheel_speed, omega))
+        self.sides[side] = HeldCommand(limited, now)
+        if limited != omega:
+            self.clamped += 1
+            return "clamped"
+        return "accepted"
+
+    def clear(self) -> None:
+        """Forget every command: both sides at rest, as before the first command."""
+        self.sides = {side: HeldCommand() for side in SIDES}
 
     def expired(self, side: str, now: float, timeout: float) -> bool:
         """Whether the watchdog has set ``side`` to 0 (never before its first command)."""
@@ -64,25 +74,71 @@ def initial_state(node: NodeParameters) -> State:
     return State(x=node.initial_x, y=node.initial_y, yaw=node.initial_yaw)
 
 
+POSITION_LIMIT = 1e9  # m: beyond this a pose is no longer meaningful in a double
+
+
+def speed_limit(model: ModelParameters, max_wheel_speed: float) -> float:
+    """Physical bound on any contact-point speed, m/s: twice the fastest rim speed + 1 m/s.
+
+    Friction only pulls the contacts towards their rim speeds, so a state beyond this can
+    only come from a numerical failure.
+    """
+    return 2.0 * model.wheel_radius * max_wheel_speed + 1.0
+
+
+def violation(state: State, model: ModelParameters, limit: float) -> str | None:
+    """Why ``state`` is not physical (non-finite, too fast, too far), or None."""
+    if not state.is_finite():
+        return f"non-finite state {tuple(state)}"
+    lever = 0.5 * math.hypot(model.track_width, model.wheelbase)
+    speed = max(abs(state.vx), abs(state.vy), abs(state.yaw_rate) * lever)
+    if speed > limit:
+        return f"contact speed {speed:.3g} m/s beyond the physical bound {limit:.3g} m/s"
+    if max(abs(state.x), abs(state.y)) > POSITION_LIMIT:
+        return f"position beyond {POSITION_LIMIT:g} m"
+    return None
+
+
 @dataclass
 class Simulator:
-    """Integrates the model tick by tick; remembers what the last tick did."""
+    """Integrates the model tick by tick, with a numerical guard.
+
+    A tick whose result is non-finite or beyond :func:`speed_limit` is discarded: the last
+    good state is kept (and published), ``fault`` says why, and the simulation stays halted
+    until :meth:`reset`.
+    """
 
     model: ModelParameters
     state: State
+    speed_limit: float = math.inf
     integrator: Integrator = field(default_factory=Integrator)
     ticks: int = 0
     truncated_ticks: int = 0
+    fault: str | None = None
     last_stats: TickStats = field(default_factory=lambda: TickStats(0, 0, False))
 
     def tick(self, wheel_speeds: tuple[float, float], duration: float) -> TickStats:
-        """Advance by ``duration`` seconds under constant ``wheel_speeds``."""
-        self.state, self.last_stats = self.integrator.step(
+        """Advance by ``duration`` seconds under constant ``wheel_speeds`` (unless halted)."""
+        self.ticks += 1
+        if self.fault is not None:
+            self.last_stats = TickStats(0, 0, False)
+            return self.last_stats
+        candidate, self.last_stats = self.integrator.step(
             self.state, wheel_speeds, duration, self.model
         )
-        self.ticks += 1
         self.truncated_ticks += int(self.last_stats.truncated)
+        problem = violation(candidate, self.model, self.speed_limit)
+        if problem is None:
+            self.state = candidate
+        else:
+            self.fault = f"numerical guard at tick {self.ticks}: {problem}; halted until reset"
         return self.last_stats
+
+    def reset(self, state: State) -> None:
+        """Back to ``state`` (the initial pose at rest), integrator memory and fault cleared."""
+        self.state = state
+        self.integrator.reset()
+        self.fault = None
 
     def observe(self, wheel_speeds: tuple[float, float]) -> Observables:
         """Slips, S and ICRs of the current state under ``wheel_speeds``."""
@@ -104,12 +160,14 @@ class EventCounts:
     """Counters of events the operator should hear about."""
 
     refused_commands: int = 0
+    clamped_commands: int = 0
     late_ticks: int = 0
     truncated_ticks: int = 0
 
     def __sub__(self, other: EventCounts) -> EventCounts:
         return EventCounts(
             self.refused_commands - other.refused_commands,
+            self.clamped_commands - other.clamped_commands,
             self.late_ticks - other.late_ticks,
             self.truncated_ticks - other.truncated_ticks,
         )
@@ -122,8 +180,9 @@ def assess(
     watchdog_sides: tuple[str, ...],
     totals: EventCounts,
     since_last_report: EventCounts,
+    real_time_factor: float,
 ) -> Health:
-    """OK, or WARN with every reason; events WARN in the report period they happened in."""
+    """OK, WARN with every reason (events WARN in the period they happened in), or ERROR."""
     model = simulator.model
     reasons = []
     if abs(observables.skid) >= 0.5 * model.wheelbase:
@@ -138,6 +197,10 @@ def assess(
         reasons.append(f"cmd_timeout: no recent command on {', '.join(watchdog_sides)}")
     if since_last_report.refused_commands:
         reasons.append(f"{since_last_report.refused_commands} non-finite command(s) refused")
+    if since_last_report.clamped_commands:
+        reasons.append(
+            f"{since_last_report.clamped_commands} command(s) clamped to max_wheel_speed"
+        )
     if since_last_report.truncated_ticks:
         reasons.append(f"{since_last_report.truncated_ticks} tick(s) hit max_substeps")
     if since_last_report.late_ticks:
@@ -152,8 +215,13 @@ def assess(
         ("truncated_ticks", str(totals.truncated_ticks)),
         ("late_ticks", str(totals.late_ticks)),
         ("refused_commands", str(totals.refused_commands)),
+        ("clamped_commands", str(totals.clamped_commands)),
         ("watchdog", ",".join(watchdog_sides) or "none"),
+        ("real_time_factor", f"{real_time_factor:.2f}"),
+        ("fault", simulator.fault or "none"),
     )
+    if simulator.fault is not None:
+        return Health("ERROR", "; ".join([simulator.fault, *reasons]), values)
     if reasons:
         return Health("WARN", "; ".join(reasons), values)
     return Health("OK", "simulating", values)

@@ -1,0 +1,305 @@
+"""Bad input, watchdog, numerical guard and reset, overload, determinism — through real topics."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from rcl_interfaces.srv import SetParameters
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.task import Future
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from ros_harness import harness
+from skidsteer_sim.scenario import load_scenario
+from skidsteer_sim.simulation import rpm, simulate
+from skidsteer_sim.testing import SimulatorProcess, executable_path, next_domain_id, ros_environment
+
+pytestmark = pytest.mark.ros
+SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+def values_of(array: Any) -> dict[str, str]:
+    return {value.key: value.value for value in array.status[0].values}
+
+
+def test_non_finite_commands_are_refused_and_the_last_valid_one_stays() -> None:
+    with harness() as h:
+        h.listen()
+        h.add_simulator(parameter_overrides=[Parameter("cmd_timeout", value=0.0)])
+        h.wait_for_messages("/odom", 1)
+        h.command(rpm(90), rpm(90))
+        h.wait_for_sim_time(0.5)
+        left = h.publisher("/wheel_speed_cmd/left")
+        for bad in (math.nan, math.inf, -math.inf):
+            left.publish(Float64(data=bad))
+        h.wait_for_sim_time(2.5)
+        odom = h.received["/odom"][-1]
+        assert odom.twist.twist.linear.x == pytest.approx(0.08 * rpm(90), rel=1e-6)
+        assert all(math.isfinite(m.twist.twist.linear.x) for m in h.received["/odom"])
+        warned = [
+            a
+            for a in h.received["/diagnostics"]
+            if "non-finite command(s) refused" in a.status[0].message
+        ]
+        assert warned and values_of(h.received["/diagnostics"][-1])["refused_commands"] == "3"
+
+
+def test_commands_beyond_max_wheel_speed_are_clamped_and_reported() -> None:
+    with harness() as h:
+        h.listen()
+        h.add_simulator(
+            parameter_overrides=[
+                Parameter("max_wheel_speed", value=5.0),
+                Parameter("cmd_timeout", value=0.0),
+            ]
+        )
+        h.wait_for_messages("/odom", 1)
+        h.command(100.0, -100.0)
+        h.wait_for_sim_time(2.5)
+        assert h.received["/odom"][-1].twist.twist.linear.x == pytest.approx(
+            0.0, abs=1e-9
+        )  # +5 / -5: a spin
+        assert h.received["/odom"][-1].twist.twist.angular.z < 0.0
+        messages = [a.status[0].message for a in h.received["/diagnostics"]]
+        assert any("2 command(s) clamped to max_wheel_speed" in message for message in messages)
+        h.command(100.0, 100.0)
+        h.wait_for_sim_time(4.0)
+        assert h.received["/odom"][-1].twist.twist.linear.x == pytest.approx(0.08 * 5.0, rel=1e-4)
+
+
+def test_watchdog_stops_and_the_next_command_resumes() -> None:
+    with harness() as h:
+        h.listen()
+        h.add_simulator(parameter_overrides=[Parameter("cmd_timeout", value=0.2)])
+        h.wait_for_messages("/odom", 1)
+        h.command(rpm(90), rpm(90))
+        h.wait_for_sim_time(0.15)
+        assert h.received["/odom"][-1].twist.twist.linear.x > 0.3
+        h.wait_for_sim_time(1.6)
+        assert abs(h.received["/odom"][-1].twist.twist.linear.x) < 1e-3
+        assert "cmd_timeout" in h.received["/diagnostics"][-1].status[0].message
+        h.command(rpm(90), rpm(90))
+        h.wait_for_sim_time(1.75)
+        assert h.received["/odom"][-1].twist.twist.linear.x > 0.3
+
+
+def _call(
+    node: Node, executor: SingleThreadedExecutor, service_type: Any, name: str, request: Any
+) -> Any:
+    client = node.create_client(service_type, name)
+    assert client.wait_for_service(timeout_sec=10.0), name
+    future = client.call_async(request)
+    executor.spin_until_future_complete(future, timeout_sec=10.0)
+    assert future.done(), name
+    return future.result()
+
+
+def test_numerical_guard_reports_error_keeps_finite_state_and_recovers_on_reset(
+    tmp_path: Path, ros_domain_id: int, ros_context: Any
+) -> None:
+    # One forced 10 s substep of a stiff spin at 500 rpm: the integrator's result leaves
+    # the physical bound (found by a parameter search; the adaptive rule would not do this).
+    spin = tmp_path / "spin.yaml"
+    spin.write_text("units: rpm\nsegments:\n  - {duration: 100000, left: -500, right: 500}\n")
+    stressed = {
+        "scenario_file": str(spin), "fast_mode": True, "update_rate": 0.1, "max_substeps": 1,
+        "substep_tolerance": 1.0, "friction_stiffness": 50.0, "peak_slip": 0.05,
+        "sliding_ratio": 1.0, "max_wheel_speed": 100.0,
+    }  # fmt: skip
+    simulator = SimulatorProcess(domain_id=ros_domain_id, parameters=stressed).start()
+    node = Node("guard_probe", context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(node)
+    odometry: list[Odometry] = []
+    statuses: list[Any] = []
+    error: Future = Future()
+    recovered: Future = Future()
+
+    def on_diagnostics(array: DiagnosticArray) -> None:
+        statuses.append(array.status[0])
+        if array.status[0].level == b"\x02" and not error.done():
+            error.set_result(array.status[0])
+        if error.done() and values_of(array)["fault"] == "none" and not recovered.done():
+            recovered.set_result(array.status[0])
+
+    node.create_subscription(Odometry, "/odom", odometry.append, 1000)
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 1000)
+    try:
+        executor.spin_until_future_complete(error, timeout_sec=30.0)
+        assert error.done(), simulator.output()
+        assert "numerical guard" in error.result().message
+        limit = 2 * 0.08 * 100.0 + 1.0
+        assert odometry and all(math.isfinite(m.twist.twist.angular.z) for m in odometry)
+        assert all(
+            abs(m.twist.twist.angular.z) * math.hypot(0.43, 0.28) / 2 <= limit for m in odometry
+        )
+        sane = [Parameter("update_rate", value=100.0), Parameter("max_substeps", value=200)]
+        request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in sane])
+        results = _call(
+            node, executor, SetParameters, "/skidsteer_sim/set_parameters", request
+        ).results
+        assert all(result.successful for result in results)
+        answer = _call(node, executor, Trigger, "/skidsteer_sim/reset", Trigger.Request())
+        assert answer.success and "cleared: numerical guard" in answer.message
+        executor.spin_until_future_complete(recovered, timeout_sec=30.0)
+        assert recovered.done()
+        assert recovered.result().level != b"\x02"
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        assert simulator.stop() == 0
+
+
+def test_reset_returns_to_the_initial_pose_at_rest() -> None:
+    with harness() as h:
+        h.listen()
+        h.add_simulator(
+            parameter_overrides=[
+                Parameter("initial_x", value=2.0),
+                Parameter("initial_yaw", value=1.0),
+            ]
+        )
+        h.wait_for_messages("/odom", 1)
+        h.drive(rpm(60), rpm(120))
+        h.wait_for_sim_time(1.0)
+        assert h.received["/odom"][-1].pose.pose.position.x != pytest.approx(2.0, abs=0.05)
+        client = h.node.create_client(Trigger, "/skidsteer_sim/reset")
+        assert client.wait_for_service(timeout_sec=10.0)
+        future = client.call_async(Trigger.Request())
+        h.executor.spin_until_future_complete(future, timeout_sec=10.0)
+        assert future.result().success
+        first = len(h.received["/odom"])
+        after = h.wait_for_messages("/odom", first + 1)[first]
+        assert after.pose.pose.position.x == pytest.approx(2.0, abs=0.02)
+        assert 2.0 * math.atan2(
+            after.pose.pose.orientation.z, after.pose.pose.orientation.w
+        ) == pytest.approx(1.0, abs=0.02)
+
+
+def read_bag(bag: Path) -> list[tuple[str, int, bytes]]:
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        return [
+            (connection.topic, timestamp, bytes(raw))
+            for connection, timestamp, raw in reader.messages()
+        ]
+
+
+def odom_states(messages: list[tuple[str, int, bytes]]) -> list[tuple[int, Any]]:
+    return [
+        (timestamp, TYPESTORE.deserialize_cdr(raw, "nav_msgs/msg/Odometry"))
+        for topic, timestamp, raw in messages
+        if topic == "/odom"
+    ]
+
+
+def test_late_ticks_under_a_cpu_hog_skip_no_physics(
+    tmp_path: Path, ros_domain_id: int, ros_context: Any
+) -> None:
+    bag = tmp_path / "overloaded"
+    rate = 500.0
+    simulator = SimulatorProcess(
+        domain_id=ros_domain_id,
+        parameters={
+            "scenario_file": str(SCENARIOS / "reversal.yaml"),
+            "update_rate": rate,
+            "bag_path": str(bag),
+        },
+    ).start()
+    simulator.wait_for_odom(ros_context)
+    hog = [
+        sys.executable,
+        "-c",
+        "import time\nend = time.monotonic() + 4\nwhile time.monotonic() < end: pass",
+    ]
+    started = time.monotonic()
+    hogs = [subprocess.Popen(hog) for _ in range(3)]  # three busy loops on two cores
+    for process in hogs:
+        process.wait(timeout=30)
+    wall = time.monotonic() - started
+    assert simulator.stop() == 0, simulator.output()
+    messages = read_bag(bag)
+    odometry = odom_states(messages)
+    stamps = [timestamp for timestamp, _ in odometry]
+    step = round(1e9 / rate)
+    assert stamps == [stamps[0] + index * step for index in range(len(stamps))]  # no gap, no double
+    assert (stamps[-1] - stamps[0]) * 1e-9 >= wall - 0.5  # kept up with the wall clock overall
+    diagnostics: list[Any] = [
+        TYPESTORE.deserialize_cdr(raw, "diagnostic_msgs/msg/DiagnosticArray")
+        for topic, _t, raw in messages
+        if topic == "/diagnostics"
+    ]
+    late = int({v.key: v.value for v in diagnostics[-1].status[0].values}["late_ticks"])
+    assert late > 0, "the hog did not delay any tick; the test did not test overload"
+    # The same inputs through the batch simulation give the same trajectory, tick for tick.
+    profile = load_scenario(SCENARIOS / "reversal.yaml").profile
+    ticks = len(stamps) - 1
+    batch = simulate(profile, tick=1.0 / rate)
+    index = min(ticks, len(batch.x) - 1)
+    final = odometry[index][1]
+    assert final.pose.pose.position.x == batch.x[index]
+    assert final.twist.twist.linear.x == batch.vx[index]
+    print(f"\noverload: {late} late tick callbacks in {wall:.1f} s at {rate:g} Hz, {ticks} ticks")
+
+
+def _record_fast(bag: Path, scenario: str) -> None:
+    command = [
+        executable_path(), "--ros-args", "-p", f"scenario_file:={SCENARIOS / scenario}.yaml",
+        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true", "-p", f"bag_path:={bag}",
+    ]  # fmt: skip
+    result = subprocess.run(
+        command,
+        env=ros_environment(next_domain_id()),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+
+
+def _canonical(bag: Path) -> list[tuple[str, int, bytes]]:
+    """Every message decoded and re-encoded by rosbags, which zeroes CDR padding.
+
+    The one wall-clock value, diagnostics' real_time_factor, is blanked.  rclpy's serializer
+    leaves alignment padding uninitialised (seen here: two bytes after a frame_id differ
+    between runs), so raw bytes can differ where no field does.
+    """
+    canonical = []
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        for connection, timestamp, raw in reader.messages():
+            message: Any = reader.deserialize(raw, connection.msgtype)
+            if connection.topic == "/diagnostics":
+                for value in message.status[0].values:
+                    if value.key == "real_time_factor":
+                        value.value = ""
+            data = bytes(TYPESTORE.serialize_cdr(message, connection.msgtype))
+            canonical.append((connection.topic, timestamp, data))
+    return canonical
+
+
+def test_same_scenario_twice_gives_bit_identical_odometry_and_bags(tmp_path: Path) -> None:
+    first, second = tmp_path / "first", tmp_path / "second"
+    _record_fast(first, "accelerate_brake")
+    _record_fast(second, "accelerate_brake")
+    one = _canonical(first)
+    # Every topic of 801 ticks, 9 diagnostics, and both command inputs at each change: the
+    # 200 ticks of the ramp, the cruise and the brake.
+    assert len(one) == 8 * 801 + 9 + 2 * 202
+    assert one == _canonical(second)  # every field of every message, bit for bit
+    batch = simulate(load_scenario(SCENARIOS / "accelerate_brake.yaml").profile)
+    recorded = odom_states(read_bag(first))
+    assert [m.pose.pose.position.x for _t, m in recorded] == list(batch.x)

@@ -1,0 +1,157 @@
+"""Long runs (``make soak``; over a minute each, so outside the default ``make test``).
+
+Both print their figures; the bounds asserted are stated in each test.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.task import Future
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Float64
+
+from skidsteer_sim.testing import SimulatorProcess, executable_path, ros_environment
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+MEMORY_BOUND_MB = 50.0  # growth of resident memory allowed over a run
+
+
+def rss_mb(pid: int) -> float:
+    """Resident set size of a process and its children (the bag writer), MB."""
+    total = 0.0
+    for process in [pid, *_children(pid)]:
+        try:
+            status = Path(f"/proc/{process}/status").read_text()
+        except OSError:
+            continue
+        for line in status.splitlines():
+            if line.startswith("VmRSS:"):
+                total += float(line.split()[1]) / 1024.0
+    return total
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+    except OSError:
+        return []
+    return [int(child) for child in text.split()]
+
+
+def test_one_hour_of_simulated_time_with_recording(tmp_path: Path, ros_domain_id: int) -> None:
+    scenario = tmp_path / "hour.yaml"
+    scenario.write_text("units: rpm\nsegments:\n  - {duration: 3600, left: 60, right: 120}\n")
+    bag = tmp_path / "hour"
+    command = [
+        executable_path(), "--ros-args", "-p", f"scenario_file:={scenario}", "-p", "fast_mode:=true",
+        "-p", "shutdown_after_scenario:=true", "-p", f"bag_path:={bag}",
+    ]  # fmt: skip
+    started = time.monotonic()
+    process = subprocess.Popen(command, env=ros_environment(ros_domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    samples: list[tuple[float, float]] = []
+    while process.poll() is None:
+        samples.append((time.monotonic() - started, rss_mb(process.pid)))
+        try:
+            process.wait(timeout=2.0)  # sampling period, not a synchronisation
+        except subprocess.TimeoutExpired:
+            pass
+    output = process.stdout.read() if process.stdout else ""
+    wall = time.monotonic() - started
+    assert process.returncode == 0, output
+    metadata = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    counts = {item["topic_metadata"]["name"]: item["message_count"] for item in metadata["topics_with_message_count"]}
+    assert counts["/odom"] == 360001 and counts["/clock"] == 360001 and counts["/diagnostics"] == 3601
+    settled = [rss for elapsed, rss in samples if elapsed > 10.0]
+    growth = max(settled) - settled[0]
+    size = sum(path.stat().st_size for path in bag.iterdir()) / 2**20
+    print(f"\n1 h simulated in {wall:.0f} s (RTF {3600 / wall:.1f}); bag {size:.0f} MiB, "
+          f"{metadata['message_count']} messages; RSS node+writer {settled[0]:.0f} -> {max(settled):.0f} MB")  # fmt: skip
+    assert growth < MEMORY_BOUND_MB
+
+
+FLOODER = textwrap.dedent(
+    """
+    import sys, time
+    import rclpy
+    from std_msgs.msg import Float64
+    rclpy.init()
+    node = rclpy.create_node("flooder")
+    publishers = [node.create_publisher(Float64, f"/wheel_speed_cmd/{side}", 10) for side in ("left", "right")]
+    low, high = Float64(data=5.0), Float64(data=10.0)
+    period, start = 1e-4, time.monotonic()
+    sent, deadline = 0, start + float(sys.argv[1])
+    while time.monotonic() < deadline:
+        for publisher in publishers:
+            publisher.publish(low)
+        sent += 1
+        while time.monotonic() < start + sent * period:
+            pass
+    print("rate", sent / (time.monotonic() - start), flush=True)
+    print("switch", time.monotonic(), flush=True)
+    for _ in range(20000):
+        for publisher in publishers:
+            publisher.publish(high)
+        time.sleep(1e-4)
+    node.destroy_node()
+    rclpy.shutdown()
+    """
+)
+
+
+def test_command_flood_grows_no_queue_and_no_latency(ros_domain_id: int, ros_context: Any) -> None:
+    simulator = SimulatorProcess(domain_id=ros_domain_id).start()
+    try:
+        simulator.wait_for_odom(ros_context)
+        assert simulator.process is not None
+        before = rss_mb(simulator.process.pid)
+        node = Node("flood_probe", context=ros_context)
+        executor = SingleThreadedExecutor(context=ros_context)
+        executor.add_node(node)
+        responded: Future = Future()
+        armed = []
+
+        def on_odom(message: Odometry) -> None:
+            # Armed once the robot cruises steadily at the flood's 5 rad/s (0.4 m/s).
+            if abs(message.twist.twist.linear.x - 0.4) < 1e-4:
+                armed.append(True)
+
+        def on_slip(message: Float64) -> None:
+            # Then the slip jumps as soon as a tick integrates the 10 rad/s command.
+            if armed and message.data > 0.2 and not responded.done():
+                responded.set_result(time.monotonic())
+
+        node.create_subscription(Odometry, "/odom", on_odom, 10)
+
+        node.create_subscription(Float64, "/slip/left", on_slip, 10)
+        flooder = subprocess.Popen(
+            [sys.executable, "-c", FLOODER, "10"], env=ros_environment(ros_domain_id),
+            stdout=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        executor.spin_until_future_complete(responded, timeout_sec=60.0)
+        after = rss_mb(simulator.process.pid)
+        output, _ = flooder.communicate(timeout=60)
+        executor.shutdown()
+        node.destroy_node()
+        figures = dict(line.split() for line in output.splitlines() if line.split()[:1] in (["rate"], ["switch"]))
+        assert responded.done(), simulator.output()
+        latency = responded.result() - float(figures["switch"])
+        rate = float(figures["rate"])
+        print(f"\nflood: {rate:.0f} Hz per topic for 10 s; command->slip latency {latency * 1e3:.1f} ms; "
+              f"RSS {before:.0f} -> {after:.0f} MB")  # fmt: skip
+        assert rate > 5000.0  # the flooder really flooded (10 kHz asked; Python may fall short)
+        assert latency < 0.05  # no backlog: a queue of 10 s of commands would take seconds
+        assert after - before < MEMORY_BOUND_MB
+    finally:
+        assert simulator.stop() == 0
+    assert os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == "LOCALHOST"
