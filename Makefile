@@ -42,8 +42,7 @@ reproduce: $(STAMP)
 	$(VPY) tools/reproduce_paper.py
 
 bench: $(STAMP)
-	$(VPY) bench/bench_dynamics.py
-	$(VPY) bench/bench_fast_mode.py
+	$(VPY) bench/run_all.py
 
 docs: $(STAMP)
 	$(VPY) -m skidsteer_sim.parameter_docs yaml > config/skidsteer_sim.yaml

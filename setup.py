@@ -42,6 +42,7 @@ setup(
         "console_scripts": [
             "skidsteer_sim_node = skidsteer_sim.node:main",
             "skidsteer_sim_analyze = skidsteer_sim.analysis:main",
+            "skidsteer_sim_track_table = skidsteer_sim.track_table:main",
         ],
         "pytest11": [
             "skidsteer_sim = skidsteer_sim.testing",

@@ -185,3 +185,50 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+
+
+def rk4_substep(state: State, duration: float, params: ModelParameters) -> State:
+    """Baseline: one classical RK4 step of the same right-hand side (explicit, not stiff-safe)."""
+    x0 = np.array(state)
+
+    def rate(values: FloatArray) -> FloatArray:
+        return state_derivative(0.0, values, WHEELS, params)
+
+    k1 = rate(x0)
+    k2 = rate(x0 + 0.5 * duration * k1)
+    k3 = rate(x0 + 0.5 * duration * k2)
+    k4 = rate(x0 + duration * k3)
+    return State(*(x0 + duration / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)))
+
+
+def summary_rows(repeat: int = 3) -> list[tuple[str, float, str, str, float, str]]:
+    """(figure, value, unit, baseline, baseline value, target) for `make bench`."""
+    state = State(vx=0.727, vy=-0.0066, yaw_rate=0.791)
+    params = ModelParameters(friction_stiffness=5.0)
+    number = 2000
+    ours = (
+        statistics.median(
+            timeit.repeat(
+                partial(rosenbrock_substep, state, WHEELS, 1e-3, params),
+                number=number,
+                repeat=repeat,
+            )
+        )
+        / number
+    )
+    rk4 = (
+        statistics.median(
+            timeit.repeat(partial(rk4_substep, state, 1e-3, params), number=number, repeat=repeat)
+        )
+        / number
+    )
+    reference = run_scipy(params, "DOP853", 1e-12)
+    simulate_time = median_time(partial(run_ours, params), repeat)
+    error = position_error(run_ours(params), reference)
+    _rtol, _error, lsoda = tuned_scipy(params, reference, "LSODA", repeat)
+    _rtol, _error, per_tick = tuned_scipy(params, reference, "LSODA", 1, run_scipy_per_tick)
+    return [
+        ("dynamics: one substep (Rosenbrock)", ours * 1e6, "us", "pure-Python RK4 step, same rhs", rk4 * 1e6, ""),
+        (f"simulate 60 s, K=5 ({error * 1e3:.2f} mm): RTF", DURATION / simulate_time, "x", "solve_ivp LSODA, whole run, <= 1 mm", DURATION / lsoda, ">= 200x"),
+        ("simulate 60 s, K=5: RTF", DURATION / simulate_time, "x", "solve_ivp LSODA restarted per tick", DURATION / per_tick, ""),
+    ]  # fmt: skip

@@ -81,3 +81,13 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+
+
+def summary_rows(repeat: int = 3) -> list[tuple[str, float, str, str, float, str]]:
+    """(figure, value, unit, baseline, baseline value, target) for `make bench`."""
+    factors = measure(repeat)
+    baseline = statistics.median(factors["without recording"])
+    return [
+        ("fast mode RTF, recording (MCAP)", statistics.median(factors["with recording (MCAP)"]), "x", "fast mode, no recording", baseline, ">= 25x"),
+        ("fast mode RTF, recording (sqlite3)", statistics.median(factors["with recording (sqlite3)"]), "x", "fast mode, no recording", baseline, ""),
+    ]  # fmt: skip

@@ -37,3 +37,6 @@
     scenario_file: ""  # a path; empty = listen to the topics
     shutdown_after_scenario: false  # true or false
     fast_mode: false  # true or false
+    cmd_vel_stamped: false  # true or false
+    wheel_separation_multiplier: 1.0  # [1] 0 < value <= 10
+    wheel_joint_names: ["front_left_wheel_joint", "rear_left_wheel_joint", "front_right_wheel_joint", "rear_right_wheel_joint"]  # 4 distinct non-empty names

@@ -35,6 +35,7 @@ SETTLE_TIME = 2.0  # s after the last command change before the "steady" window 
 SERIES = (
     "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "slip_left", "slip_right", "skid",
     "icr_left_y", "icr_right_y", "icr_body_y", "omega_left", "omega_right",
+    "wheel_x", "wheel_y", "wheel_yaw",
 )  # fmt: skip
 _SCALAR_TOPICS = {"slip/left": "slip_left", "slip/right": "slip_right", "skid": "skid"}
 _ICR_TOPICS = {"icr/left": "icr_left_y", "icr/right": "icr_right_y", "icr/body": "icr_body_y"}
@@ -67,6 +68,7 @@ class Run:
 @dataclass
 class _Collector:
     odom: list[tuple[int, float, float, float, float, float, float]] = field(default_factory=list)
+    wheel_odom: dict[int, tuple[float, float, float]] = field(default_factory=dict)
     scalars: dict[str, dict[int, float]] = field(default_factory=dict)
     commands: tuple[list[tuple[int, float]], list[tuple[int, float]]] = ((), ())  # type: ignore[assignment]
 
@@ -142,7 +144,7 @@ def _collect(
         scalars={name: {} for name in (*_SCALAR_TOPICS.values(), *_ICR_TOPICS.values())}
     )
     collector.commands = ([], [])
-    wanted = {f"{prefix}/odom"} | {
+    wanted = {f"{prefix}/odom", f"{prefix}/odom/wheel"} | {
         f"{prefix}/{name}" for name in (*_SCALAR_TOPICS, *_ICR_TOPICS, *_COMMAND_TOPICS)
     }
     connections = [connection for connection in reader.connections if connection.topic in wanted]
@@ -157,6 +159,10 @@ def _collect(
             yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
             collector.odom.append((timestamp, pose.position.x, pose.position.y, yaw,
                                    twist.linear.x, twist.linear.y, twist.angular.z))  # fmt: skip
+        elif name == "odom/wheel":
+            pose = message.pose.pose
+            yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
+            collector.wheel_odom[timestamp] = (pose.position.x, pose.position.y, yaw)
         elif name in _SCALAR_TOPICS:
             collector.scalars[_SCALAR_TOPICS[name]][timestamp] = message.data
         elif name in _ICR_TOPICS:
@@ -191,6 +197,10 @@ def _join(collector: _Collector) -> dict[str, FloatArray]:
         series[name] = np.array([values.get(stamp, math.nan) for stamp in stamps], dtype=float)
     for side, name in enumerate(("omega_left", "omega_right")):
         series[name] = _held(sorted(collector.commands[side]), stamps)
+    missing = (math.nan, math.nan, math.nan)
+    wheel = np.array([collector.wheel_odom.get(stamp, missing) for stamp in stamps], dtype=float)
+    series["wheel_x"], series["wheel_y"] = wheel[:, 0], wheel[:, 1]
+    series["wheel_yaw"] = np.unwrap(wheel[:, 2]) if np.isfinite(wheel).all() else wheel[:, 2]
     return series
 
 
@@ -210,6 +220,8 @@ class Summary:
     omega_left: float
     omega_right: float
     predicted: SteadyState | None
+    encoder_drift: float  # m, final position of odom/wheel from the truth (NaN if absent)
+    encoder_heading_error: float  # rad
 
 
 def steady_window(series: dict[str, FloatArray]) -> int:
@@ -252,6 +264,12 @@ def summarize(run: Run) -> Summary:
         omega_left=omega_left,
         omega_right=omega_right,
         predicted=predicted,
+        encoder_drift=float(
+            np.hypot(
+                series["wheel_x"][-1] - series["x"][-1], series["wheel_y"][-1] - series["y"][-1]
+            )
+        ),
+        encoder_heading_error=float(series["wheel_yaw"][-1] - series["yaw"][-1]),
     )
 
 
@@ -271,6 +289,8 @@ def format_summary(summary: Summary, bag: str) -> str:
         ("turn radius", "m", summary.turn_radius, predicted.turn_radius if predicted else None),
         ("track multiplier", "", summary.effective_track_multiplier,
          predicted.effective_track_multiplier if predicted else None),
+        ("encoder odom drift", "m", summary.encoder_drift, None),
+        ("encoder heading error", "rad", summary.encoder_heading_error, None),
     ]  # fmt: skip
     lines = [
         f"skidsteer_sim run {bag}",
@@ -305,8 +325,11 @@ def write_figures(run: Run, path: Path) -> Path:
     series = run.series
     figure, axes = plt.subplots(2, 2, figsize=(11, 8))
     trajectory, position, slips, skid = axes.flat
-    trajectory.plot(series["x"], series["y"])
+    trajectory.plot(series["x"], series["y"], label="odom (truth)")
+    if np.isfinite(series["wheel_x"]).any():
+        trajectory.plot(series["wheel_x"], series["wheel_y"], "--", label="odom/wheel (encoders)")
     trajectory.set(title="Trajectory", xlabel="X [m]", ylabel="Y [m]")
+    trajectory.legend(fontsize=8)
     trajectory.set_aspect("equal", adjustable="datalim")
     for name in ("x", "y", "yaw"):
         position.plot(

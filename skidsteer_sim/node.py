@@ -6,6 +6,7 @@ frames are the interface contract of DESIGN.md section 2.
 
 from __future__ import annotations
 
+import gc
 import math
 import signal
 import sys
@@ -18,20 +19,22 @@ import rclpy
 import yaml
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import PublisherEventCallbacks
-from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
+from skidsteer_sim.dynamics import wheel_forces
 from skidsteer_sim.observables import Observables
 from skidsteer_sim.parameters import (
     ModelParameters,
@@ -57,6 +60,7 @@ from skidsteer_sim.simulator import (
     initial_state,
     speed_limit,
 )
+from skidsteer_sim.wheel_odometry import WheelOdometry, wheel_speeds_for_twist
 
 NODE_NAME = "skidsteer_sim"
 PARAMETERS = parameters_of((ModelParameters, NodeParameters))
@@ -113,11 +117,14 @@ class SkidSteerSimNode(Node):
         self._command_topics = [
             self.resolve_topic_name(f"wheel_speed_cmd/{side}") for side in SIDES
         ]
+        twist_type = TwistStamped if config.cmd_vel_stamped else Twist
+        self._cmd_vel_topic = self.resolve_topic_name("cmd_vel")
         if self._scenario is None:
             for side in SIDES:
                 self.create_subscription(
                     Float64, f"wheel_speed_cmd/{side}", self._command_callback(side), 10
                 )
+            self.create_subscription(twist_type, "cmd_vel", self._cmd_vel_callback, 10)
         # Messages are built once and refilled each tick: constructing them costs more than
         # publishing them.  Frames and covariances change only with parameters.
         self._odom = Odometry()
@@ -125,6 +132,9 @@ class SkidSteerSimNode(Node):
         self._skid_msg = Float64()
         self._icr_msgs = (PointStamped(), PointStamped(), PointStamped())
         self._clock_msg = Clock()
+        self._wheel_odom_msg = Odometry()
+        self._joint_msg = JointState(name=list(config.wheel_joint_names))
+        self._wheel_odometry = WheelOdometry(config.initial_x, config.initial_y, config.initial_yaw)
         self._fill_static_fields(config)
         self._odom_pub = self._publisher(Odometry, "odom", 10)
         self._slip_pubs = [self._publisher(Float64, f"slip/{side}", 10) for side in SIDES]
@@ -133,6 +143,8 @@ class SkidSteerSimNode(Node):
             self._publisher(PointStamped, f"icr/{name}", 10) for name in ("left", "right", "body")
         ]
         self._diagnostics_pub = self._publisher(DiagnosticArray, "/diagnostics", 10)
+        self._wheel_odom_pub = self._publisher(Odometry, "odom/wheel", 10)
+        self._joint_pub = self._publisher(JointState, "joint_states", 10)
         self._clock_pub = self._publisher(Clock, "/clock", 10) if config.fast_mode else None
         self._recorder = self._open_bag(model, config) if config.bag_path else None
         self._tick_timer = (
@@ -150,6 +162,11 @@ class SkidSteerSimNode(Node):
         self._odom.child_frame_id = config.base_frame_id
         self._odom.pose.covariance = covariance(config.pose_covariance_diagonal)
         self._odom.twist.covariance = covariance(config.twist_covariance_diagonal)
+        wheel = self._wheel_odom_msg
+        wheel.header.frame_id = config.odom_frame_id
+        wheel.child_frame_id = config.base_frame_id
+        wheel.pose.covariance = self._odom.pose.covariance
+        wheel.twist.covariance = self._odom.twist.covariance
         for point in self._icr_msgs:
             point.header.frame_id = config.base_frame_id
 
@@ -174,6 +191,8 @@ class SkidSteerSimNode(Node):
     def _open_bag(self, model: ModelParameters, config: NodeParameters) -> BagWriterProcess:
         publishers = [
             self._odom_pub,
+            self._wheel_odom_pub,
+            self._joint_pub,
             *self._slip_pubs,
             self._skid_pub,
             *self._icr_pubs,
@@ -183,6 +202,12 @@ class SkidSteerSimNode(Node):
             publishers.append(self._clock_pub)
         topics = {publisher.topic_name: _type_name(publisher.msg_type) for publisher in publishers}
         topics.update(dict.fromkeys(self._command_topics, "std_msgs/msg/Float64"))
+        twist = (
+            "geometry_msgs/msg/TwistStamped"
+            if config.cmd_vel_stamped
+            else "geometry_msgs/msg/Twist"
+        )
+        topics[self._cmd_vel_topic] = twist
         parameters = {
             name: to_ros_value(getattr(model if table is ModelParameters else config, name))
             for name, (table, _declared) in PARAMETERS.items()
@@ -198,7 +223,9 @@ class SkidSteerSimNode(Node):
     def _reset(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         """~/reset: initial pose at rest, commands forgotten, numerical fault cleared."""
         fault = self._simulator.fault
-        self._simulator.reset(initial_state(self._config))
+        config = self._config
+        self._simulator.reset(initial_state(config))
+        self._wheel_odometry.reset(config.initial_x, config.initial_y, config.initial_yaw)
         self._commands.clear()
         response.success = True
         response.message = "reset to the initial pose at rest" + (
@@ -321,6 +348,30 @@ class SkidSteerSimNode(Node):
 
         return receive
 
+    def _cmd_vel_callback(self, message: Twist | TwistStamped) -> None:
+        """cmd_vel: no-slip inverse kinematics to both sides; the latest command wins."""
+        twist = message.twist if isinstance(message, TwistStamped) else message
+        model, config = self._simulator.model, self._config
+        speeds = wheel_speeds_for_twist(
+            twist.linear.x,
+            twist.angular.z,
+            wheel_radius=model.wheel_radius,
+            track=model.track_width * config.wheel_separation_multiplier,
+        )
+        now_ns = self._now_ns()
+        for side, omega in zip(SIDES, speeds, strict=True):
+            outcome = self._commands.receive(
+                side, omega, now_ns / _NS_PER_S, config.max_wheel_speed
+            )
+            if outcome != "accepted":
+                self._log.warn(
+                    f"cmd_vel: ({twist.linear.x!r} m/s, {twist.angular.z!r} rad/s) gives "
+                    f"{omega!r} rad/s on the {side} side: {outcome}",
+                    throttle_duration_sec=1.0,
+                )
+        if self._recorder is not None:
+            self._recorder.write(self._cmd_vel_topic, now_ns, serialize_message(message))
+
     @property
     def _period_ns(self) -> int:
         return round(self._config.tick_period * _NS_PER_S)
@@ -353,7 +404,11 @@ class SkidSteerSimNode(Node):
             return
         now_ns = self.get_clock().now().nanoseconds
         if self._anchor_ns is None:
-            self._start(now_ns)
+            # Tick 0 at this call's *scheduled* time, so the schedule has the timer's phase and
+            # the half-period rounding below absorbs jitter in both directions.
+            until_next = self._tick_timer.time_until_next_call() if self._tick_timer else None
+            scheduled = now_ns if until_next is None else now_ns + until_next - self._period_ns
+            self._start(min(now_ns, scheduled))
             return
         # Ticks due, rounded: timer jitter of up to half a period neither skips nor doubles one.
         due = (now_ns - self._anchor_ns + self._period_ns // 2) // self._period_ns
@@ -379,7 +434,15 @@ class SkidSteerSimNode(Node):
             return
         tick_start_ns = self._sim_time_ns()
         self._wheel_speeds = self._command_at(tick_start_ns)
-        self._simulator.tick(self._wheel_speeds, self._period_ns / _NS_PER_S)
+        duration = self._period_ns / _NS_PER_S
+        self._simulator.tick(self._wheel_speeds, duration)
+        if self._simulator.fault is None:
+            self._wheel_odometry.update(
+                *self._wheel_speeds,
+                duration,
+                wheel_radius=self._simulator.model.wheel_radius,
+                track=self._simulator.model.track_width * self._config.wheel_separation_multiplier,
+            )
         self._tick_index += 1
         self._publish_tick()
         scenario = self._scenario
@@ -409,11 +472,16 @@ class SkidSteerSimNode(Node):
     # -- publishing -----------------------------------------------------------------------
 
     def _publish(self, publisher: Any, message: Any, stamp_ns: int) -> None:
-        """Serialise once; publish the bytes and, when recording, write the same bytes."""
+        """Publish; when recording, serialise once and publish and record the same bytes.
+
+        Measured here: publish(Odometry) 15 us; serialize 19 us + publish of the bytes 3 us.
+        """
+        if self._recorder is None:
+            publisher.publish(message)
+            return
         data = serialize_message(message)
         publisher.publish(data)
-        if self._recorder is not None:
-            self._recorder.write(publisher.topic_name, stamp_ns, data)
+        self._recorder.write(publisher.topic_name, stamp_ns, data)
 
     def _publish_tick(self) -> None:
         """Publish odom, slips, skid, the three ICRs (and /clock) stamped with simulated time."""
@@ -451,9 +519,32 @@ class SkidSteerSimNode(Node):
             point.header.stamp = now
             point.point.x, point.point.y = seen.skid, icr_y
             self._publish(publisher, point, stamp_ns)
+        self._publish_wheels(now, stamp_ns)
         if stamp_ns >= self._next_diagnostics_ns:
             self._next_diagnostics_ns = stamp_ns + round(DIAGNOSTICS_PERIOD * _NS_PER_S)
             self._publish_diagnostics(stamp_ns, seen)
+
+    def _publish_wheels(self, now: Time, stamp_ns: int) -> None:
+        """joint_states (angle, speed, torque F_i r of wheels 1-4) and encoder odom/wheel."""
+        state, model = self._simulator.state, self._simulator.model
+        forces = wheel_forces(state.vx, state.vy, state.yaw_rate, *self._wheel_speeds, model)
+        left_angle, right_angle = self._simulator.wheel_angles
+        left_speed, right_speed = self._wheel_speeds
+        joints = self._joint_msg
+        joints.header.stamp = now
+        joints.position = [left_angle, left_angle, right_angle, right_angle]
+        joints.velocity = [left_speed, left_speed, right_speed, right_speed]
+        joints.effort = [force * model.wheel_radius for force in forces.longitudinal]
+        self._publish(self._joint_pub, joints, stamp_ns)
+        encoder, wheel = self._wheel_odometry, self._wheel_odom_msg
+        wheel.header.stamp = now
+        wheel.pose.pose.position.x = encoder.x
+        wheel.pose.pose.position.y = encoder.y
+        wheel.pose.pose.orientation.z = math.sin(0.5 * encoder.yaw)
+        wheel.pose.pose.orientation.w = math.cos(0.5 * encoder.yaw)
+        wheel.twist.twist.linear.x = encoder.linear
+        wheel.twist.twist.angular.z = encoder.angular
+        self._publish(self._wheel_odom_pub, wheel, stamp_ns)
 
     def _publish_diagnostics(self, stamp_ns: int, seen: Observables) -> None:
         """/diagnostics, once per DIAGNOSTICS_PERIOD of simulated time."""
@@ -505,16 +596,17 @@ def _type_name(message_type: Any) -> str:
     return f"{module[0]}/msg/{message_type.__name__}"
 
 
-def make_executor(fast_mode: bool) -> Executor:
-    """SingleThreadedExecutor for real-time pacing; in fast mode rclpy's EventsExecutor.
+def make_executor() -> Executor:
+    """The EventsExecutor of rclpy, chosen by measurement for both modes.
 
     Fast mode polls the executor once per tick (spin_once with zero timeout, so commands
-    and parameter requests are served between ticks).  Measured here: 145 us per poll for
-    the SingleThreadedExecutor, which rebuilds its wait set each time, 63 us for the
-    EventsExecutor.  Fast mode uses no timers, which sidesteps the EventsExecutor's known
-    timer problems on Jazzy.
+    and parameter requests are served between ticks): 145 us per poll for the
+    SingleThreadedExecutor, which rebuilds its wait set each time, 63 us for the
+    EventsExecutor.  Real-time mode, node CPU over 3 s: 12 % vs 8 % of a core at 100 Hz,
+    90 % vs 50 % at 1 kHz.  The loop always spins with a timeout and never shuts rclpy down
+    from a callback, which avoids the EventsExecutor's known hangs on Jazzy.
     """
-    return EventsExecutor() if fast_mode else SingleThreadedExecutor()
+    return EventsExecutor()
 
 
 def main(args: list[str] | None = None) -> int:
@@ -531,8 +623,12 @@ def main(args: list[str] | None = None) -> int:
     node = None
     try:
         node = SkidSteerSimNode()
-        executor = make_executor(node.fast_mode)
+        executor = make_executor()
         executor.add_node(node)
+        # Everything allocated so far (rclpy, numpy, scipy, ...) is permanent: keep the cyclic
+        # collector from walking it every few hundred ticks, which showed as p99 jitter.
+        gc.collect()
+        gc.freeze()
         timeout = 0.0 if node.fast_mode else SPIN_TIMEOUT
         while not stop.is_set() and not node.finished and rclpy.ok():
             executor.spin_once(timeout_sec=timeout)  # commands arrive between ticks

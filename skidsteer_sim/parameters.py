@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
-ParameterValue = float | int | bool | str | tuple[float, ...]
+ParameterValue = float | int | bool | str | tuple[float, ...] | tuple[str, ...]
 
 
 class ParameterError(ValueError):
@@ -119,10 +119,26 @@ class DeclaredParameter:
             return int(value)
         return float(value)
 
-    def _coerce_array(self, value: object) -> tuple[float, ...]:
+    @property
+    def is_string_array(self) -> bool:
+        """A tuple default of strings (ROS STRING_ARRAY) rather than of numbers."""
+        return (
+            isinstance(self.default, tuple)
+            and bool(self.default)
+            and isinstance(self.default[0], str)
+        )
+
+    def _coerce_array(self, value: object) -> tuple[float, ...] | tuple[str, ...]:
         if isinstance(value, str | bytes) or not hasattr(value, "__iter__"):
             raise self._error(value, self.spec.allowed())
         items = list(value)
+        if self.is_string_array:
+            valid = all(isinstance(item, str) and item for item in items) and len(
+                set(items)
+            ) == len(items)
+            if not valid or (self.spec.length is not None and len(items) != self.spec.length):
+                raise self._error(value, self.spec.allowed())
+            return tuple(items)
         numbers_only = all(
             isinstance(item, int | float) and not isinstance(item, bool) for item in items
         )
@@ -556,6 +572,35 @@ class NodeParameters:
             read_only=True,
         ),
     )
+
+    cmd_vel_stamped: bool = declare(
+        False,
+        ParameterSpec(
+            "",
+            "cmd_vel type: false = geometry_msgs/Twist (teleop tools), true = TwistStamped "
+            "(Jazzy's diff_drive_controller).",
+            kind="true or false",
+            read_only=True,
+        ),
+    )
+    wheel_separation_multiplier: float = declare(
+        1.0,
+        ParameterSpec(
+            "1",
+            "Multiplier on track_width used by the no-slip kinematics of cmd_vel and of the "
+            "encoder odometry odom/wheel, as diff_drive_controller's. 1 = kinematic; the slip "
+            "of a skid-steer calls for about 1 + L^2/W^2 (skidsteer_sim_track_table).",
+            minimum=0.0,
+            maximum=10.0,
+            minimum_exclusive=True,
+        ),
+    )
+    wheel_joint_names: tuple[str, ...] = declare(
+        ("front_left_wheel_joint", "rear_left_wheel_joint", "front_right_wheel_joint",
+         "rear_right_wheel_joint"),
+        ParameterSpec("", "Names of the wheel joints 1-4 (left-front, left-rear, right-front, "
+                      "right-rear) in joint_states, as the robot's URDF names them.",
+                      length=4, kind="4 distinct non-empty names", read_only=True))  # fmt: skip
 
     def __post_init__(self) -> None:
         validate_fields(self)

@@ -36,12 +36,14 @@ def descriptor(declared: DeclaredParameter) -> ParameterDescriptor:
     unit = f" Unit: {spec.unit}." if spec.unit else ""
     result = ParameterDescriptor(
         name=declared.name,
-        type=_ROS_TYPES[declared.kind],
+        type=ParameterType.PARAMETER_STRING_ARRAY
+        if declared.is_string_array
+        else _ROS_TYPES[declared.kind],
         description=f"{spec.description}{unit}",
         additional_constraints=f"allowed: {spec.allowed()}",
         read_only=spec.read_only,
     )
-    if spec.minimum is not None and spec.maximum is not None:
+    if spec.minimum is not None and spec.maximum is not None and not declared.is_string_array:
         if declared.kind is int:
             result.integer_range = [
                 IntegerRange(from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)

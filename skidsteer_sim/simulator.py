@@ -116,6 +116,7 @@ class Simulator:
     truncated_ticks: int = 0
     fault: str | None = None
     last_stats: TickStats = field(default_factory=lambda: TickStats(0, 0, False))
+    wheel_angles: tuple[float, float] = (0.0, 0.0)  # left, right, rad (the encoders)
 
     def tick(self, wheel_speeds: tuple[float, float], duration: float) -> TickStats:
         """Advance by ``duration`` seconds under constant ``wheel_speeds`` (unless halted)."""
@@ -123,6 +124,10 @@ class Simulator:
         if self.fault is not None:
             self.last_stats = TickStats(0, 0, False)
             return self.last_stats
+        self.wheel_angles = (
+            self.wheel_angles[0] + wheel_speeds[0] * duration,
+            self.wheel_angles[1] + wheel_speeds[1] * duration,
+        )
         candidate, self.last_stats = self.integrator.step(
             self.state, wheel_speeds, duration, self.model
         )
@@ -139,6 +144,7 @@ class Simulator:
         self.state = state
         self.integrator.reset()
         self.fault = None
+        self.wheel_angles = (0.0, 0.0)
 
     def observe(self, wheel_speeds: tuple[float, float]) -> Observables:
         """Slips, S and ICRs of the current state under ``wheel_speeds``."""

@@ -15,7 +15,7 @@ from skidsteer_sim.parameters import ModelParameters
 from skidsteer_sim.simulation import CommandProfile, simulate
 
 _RESIDUAL_TOLERANCE = 1e-9
-SETTLE_TIME = 30.0  # s from rest before the fallback root search
+SETTLE_TIME = 5.0  # s from rest before the root search (tyre time constants are < 0.1 s)
 
 
 class SteadyStateError(RuntimeError):
@@ -58,17 +58,19 @@ def solve_steady_state(
 ) -> SteadyState:
     """Solve d(vx, vy, yaw_rate)/dt = 0 (scipy.optimize.root) and derive the diagnostics.
 
-    The root search starts from the kinematic guess; where it fails (beyond the peak slip the
-    law is not smooth), from the state the robot reaches after :data:`SETTLE_TIME` s from rest.
+    Beyond the peak slip the friction law can have several equilibria for the same wheel
+    speeds (e.g. 1.8/8.2 rad/s: the inner side sliding, or the outer side spinning); the one
+    returned is the one the robot reaches from rest: the root search starts from the state
+    after :data:`SETTLE_TIME` s from rest, and from the kinematic guess only if that fails.
     """
     model = params if params is not None else ModelParameters()
-    vx_guess, yaw_rate_guess = kinematic_guess(omega_left, omega_right, model)
+    profile = CommandProfile.constant(SETTLE_TIME, omega_left, omega_right)
+    settled = simulate(profile, model).final_state()
     try:
-        return _solve_from(vx_guess, 0.0, yaw_rate_guess, omega_left, omega_right, model)
-    except SteadyStateError:
-        profile = CommandProfile.constant(SETTLE_TIME, omega_left, omega_right)
-        settled = simulate(profile, model).final_state()
         return _solve_from(settled.vx, settled.vy, settled.yaw_rate, omega_left, omega_right, model)
+    except SteadyStateError:
+        vx_guess, yaw_rate_guess = kinematic_guess(omega_left, omega_right, model)
+        return _solve_from(vx_guess, 0.0, yaw_rate_guess, omega_left, omega_right, model)
 
 
 def _solve_from(

@@ -142,6 +142,13 @@ def test_numerical_guard_reports_error_keeps_finite_state_and_recovers_on_reset(
         executor.spin_until_future_complete(error, timeout_sec=30.0)
         assert error.done(), simulator.output()
         assert "numerical guard" in error.result().message
+        # Halted, the node keeps publishing its last good state; collect some of it (the
+        # fault can precede the discovery of the odom subscription).
+        published: Future = Future()
+        node.create_timer(
+            0.01, lambda: len(odometry) > 20 and not published.done() and published.set_result(True)
+        )
+        executor.spin_until_future_complete(published, timeout_sec=30.0)
         limit = 2 * 0.08 * 100.0 + 1.0
         assert odometry and all(math.isfinite(m.twist.twist.angular.z) for m in odometry)
         assert all(
@@ -296,9 +303,9 @@ def test_same_scenario_twice_gives_bit_identical_odometry_and_bags(tmp_path: Pat
     _record_fast(first, "accelerate_brake")
     _record_fast(second, "accelerate_brake")
     one = _canonical(first)
-    # Every topic of 801 ticks, 9 diagnostics, and both command inputs at each change: the
+    # Ten topics of 801 ticks, 9 diagnostics, and both command inputs at each change: the
     # 200 ticks of the ramp, the cruise and the brake.
-    assert len(one) == 8 * 801 + 9 + 2 * 202
+    assert len(one) == 10 * 801 + 9 + 2 * 202
     assert one == _canonical(second)  # every field of every message, bit for bit
     batch = simulate(load_scenario(SCENARIOS / "accelerate_brake.yaml").profile)
     recorded = odom_states(read_bag(first))

@@ -5,6 +5,7 @@ Both print their figures; the bounds asserted are stated in each test.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -15,10 +16,10 @@ from typing import Any
 
 import pytest
 import yaml
+from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.task import Future
-from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64
 
 from skidsteer_sim.testing import SimulatorProcess, executable_path, ros_environment
@@ -54,29 +55,40 @@ def test_one_hour_of_simulated_time_with_recording(tmp_path: Path, ros_domain_id
     scenario.write_text("units: rpm\nsegments:\n  - {duration: 3600, left: 60, right: 120}\n")
     bag = tmp_path / "hour"
     command = [
-        executable_path(), "--ros-args", "-p", f"scenario_file:={scenario}", "-p", "fast_mode:=true",
+        executable_path(), "--ros-args", "-p", f"scenario_file:={scenario}",
+        "-p", "fast_mode:=true",
         "-p", "shutdown_after_scenario:=true", "-p", f"bag_path:={bag}",
     ]  # fmt: skip
     started = time.monotonic()
-    process = subprocess.Popen(command, env=ros_environment(ros_domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    process = subprocess.Popen(
+        command,
+        env=ros_environment(ros_domain_id),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     samples: list[tuple[float, float]] = []
     while process.poll() is None:
         samples.append((time.monotonic() - started, rss_mb(process.pid)))
-        try:
+        with contextlib.suppress(subprocess.TimeoutExpired):
             process.wait(timeout=2.0)  # sampling period, not a synchronisation
-        except subprocess.TimeoutExpired:
-            pass
     output = process.stdout.read() if process.stdout else ""
     wall = time.monotonic() - started
     assert process.returncode == 0, output
     metadata = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    counts = {item["topic_metadata"]["name"]: item["message_count"] for item in metadata["topics_with_message_count"]}
-    assert counts["/odom"] == 360001 and counts["/clock"] == 360001 and counts["/diagnostics"] == 3601
+    counts = {
+        item["topic_metadata"]["name"]: item["message_count"]
+        for item in metadata["topics_with_message_count"]
+    }
+    assert (
+        counts["/odom"] == 360001 and counts["/clock"] == 360001 and counts["/diagnostics"] == 3601
+    )
     settled = [rss for elapsed, rss in samples if elapsed > 10.0]
     growth = max(settled) - settled[0]
     size = sum(path.stat().st_size for path in bag.iterdir()) / 2**20
     print(f"\n1 h simulated in {wall:.0f} s (RTF {3600 / wall:.1f}); bag {size:.0f} MiB, "
-          f"{metadata['message_count']} messages; RSS node+writer {settled[0]:.0f} -> {max(settled):.0f} MB")  # fmt: skip
+          f"{metadata['message_count']} messages; "
+          f"RSS node+writer {settled[0]:.0f} -> {max(settled):.0f} MB")  # fmt: skip
     assert growth < MEMORY_BOUND_MB
 
 
@@ -87,7 +99,9 @@ FLOODER = textwrap.dedent(
     from std_msgs.msg import Float64
     rclpy.init()
     node = rclpy.create_node("flooder")
-    publishers = [node.create_publisher(Float64, f"/wheel_speed_cmd/{side}", 10) for side in ("left", "right")]
+    publishers = [
+        node.create_publisher(Float64, f"/wheel_speed_cmd/{s}", 10) for s in ("left", "right")
+    ]
     low, high = Float64(data=5.0), Float64(data=10.0)
     period, start = 1e-4, time.monotonic()
     sent, deadline = 0, start + float(sys.argv[1])
@@ -143,11 +157,16 @@ def test_command_flood_grows_no_queue_and_no_latency(ros_domain_id: int, ros_con
         output, _ = flooder.communicate(timeout=60)
         executor.shutdown()
         node.destroy_node()
-        figures = dict(line.split() for line in output.splitlines() if line.split()[:1] in (["rate"], ["switch"]))
+        figures = dict(
+            line.split()
+            for line in output.splitlines()
+            if line.split()[:1] in (["rate"], ["switch"])
+        )
         assert responded.done(), simulator.output()
         latency = responded.result() - float(figures["switch"])
         rate = float(figures["rate"])
-        print(f"\nflood: {rate:.0f} Hz per topic for 10 s; command->slip latency {latency * 1e3:.1f} ms; "
+        print(f"\nflood: {rate:.0f} Hz per topic for 10 s; "
+              f"command->slip latency {latency * 1e3:.1f} ms; "
               f"RSS {before:.0f} -> {after:.0f} MB")  # fmt: skip
         assert rate > 5000.0  # the flooder really flooded (10 kHz asked; Python may fall short)
         assert latency < 0.05  # no backlog: a queue of 10 s of commands would take seconds

@@ -79,3 +79,14 @@ def test_reduced_model_steady_state_keeps_its_skid() -> None:
     steady = solve_steady_state(rpm(60), rpm(120), params)
     assert steady.skid == pytest.approx(0.03)
     assert steady.vy == pytest.approx(-0.03 * steady.yaw_rate)
+
+
+def test_the_equilibrium_reached_from_rest_is_returned() -> None:
+    # Two equilibria for these wheel speeds: inner side sliding, or outer side spinning.
+    from skidsteer_sim.simulation import CommandProfile, simulate  # noqa: PLC0415
+
+    left, right = 1.775, 8.225
+    run = simulate(CommandProfile.constant(15.0, left, right))
+    steady = solve_steady_state(left, right)
+    assert steady.yaw_rate == pytest.approx(run.yaw_rate[-1], abs=1e-6)
+    assert steady.slip_right > ModelParameters().peak_slip  # the outer side spins

@@ -1,0 +1,159 @@
+"""``skidsteer_sim_track_table``: the wheel_separation_multiplier a skid-steer robot needs.
+
+Sweeps turn commands at a fixed mean rim speed, from a gentle arc to a spin in place, with the
+steady-state solver, and prints (and optionally plots) for each: the steady slips, S, the turn
+radius and the effective-track multiplier r (omega_r - omega_l) / W over the actual yaw rate —
+the factor diff-drive odometry (``wheel_separation_multiplier``) must apply for that turn.
+For gentle turns in the linear friction range it tends to 1 + L^2/W^2, which is where the
+hand-tuned 1.45-1.875 of real skid-steer configurations come from (L/W of 0.67-0.94).
+Reads the robot from a params file (``--params-file``, ROS form) or uses the defaults.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from skidsteer_sim.parameters import (
+    ModelParameters,
+    ParameterError,
+    declared_parameters,
+    from_mapping,
+)
+from skidsteer_sim.steady_state import SteadyState, SteadyStateError, solve_steady_state
+
+DEFAULT_RATIOS = (0.02, 0.05, 0.1, 0.2, 0.33, 0.5, 0.75, 1.0, 1.5, 2.0)
+
+
+def model_from_params_file(path: Path) -> ModelParameters:
+    """The model parameters of a ROS params file (``/**`` or any node's ros__parameters)."""
+    document: Any = yaml.safe_load(path.read_text())
+    sections = [
+        node["ros__parameters"]
+        for node in document.values()
+        if isinstance(node, dict) and "ros__parameters" in node
+    ]
+    if not sections:
+        raise ParameterError(f"{path}: no ros__parameters section")
+    names = {item.name for item in declared_parameters(ModelParameters)}
+    values = {name: value for name, value in sections[0].items() if name in names}
+    return from_mapping(ModelParameters, values)
+
+
+def sweep(
+    params: ModelParameters, *, mean_rim_speed: float, ratios: tuple[float, ...] = DEFAULT_RATIOS
+) -> list[tuple[float, SteadyState | None]]:
+    """Steady states for omega_l,r = (1 -/+ k) v / r over the differential ratios k.
+
+    k = (omega_r - omega_l) / (omega_r + omega_l): 0 is straight, 1 a pivot about the stopped
+    left side, beyond 1 the left side turns backwards, and a spin in place has k -> infinity.
+    """
+    mean = mean_rim_speed / params.wheel_radius
+    rows: list[tuple[float, SteadyState | None]] = []
+    for ratio in ratios:
+        try:
+            rows.append((ratio, solve_steady_state(mean * (1 - ratio), mean * (1 + ratio), params)))
+        except SteadyStateError:
+            rows.append((ratio, None))
+    return rows
+
+
+def format_table(
+    params: ModelParameters, rows: list[tuple[float, SteadyState | None]], speed: float
+) -> str:
+    """The sweep as a text table."""
+    geometric = 1.0 + params.wheelbase**2 / params.track_width**2
+    lines = [
+        f"Effective track multiplier, W = {params.track_width:g} m, L = {params.wheelbase:g} m, "
+        f"K = {params.friction_stiffness:g}, peak slip {params.peak_slip:g}, "
+        f"law '{params.tyre_force_law}', mean rim speed {speed:g} m/s",
+        f"gentle-turn limit 1 + L^2/W^2 = {geometric:.3f}",
+        f"{'k':>5} {'omega_l':>8} {'omega_r':>8} {'slip_l':>8} {'slip_r':>8} {'S [mm]':>8} "
+        f"{'radius':>8} {'multiplier':>10}",
+    ]
+    mean = speed / params.wheel_radius
+    for ratio, steady in rows:
+        left, right = mean * (1 - ratio), mean * (1 + ratio)
+        if steady is None:
+            lines.append(f"{ratio:>5.2f} {left:>8.3f} {right:>8.3f}  (no steady state found)")
+            continue
+        slips = f"{steady.slip_left:>8.4f} {steady.slip_right:>8.4f}"
+        geometry = f"{steady.skid * 1000:>8.2f} {steady.turn_radius:>8.3f}"
+        multiplier = f"{steady.effective_track_multiplier:>10.3f}"
+        lines.append(f"{ratio:>5.2f} {left:>8.3f} {right:>8.3f} {slips} {geometry} {multiplier}")
+    return "\n".join(lines)
+
+
+def plot(params: ModelParameters, rows: list[tuple[float, SteadyState | None]], path: Path) -> Path:
+    """Multiplier and slips against the differential ratio k."""
+    import matplotlib  # noqa: PLC0415
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    valid = [(ratio, steady) for ratio, steady in rows if steady is not None]
+    ratios = np.array([ratio for ratio, _ in valid])
+    figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    left.plot(ratios, [s.effective_track_multiplier for _, s in valid], "o-")
+    left.axhline(
+        1 + params.wheelbase**2 / params.track_width**2, ls=":", color="grey", label="1 + L²/W²"
+    )
+    left.set(
+        xlabel="k = (ω_r − ω_l)/(ω_r + ω_l)", ylabel="wheel_separation_multiplier", xscale="log"
+    )
+    left.legend()
+    right.plot(ratios, [s.slip_left for _, s in valid], "o-", label="slip left")
+    right.plot(ratios, [s.slip_right for _, s in valid], "o-", label="slip right")
+    right.set(xlabel="k", ylabel="steady slip", xscale="log")
+    right.legend()
+    for axis in (left, right):
+        axis.grid(True, alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    """CLI entry point."""
+    parser = argparse.ArgumentParser(
+        prog="skidsteer_sim_track_table", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument(
+        "--params-file", type=Path, help="ROS params file of the robot (default: defaults)"
+    )
+    parser.add_argument(
+        "--speed", type=float, default=0.5, help="mean rim speed, m/s (default 0.5)"
+    )
+    parser.add_argument("--plot", type=Path, help="write the figure to this PNG")
+    arguments = parser.parse_args(argv)
+    try:
+        params = (
+            model_from_params_file(arguments.params_file)
+            if arguments.params_file
+            else ModelParameters()
+        )
+    except (OSError, ParameterError, yaml.YAMLError) as error:
+        print(f"skidsteer_sim_track_table: {error}", file=sys.stderr)
+        return 1
+    if not (math.isfinite(arguments.speed) and arguments.speed > 0):
+        print(
+            f"skidsteer_sim_track_table: --speed {arguments.speed} is invalid: allowed is > 0",
+            file=sys.stderr,
+        )
+        return 1
+    rows = sweep(params, mean_rim_speed=arguments.speed)
+    print(format_table(params, rows, arguments.speed))
+    if arguments.plot:
+        print(f"wrote {plot(params, rows, arguments.plot)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,216 @@
+"""What ROS users plug in: cmd_vel, joint_states, encoder odometry, the track table."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+from pathlib import Path
+
+import pytest
+from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
+from ros_harness import harness
+from skidsteer_sim.analysis import read_run, summarize
+from skidsteer_sim.parameters import ModelParameters
+from skidsteer_sim.simulation import rpm
+from skidsteer_sim.steady_state import solve_steady_state
+from skidsteer_sim.testing import executable_path, next_domain_id, ros_environment
+from skidsteer_sim.track_table import main as track_table
+from skidsteer_sim.track_table import sweep
+from skidsteer_sim.wheel_odometry import (
+    WheelOdometry,
+    twist_for_wheel_speeds,
+    wheel_speeds_for_twist,
+)
+
+pytestmark = pytest.mark.ros
+RESOURCES = Path(__file__).parent / "resources"
+SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
+
+
+def test_inverse_kinematics_round_trip() -> None:
+    left, right = wheel_speeds_for_twist(0.5, 1.2, wheel_radius=0.08, track=0.43 * 1.4)
+    assert (left, right) == pytest.approx(
+        ((0.5 - 0.6 * 0.43 * 1.4) / 0.08, (0.5 + 0.6 * 0.43 * 1.4) / 0.08)
+    )
+    assert twist_for_wheel_speeds(
+        left, right, wheel_radius=0.08, track=0.43 * 1.4
+    ) == pytest.approx((0.5, 1.2))
+
+
+def test_wheel_odometry_integrates_arcs_exactly() -> None:
+    odometry = WheelOdometry()
+    omega = 2 * math.pi / 10.0  # a full circle in 10 s
+    left, right = wheel_speeds_for_twist(1.0, omega, wheel_radius=0.1, track=0.5)
+    for _ in range(1000):
+        odometry.update(left, right, 0.01, wheel_radius=0.1, track=0.5)
+    assert (odometry.x, odometry.y) == pytest.approx((0.0, 0.0), abs=1e-9)
+    assert odometry.yaw == pytest.approx(2 * math.pi)
+
+
+def test_cmd_vel_twist_drives_by_inverse_kinematics_and_joint_states_follow() -> None:
+    with harness() as h:
+        h.listen()
+        joints: list[JointState] = []
+        h.node.create_subscription(JointState, "/joint_states", joints.append, 100)
+        h.add_simulator(parameter_overrides=[Parameter("wheel_separation_multiplier", value=1.5)])
+        h.wait_for_messages("/odom", 1)
+        publisher = h.node.create_publisher(Twist, "/cmd_vel", 10)
+        command = Twist()
+        command.linear.x, command.angular.z = 0.4, 0.8
+        h.node.create_timer(0.05, lambda: publisher.publish(command))
+        h.wait_for_sim_time(1.5)
+        expected = wheel_speeds_for_twist(0.4, 0.8, wheel_radius=0.08, track=0.43 * 1.5)
+        last = joints[-1]
+        assert list(last.name) == [
+            "front_left_wheel_joint",
+            "rear_left_wheel_joint",
+            "front_right_wheel_joint",
+            "rear_right_wheel_joint",
+        ]
+        assert list(last.velocity) == pytest.approx(
+            [expected[0], expected[0], expected[1], expected[1]]
+        )
+        steady = solve_steady_state(*expected)
+        assert h.received["/odom"][-1].twist.twist.angular.z == pytest.approx(
+            steady.yaw_rate, abs=1e-4
+        )
+        # position = integrated wheel angle; effort = F_i r, opposite on the two sides in a turn
+        duration = (last.header.stamp.sec - joints[0].header.stamp.sec) + 1e-9 * (
+            last.header.stamp.nanosec - joints[0].header.stamp.nanosec
+        )
+        assert last.position[2] == pytest.approx(expected[1] * duration, rel=0.05)
+        assert last.effort[0] < 0.0 < last.effort[2]
+        assert abs(last.effort[0]) < 0.08 * ModelParameters().normal_load
+
+
+def test_cmd_vel_stamped_and_the_latest_interface_wins() -> None:
+    with harness() as h:
+        h.listen()
+        joints: list[JointState] = []
+        h.node.create_subscription(JointState, "/joint_states", joints.append, 100)
+        h.add_simulator(
+            parameter_overrides=[
+                Parameter("cmd_vel_stamped", value=True),
+                Parameter("cmd_timeout", value=0.0),
+            ]
+        )
+        h.wait_for_messages("/odom", 1)
+        publisher = h.node.create_publisher(TwistStamped, "/cmd_vel", 10)
+        stamped = TwistStamped()
+        stamped.twist.linear.x = 0.4
+        publisher.publish(stamped)
+        h.wait_for_sim_time(0.3)
+        assert list(joints[-1].velocity) == pytest.approx([5.0] * 4)
+        h.command(2.0, 3.0)  # per-side topics now
+        h.wait_for_sim_time(0.6)
+        assert list(joints[-1].velocity) == pytest.approx([2.0, 2.0, 3.0, 3.0])
+        publisher.publish(stamped)  # and cmd_vel again
+        h.wait_for_sim_time(0.9)
+        assert list(joints[-1].velocity) == pytest.approx([5.0] * 4)
+
+
+def test_watchdog_covers_cmd_vel() -> None:
+    with harness() as h:
+        h.listen()
+        h.add_simulator(parameter_overrides=[Parameter("cmd_timeout", value=0.2)])
+        h.wait_for_messages("/odom", 1)
+        publisher = h.node.create_publisher(Twist, "/cmd_vel", 10)
+        command = Twist()
+        command.linear.x = 0.5
+        publisher.publish(command)
+        h.wait_for_sim_time(0.15)
+        assert h.received["/odom"][-1].twist.twist.linear.x > 0.2
+        h.wait_for_sim_time(1.5)
+        assert abs(h.received["/odom"][-1].twist.twist.linear.x) < 1e-3
+
+
+def test_encoder_odometry_drifts_unless_the_multiplier_is_the_slip_one() -> None:
+    wheels = (rpm(60), rpm(120))
+    steady = solve_steady_state(*wheels)
+    rates = {}
+    for multiplier in (1.0, steady.effective_track_multiplier):
+        with harness() as h:
+            h.listen()
+            from nav_msgs.msg import Odometry  # noqa: PLC0415
+
+            encoder: list[Odometry] = []
+            h.node.create_subscription(Odometry, "/odom/wheel", encoder.append, 100)
+            h.add_simulator(
+                parameter_overrides=[
+                    Parameter("wheel_separation_multiplier", value=multiplier),
+                    Parameter("cmd_timeout", value=0.0),
+                ]
+            )
+            h.wait_for_messages("/odom", 1)
+            h.command(*wheels)
+            h.wait_for_sim_time(1.0)
+            assert (
+                encoder[-1].header.frame_id == "odom" and encoder[-1].child_frame_id == "base_link"
+            )
+            rates[multiplier] = encoder[-1].twist.twist.angular.z
+    assert rates[1.0] == pytest.approx(0.08 * (wheels[1] - wheels[0]) / 0.43)  # kinematic: too fast
+    assert rates[1.0] > 1.4 * steady.yaw_rate
+    assert rates[steady.effective_track_multiplier] == pytest.approx(steady.yaw_rate, rel=1e-9)
+
+
+def test_analysis_shows_encoder_drift(tmp_path: Path) -> None:
+    bag = tmp_path / "turn"
+    command = [
+        executable_path(), "--ros-args",
+        "-p", f"scenario_file:={SCENARIOS / 'paper_left_turn.yaml'}",
+        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true", "-p", f"bag_path:={bag}",
+    ]  # fmt: skip
+    result = subprocess.run(
+        command,
+        env=ros_environment(next_domain_id()),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    run = read_run(bag)
+    summary = summarize(run)
+    steady = solve_steady_state(rpm(60), rpm(120))
+    kinematic_rate = 0.08 * (rpm(120) - rpm(60)) / 0.43
+    heading_error = (kinematic_rate - steady.yaw_rate) * 20.0  # the encoders over-count the turn
+    assert summary.encoder_heading_error == pytest.approx(heading_error, rel=0.02)
+    assert summary.encoder_drift > 0.5  # metres off after 20 s
+
+
+def test_track_table_shows_the_geometric_multiplier(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    rows = sweep(ModelParameters(), mean_rim_speed=0.5)
+    gentle = rows[0][1]
+    assert gentle is not None
+    assert gentle.effective_track_multiplier == pytest.approx(1 + 0.28**2 / 0.43**2, rel=2e-3)
+    assert (
+        track_table(
+            [
+                "--params-file",
+                str(RESOURCES / "custom_robot.yaml"),
+                "--plot",
+                str(tmp_path / "t.png"),
+            ]
+        )
+        == 0
+    )
+    output = capsys.readouterr().out
+    assert "1 + L^2/W^2 = 1.424" in output and (tmp_path / "t.png").exists()
+    assert track_table(["--speed", "-1"]) == 1
+
+
+def test_joint_names_from_parameters() -> None:
+    names = ["wl1", "wl2", "wr1", "wr2"]
+    with harness() as h:
+        joints: list[JointState] = []
+        h.node.create_subscription(JointState, "/joint_states", joints.append, 100)
+        h.add_simulator(parameter_overrides=[Parameter("wheel_joint_names", value=names)])
+        assert h.spin_until(lambda: bool(joints))
+        assert list(joints[-1].name) == names
+        assert list(joints[-1].position) == [0.0] * 4 and list(joints[-1].effort) == [0.0] * 4
+        assert all(isinstance(value, float) for value in joints[-1].velocity)
