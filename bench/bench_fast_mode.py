@@ -12,11 +12,10 @@ from __future__ import annotations
 import argparse
 import re
 import statistics
-import subprocess
 import tempfile
 from pathlib import Path
 
-from skidsteer_sim.testing import executable_path, next_domain_id, ros_environment
+from skidsteer_sim.testing import play_scenario
 
 SCENARIO = Path(__file__).resolve().parent.parent / "config" / "scenarios" / "paper_left_turn.yaml"
 SIMULATED = 20.0
@@ -25,20 +24,8 @@ TICKS = 2000
 
 def one_run(bag: Path | None) -> float:
     """Real-time factor of one fast-mode run of the scenario."""
-    command = [
-        executable_path(), "--ros-args", "-p", f"scenario_file:={SCENARIO}",
-        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true",
-    ]  # fmt: skip
-    if bag is not None:
-        command += ["-p", f"bag_path:={bag}"]
-    result = subprocess.run(
-        command,
-        env=ros_environment(next_domain_id()),
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=True,
-    )
+    result = play_scenario(SCENARIO, bag=bag)
+    result.check_returncode()
     match = re.search(r"real-time factor ([0-9.]+)", result.stdout + result.stderr)
     if match is None:
         raise RuntimeError(

@@ -76,6 +76,35 @@ def ros_value(value: object) -> str:
     return str(value)
 
 
+def play_scenario(
+    scenario: str | os.PathLike[str],
+    *,
+    bag: str | os.PathLike[str] | None = None,
+    domain_id: int | None = None,
+    arguments: tuple[str, ...] = (),
+    timeout: float = 300.0,
+) -> subprocess.CompletedProcess[str]:
+    """Run ``skidsteer_sim_node`` on a scenario file in fast mode until its end.
+
+    With ``bag`` the run is recorded there.  Returns the finished process (output captured).
+    """
+    command = [
+        executable_path(), "--ros-args", "-p", f"scenario_file:={scenario}",
+        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true",
+    ]  # fmt: skip
+    if bag is not None:
+        command += ["-p", f"bag_path:={bag}"]
+    environment = ros_environment(next_domain_id() if domain_id is None else domain_id)
+    return subprocess.run(
+        [*command, *arguments],
+        env=environment,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+
+
 class SimulatorProcess:
     """``skidsteer_sim_node`` run as a user runs it, with its own domain and namespace."""
 

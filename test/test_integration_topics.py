@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -16,7 +15,7 @@ from skidsteer_sim.analysis import read_run, summarize
 from skidsteer_sim.parameters import ModelParameters
 from skidsteer_sim.simulation import rpm
 from skidsteer_sim.steady_state import solve_steady_state
-from skidsteer_sim.testing import executable_path, next_domain_id, ros_environment
+from skidsteer_sim.testing import play_scenario
 from skidsteer_sim.track_table import main as track_table
 from skidsteer_sim.track_table import sweep
 from skidsteer_sim.wheel_odometry import (
@@ -158,19 +157,7 @@ def test_encoder_odometry_drifts_unless_the_multiplier_is_the_slip_one() -> None
 
 def test_analysis_shows_encoder_drift(tmp_path: Path) -> None:
     bag = tmp_path / "turn"
-    command = [
-        executable_path(), "--ros-args",
-        "-p", f"scenario_file:={SCENARIOS / 'paper_left_turn.yaml'}",
-        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true", "-p", f"bag_path:={bag}",
-    ]  # fmt: skip
-    result = subprocess.run(
-        command,
-        env=ros_environment(next_domain_id()),
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    result = play_scenario(SCENARIOS / "paper_left_turn.yaml", bag=bag, timeout=120)
     assert result.returncode == 0, result.stderr
     run = read_run(bag)
     summary = summarize(run)

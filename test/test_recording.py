@@ -26,7 +26,13 @@ from skidsteer_sim.analysis import main as analyze
 from skidsteer_sim.recording import BagRecorder
 from skidsteer_sim.simulation import rpm
 from skidsteer_sim.steady_state import solve_steady_state
-from skidsteer_sim.testing import SimulatorProcess, executable_path, next_domain_id, ros_environment
+from skidsteer_sim.testing import (
+    SimulatorProcess,
+    executable_path,
+    next_domain_id,
+    play_scenario,
+    ros_environment,
+)
 
 pytestmark = pytest.mark.ros
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
@@ -43,23 +49,9 @@ TICK_TOPICS = (
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 
-def record(
-    bag: Path, domain_id: int, scenario: str, *extra: str
-) -> subprocess.CompletedProcess[str]:
+def record(bag: Path, scenario: str, *extra: str) -> subprocess.CompletedProcess[str]:
     """Play a shipped scenario in fast mode into ``bag``; the node exits at its end."""
-    command = [
-        executable_path(), "--ros-args", "-p", f"scenario_file:={SCENARIOS / scenario}.yaml",
-        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true", "-p", f"bag_path:={bag}",
-        *extra,
-    ]  # fmt: skip
-    return subprocess.run(
-        command,
-        env=ros_environment(domain_id),
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    return play_scenario(SCENARIOS / f"{scenario}.yaml", bag=bag, arguments=extra, timeout=120)
 
 
 def rosbags_messages(bag: Path) -> dict[str, list[tuple[int, Any]]]:
@@ -76,7 +68,7 @@ def rosbags_messages(bag: Path) -> dict[str, list[tuple[int, Any]]]:
 @pytest.fixture(scope="module")
 def paper_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     bag = tmp_path_factory.mktemp("bags") / "paper_left_turn"
-    result = record(bag, next_domain_id(), "paper_left_turn")
+    result = record(bag, "paper_left_turn")
     assert result.returncode == 0, result.stdout + result.stderr
     return bag
 
@@ -147,7 +139,7 @@ def test_analysis_matches_the_dynamics_core(
 
 def test_sqlite3_storage(tmp_path: Path) -> None:
     bag = tmp_path / "sqlite_run"
-    result = record(bag, next_domain_id(), "straight", "-p", "bag_storage:=sqlite3")
+    result = record(bag, "straight", "-p", "bag_storage:=sqlite3")
     assert result.returncode == 0, result.stderr
     assert (bag / "sqlite_run.db3").exists()
     messages = rosbags_messages(bag)
@@ -157,7 +149,7 @@ def test_sqlite3_storage(tmp_path: Path) -> None:
 
 def test_scenario_segment_boundaries_at_the_right_simulated_times(tmp_path: Path) -> None:
     bag = tmp_path / "accelerate_brake"
-    assert record(bag, next_domain_id(), "accelerate_brake").returncode == 0
+    assert record(bag, "accelerate_brake").returncode == 0
     series = read_run(bag).series
     time_axis, left = series["time"], series["omega_left"]
 
@@ -173,7 +165,7 @@ def test_scenario_segment_boundaries_at_the_right_simulated_times(tmp_path: Path
 
 def test_existing_bag_path_is_refused(paper_bag: Path) -> None:
     before = (paper_bag / "metadata.yaml").read_text()
-    result = record(paper_bag, next_domain_id(), "straight")
+    result = record(paper_bag, "straight")
     assert result.returncode == 2
     assert f"bag_path '{paper_bag}' exists already" in result.stderr
     assert (paper_bag / "metadata.yaml").read_text() == before

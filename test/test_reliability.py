@@ -25,7 +25,7 @@ from std_srvs.srv import Trigger
 from ros_harness import harness
 from skidsteer_sim.scenario import load_scenario
 from skidsteer_sim.simulation import rpm, simulate
-from skidsteer_sim.testing import SimulatorProcess, executable_path, next_domain_id, ros_environment
+from skidsteer_sim.testing import SimulatorProcess, play_scenario
 
 pytestmark = pytest.mark.ros
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
@@ -263,18 +263,7 @@ def test_late_ticks_under_a_cpu_hog_skip_no_physics(
 
 
 def _record_fast(bag: Path, scenario: str) -> None:
-    command = [
-        executable_path(), "--ros-args", "-p", f"scenario_file:={SCENARIOS / scenario}.yaml",
-        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true", "-p", f"bag_path:={bag}",
-    ]  # fmt: skip
-    result = subprocess.run(
-        command,
-        env=ros_environment(next_domain_id()),
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    result = play_scenario(SCENARIOS / f"{scenario}.yaml", bag=bag, timeout=120)
     assert result.returncode == 0, result.stderr
 
 

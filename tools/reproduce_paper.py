@@ -179,7 +179,7 @@ def main() -> None:
         "d_left_l": fmt(left.slip_left + PAPER_SLIP), "d_left_r": fmt(left.slip_right - PAPER_SLIP),
         "d_right_l": fmt(right.slip_left - PAPER_SLIP), "d_right_r": fmt(right.slip_right + PAPER_SLIP),
         "skid_mm": f"{left.skid * 1000:.2f}", "skid_right_mm": f"{right.skid * 1000:.2f}",
-        "skid_dropped": f"{left_dropped.skid * 1000:.3f}",
+        "skid_dropped": f"{abs(left_dropped.skid) * 1000:.3f}",
         "radius": f"{left.turn_radius:.4f}", "yaw_rate": f"{left.yaw_rate:.4f}",
         "vx": f"{left.vx:.4f}", "multiplier": f"{left.effective_track_multiplier:.3f}",
         "radius_dropped": f"{left_dropped.turn_radius:.4f}",
