@@ -63,7 +63,7 @@ def main() -> None:
         spread = f"{min(values):>7.1f} {max(values):>7.1f}"
         print(f"{name:<26} {median:>10.1f} {spread} {median / baseline:>6.2f} {per_tick:>13.0f}")
     cost = SIMULATED / statistics.median(factors["with recording (MCAP)"]) - SIMULATED / baseline
-    print(f"recording cost (MCAP): {cost / TICKS * 1e6:.0f} us per tick of 8 messages")
+    print(f"recording cost (MCAP): {cost / TICKS * 1e6:.0f} us per tick (10 messages)")
 
 
 if __name__ == "__main__":

@@ -34,6 +34,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
+from skidsteer_sim import cdr
 from skidsteer_sim.dynamics import wheel_forces
 from skidsteer_sim.observables import Observables
 from skidsteer_sim.parameters import (
@@ -125,17 +126,8 @@ class SkidSteerSimNode(Node):
                     Float64, f"wheel_speed_cmd/{side}", self._command_callback(side), 10
                 )
             self.create_subscription(twist_type, "cmd_vel", self._cmd_vel_callback, 10)
-        # Messages are built once and refilled each tick: constructing them costs more than
-        # publishing them.  Frames and covariances change only with parameters.
-        self._odom = Odometry()
-        self._slip_msgs = (Float64(), Float64())
-        self._skid_msg = Float64()
-        self._icr_msgs = (PointStamped(), PointStamped(), PointStamped())
-        self._clock_msg = Clock()
-        self._wheel_odom_msg = Odometry()
-        self._joint_msg = JointState(name=list(config.wheel_joint_names))
         self._wheel_odometry = WheelOdometry(config.initial_x, config.initial_y, config.initial_yaw)
-        self._fill_static_fields(config)
+        self._build_encoders(config)
         self._odom_pub = self._publisher(Odometry, "odom", 10)
         self._slip_pubs = [self._publisher(Float64, f"slip/{side}", 10) for side in SIDES]
         self._skid_pub = self._publisher(Float64, "skid", 10)
@@ -146,6 +138,14 @@ class SkidSteerSimNode(Node):
         self._wheel_odom_pub = self._publisher(Odometry, "odom/wheel", 10)
         self._joint_pub = self._publisher(JointState, "joint_states", 10)
         self._clock_pub = self._publisher(Clock, "/clock", 10) if config.fast_mode else None
+        self._topic_names = {
+            publisher: publisher.topic_name
+            for publisher in (
+                self._odom_pub, self._wheel_odom_pub, self._joint_pub, *self._slip_pubs,
+                self._skid_pub, *self._icr_pubs, self._diagnostics_pub, self._clock_pub,
+            )
+            if publisher is not None
+        }  # fmt: skip
         self._recorder = self._open_bag(model, config) if config.bag_path else None
         self._tick_timer = (
             None if config.fast_mode else self.create_timer(config.tick_period, self._on_tick)
@@ -156,19 +156,13 @@ class SkidSteerSimNode(Node):
         self._diagnostics_wall = time.monotonic()
         self._diagnostics_sim_ns = 0
 
-    def _fill_static_fields(self, config: NodeParameters) -> None:
-        """Frame ids and covariances of the reused messages (at start and on parameter change)."""
-        self._odom.header.frame_id = config.odom_frame_id
-        self._odom.child_frame_id = config.base_frame_id
-        self._odom.pose.covariance = covariance(config.pose_covariance_diagonal)
-        self._odom.twist.covariance = covariance(config.twist_covariance_diagonal)
-        wheel = self._wheel_odom_msg
-        wheel.header.frame_id = config.odom_frame_id
-        wheel.child_frame_id = config.base_frame_id
-        wheel.pose.covariance = self._odom.pose.covariance
-        wheel.twist.covariance = self._odom.twist.covariance
-        for point in self._icr_msgs:
-            point.header.frame_id = config.base_frame_id
+    def _build_encoders(self, config: NodeParameters) -> None:
+        """Per-tick messages as fixed-layout CDR (skidsteer_sim.cdr), rebuilt on parameters."""
+        self._odom_encoder = cdr.OdometryEncoder(config.odom_frame_id, config.base_frame_id)
+        self._icr_encoder = cdr.PointStampedEncoder(config.base_frame_id)
+        self._joint_encoder = cdr.JointStateEncoder("", config.wheel_joint_names)
+        self._pose_covariance = covariance(config.pose_covariance_diagonal)
+        self._twist_covariance = covariance(config.twist_covariance_diagonal)
 
     def _publisher(self, message_type: Any, topic: str, depth: int) -> Any:
         """A publisher without rclpy's default QoS-event handlers.
@@ -315,7 +309,7 @@ class SkidSteerSimNode(Node):
             self._reanchor()  # with the old period
         self._simulator.model, self._config = model, config
         self._simulator.speed_limit = speed_limit(model, config.max_wheel_speed)
-        self._fill_static_fields(config)
+        self._build_encoders(config)
         if rate_changed and self._tick_timer is not None:
             self.destroy_timer(self._tick_timer)
             self._tick_timer = self.create_timer(config.tick_period, self._on_tick)
@@ -471,79 +465,67 @@ class SkidSteerSimNode(Node):
 
     # -- publishing -----------------------------------------------------------------------
 
-    def _publish(self, publisher: Any, message: Any, stamp_ns: int) -> None:
-        """Publish; when recording, serialise once and publish and record the same bytes.
-
-        Measured here: publish(Odometry) 15 us; serialize 19 us + publish of the bytes 3 us.
-        """
-        if self._recorder is None:
-            publisher.publish(message)
-            return
-        data = serialize_message(message)
+    def _publish(self, publisher: Any, data: bytes, stamp_ns: int) -> None:
+        """Publish serialised bytes and, when recording, write the same bytes to the bag."""
         publisher.publish(data)
-        self._recorder.write(publisher.topic_name, stamp_ns, data)
+        if self._recorder is not None:
+            self._recorder.write(self._topic_names[publisher], stamp_ns, data)
+
+    def _odometry(
+        self, stamp_ns: int, pose: tuple[float, float, float], twist: tuple[float, float, float]
+    ) -> bytes:
+        """An Odometry (x, y, yaw; vx, vy, yaw rate) with the configured frames and covariances."""
+        x, y, yaw = pose
+        values = (
+            x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw), *self._pose_covariance,
+            twist[0], twist[1], 0.0, 0.0, 0.0, twist[2], *self._twist_covariance,
+        )  # fmt: skip
+        return self._odom_encoder.encode(*divmod(stamp_ns, _NS_PER_S), values)
 
     def _publish_tick(self) -> None:
-        """Publish odom, slips, skid, the three ICRs (and /clock) stamped with simulated time."""
+        """Publish odom, slips, skid, the ICRs, the wheels (and /clock) at simulated time."""
         stamp_ns = self._sim_time_ns()
-        now = stamp(stamp_ns)
+        sec, nanosec = divmod(stamp_ns, _NS_PER_S)
         if self._clock_pub is not None:
-            self._clock_msg.clock = now
-            self._publish(self._clock_pub, self._clock_msg, stamp_ns)
+            self._publish(self._clock_pub, cdr.clock(sec, nanosec), stamp_ns)
         state = self._simulator.state
         seen = self._simulator.observe(self._wheel_speeds)
-        odom = self._odom
-        odom.header.stamp = now
-        pose, twist = odom.pose.pose, odom.twist.twist
-        pose.position.x = state.x
-        pose.position.y = state.y
-        pose.orientation.z = math.sin(0.5 * state.yaw)
-        pose.orientation.w = math.cos(0.5 * state.yaw)
-        twist.linear.x = state.vx
-        twist.linear.y = state.vy
-        twist.angular.z = state.yaw_rate
+        odom = self._odometry(
+            stamp_ns, (state.x, state.y, state.yaw), (state.vx, state.vy, state.yaw_rate)
+        )
         self._publish(self._odom_pub, odom, stamp_ns)
-        for publisher, message, value in zip(
-            self._slip_pubs, self._slip_msgs, (seen.slip_left, seen.slip_right), strict=True
+        left_slip, right_slip = self._slip_pubs
+        self._publish(left_slip, cdr.float64(seen.slip_left), stamp_ns)
+        self._publish(right_slip, cdr.float64(seen.slip_right), stamp_ns)
+        self._publish(self._skid_pub, cdr.float64(seen.skid), stamp_ns)
+        for publisher, icr_y in zip(
+            self._icr_pubs, (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y), strict=True
         ):
-            message.data = value
-            self._publish(publisher, message, stamp_ns)
-        self._skid_msg.data = seen.skid
-        self._publish(self._skid_pub, self._skid_msg, stamp_ns)
-        for publisher, point, icr_y in zip(
-            self._icr_pubs,
-            self._icr_msgs,
-            (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),
-            strict=True,
-        ):
-            point.header.stamp = now
-            point.point.x, point.point.y = seen.skid, icr_y
-            self._publish(publisher, point, stamp_ns)
-        self._publish_wheels(now, stamp_ns)
+            self._publish(
+                publisher, self._icr_encoder.encode(sec, nanosec, (seen.skid, icr_y, 0.0)), stamp_ns
+            )
+        self._publish_wheels(stamp_ns)
         if stamp_ns >= self._next_diagnostics_ns:
             self._next_diagnostics_ns = stamp_ns + round(DIAGNOSTICS_PERIOD * _NS_PER_S)
             self._publish_diagnostics(stamp_ns, seen)
 
-    def _publish_wheels(self, now: Time, stamp_ns: int) -> None:
+    def _publish_wheels(self, stamp_ns: int) -> None:
         """joint_states (angle, speed, torque F_i r of wheels 1-4) and encoder odom/wheel."""
         state, model = self._simulator.state, self._simulator.model
         forces = wheel_forces(state.vx, state.vy, state.yaw_rate, *self._wheel_speeds, model)
         left_angle, right_angle = self._simulator.wheel_angles
         left_speed, right_speed = self._wheel_speeds
-        joints = self._joint_msg
-        joints.header.stamp = now
-        joints.position = [left_angle, left_angle, right_angle, right_angle]
-        joints.velocity = [left_speed, left_speed, right_speed, right_speed]
-        joints.effort = [force * model.wheel_radius for force in forces.longitudinal]
+        joints = self._joint_encoder.encode(
+            *divmod(stamp_ns, _NS_PER_S),
+            (left_angle, left_angle, right_angle, right_angle),
+            (left_speed, left_speed, right_speed, right_speed),
+            [force * model.wheel_radius for force in forces.longitudinal],
+        )
         self._publish(self._joint_pub, joints, stamp_ns)
-        encoder, wheel = self._wheel_odometry, self._wheel_odom_msg
-        wheel.header.stamp = now
-        wheel.pose.pose.position.x = encoder.x
-        wheel.pose.pose.position.y = encoder.y
-        wheel.pose.pose.orientation.z = math.sin(0.5 * encoder.yaw)
-        wheel.pose.pose.orientation.w = math.cos(0.5 * encoder.yaw)
-        wheel.twist.twist.linear.x = encoder.linear
-        wheel.twist.twist.angular.z = encoder.angular
+        encoder = self._wheel_odometry
+        wheel = self._odometry(
+            stamp_ns, (encoder.x, encoder.y, encoder.yaw), (encoder.linear, 0.0, encoder.angular)
+        )
         self._publish(self._wheel_odom_pub, wheel, stamp_ns)
 
     def _publish_diagnostics(self, stamp_ns: int, seen: Observables) -> None:
@@ -587,7 +569,7 @@ class SkidSteerSimNode(Node):
         )
         array = DiagnosticArray(status=[status])
         array.header.stamp = stamp(stamp_ns)
-        self._publish(self._diagnostics_pub, array, stamp_ns)
+        self._publish(self._diagnostics_pub, serialize_message(array), stamp_ns)  # once a second
 
 
 def _type_name(message_type: Any) -> str:

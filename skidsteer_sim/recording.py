@@ -12,6 +12,7 @@ No ROS imports here.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import multiprocessing
 import signal
@@ -194,13 +195,27 @@ class BagWriterProcess:
         )
         self._process.start()
         child.close()
-        status, message = self._connection.recv()
+        try:
+            status, message = self._connection.recv()
+        except EOFError:
+            status, message = (
+                "error",
+                f"bag_path '{self.path}': the bag writer process died at start",
+            )
         if status != "ok":
             self._process.join()
             raise RecordingError(message)
         self._index = {topic: index for index, topic in enumerate(topics)}
         self._batch: list[tuple[int, int, bytes]] = []
         self._info: BagInfo | None = None
+        # If the interpreter exits without close() (an exception in the node), end the pipe
+        # first: the writer then closes the bag, and multiprocessing's own exit handler,
+        # which joins the writer, does not wait forever.  atexit runs this before it.
+        atexit.register(self._abandon)
+
+    def _abandon(self) -> None:
+        if self._info is None:
+            self._connection.close()
 
     def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
         """Queue one serialised message of ``topic`` logged at ``stamp_ns``."""
@@ -218,5 +233,6 @@ class BagWriterProcess:
             status, counts = self._connection.recv()
             self._process.join()
             self._connection.close()
+            atexit.unregister(self._abandon)
             self._info = BagInfo(self.path, counts if status == "closed" else {})
         return self._info

@@ -38,6 +38,8 @@ pytestmark = pytest.mark.ros
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
 TICK_TOPICS = (
     "/odom",
+    "/odom/wheel",
+    "/joint_states",
     "/slip/left",
     "/slip/right",
     "/skid",
@@ -304,3 +306,29 @@ def test_recorder_flushes_durably_before_close(tmp_path: Path) -> None:
     on_disk = (tmp_path / "crash" / "crash.mcap").stat().st_size
     assert on_disk > 200 * len(data)  # at least 2 s were flushed without closing
     recorder.close()
+
+
+def test_sigkill_of_the_node_still_leaves_a_closed_bag(
+    tmp_path: Path, ros_domain_id: int, ros_context: Any
+) -> None:
+    """A hard crash of the node: its writer process sees the pipe close and closes the bag."""
+    bag = tmp_path / "killed"
+    long_run = tmp_path / "long.yaml"
+    long_run.write_text("units: rpm\nsegments:\n  - {duration: 3600, left: 60, right: 120}\n")
+    simulator = SimulatorProcess(
+        domain_id=ros_domain_id,
+        parameters={"scenario_file": str(long_run), "fast_mode": True, "bag_path": str(bag)},
+    ).start()
+    _wait_for_sim_time(ros_context, simulator, 3.0)
+    assert simulator.process is not None
+    simulator.process.kill()
+    simulator.process.wait(timeout=10)
+    deadline = time.monotonic() + 30.0
+    while not (bag / "metadata.yaml").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)  # the writer is another process: poll for its result, bounded
+    messages = rosbags_messages(bag)
+    stamps = [timestamp for timestamp, _m in messages["/odom"]]
+    assert stamps == [index * 10_000_000 for index in range(len(stamps))]
+    assert len(stamps) >= 300  # at least the 3 s seen before the kill
+    counts = [len(messages[topic]) for topic in TICK_TOPICS]
+    assert max(counts) - min(counts) <= 1  # at most the tick in flight is partial
