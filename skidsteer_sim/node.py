@@ -183,18 +183,9 @@ class SkidSteerSimNode(Node):
         return self._config.fast_mode
 
     def _open_bag(self, model: ModelParameters, config: NodeParameters) -> BagWriterProcess:
-        publishers = [
-            self._odom_pub,
-            self._wheel_odom_pub,
-            self._joint_pub,
-            *self._slip_pubs,
-            self._skid_pub,
-            *self._icr_pubs,
-            self._diagnostics_pub,
-        ]
-        if self._clock_pub is not None:
-            publishers.append(self._clock_pub)
-        topics = {publisher.topic_name: _type_name(publisher.msg_type) for publisher in publishers}
+        topics = {
+            name: _type_name(publisher.msg_type) for publisher, name in self._topic_names.items()
+        }
         topics.update(dict.fromkeys(self._command_topics, "std_msgs/msg/Float64"))
         twist = (
             "geometry_msgs/msg/TwistStamped"
@@ -389,7 +380,8 @@ class SkidSteerSimNode(Node):
     def _start(self, now_ns: int) -> None:
         """Tick 0: anchor the schedule at ``now_ns`` and publish the initial state."""
         self._anchor_ns = self._run_start_ns = self._next_diagnostics_ns = now_ns
-        self._wall_start = time.monotonic()
+        self._wall_start = self._diagnostics_wall = time.monotonic()
+        self._diagnostics_sim_ns = now_ns
         self._publish_tick()
 
     def _on_tick(self) -> None:

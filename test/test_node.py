@@ -139,6 +139,9 @@ def test_diagnostics_ok_when_all_is_well() -> None:
         h.add_simulator(parameter_overrides=[Parameter("update_rate", value=20.0)])
         status = h.wait_for_messages("/diagnostics", 2)[-1].status[0]
         assert (status.level, status.message) == (b"\x00", "simulating"), status
+        values = {value.key: value.value for value in status.values}
+        assert 0.5 < float(values["real_time_factor"]) < 2.0  # paced in real time
+        assert values["fault"] == "none"
 
 
 def test_params_file_is_loaded() -> None:
