@@ -209,17 +209,20 @@ def _wait_for_sim_time(context: Any, simulator: SimulatorProcess, seconds: float
     return reached.result()
 
 
+def _recording_long_run(tmp_path: Path, bag: Path, domain_id: int) -> SimulatorProcess:
+    """An hour-long fast-mode scenario recording to ``bag``, started (to be interrupted)."""
+    long_run = tmp_path / "long.yaml"
+    long_run.write_text("units: rpm\nsegments:\n  - {duration: 3600, left: 60, right: 120}\n")
+    parameters = {"scenario_file": str(long_run), "fast_mode": True, "bag_path": str(bag)}
+    return SimulatorProcess(domain_id=domain_id, parameters=parameters).start()
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_signal_mid_run_closes_a_complete_bag(
     tmp_path: Path, ros_domain_id: int, ros_context: Any, signum: int
 ) -> None:
     bag = tmp_path / "interrupted"
-    long_run = tmp_path / "long.yaml"
-    long_run.write_text("units: rpm\nsegments:\n  - {duration: 3600, left: 60, right: 120}\n")
-    simulator = SimulatorProcess(
-        domain_id=ros_domain_id,
-        parameters={"scenario_file": str(long_run), "fast_mode": True, "bag_path": str(bag)},
-    ).start()
+    simulator = _recording_long_run(tmp_path, bag, ros_domain_id)
     seen = _wait_for_sim_time(ros_context, simulator, 5.0)
     assert simulator.process is not None
     simulator.process.send_signal(signum)
@@ -313,12 +316,7 @@ def test_sigkill_of_the_node_still_leaves_a_closed_bag(
 ) -> None:
     """A hard crash of the node: its writer process sees the pipe close and closes the bag."""
     bag = tmp_path / "killed"
-    long_run = tmp_path / "long.yaml"
-    long_run.write_text("units: rpm\nsegments:\n  - {duration: 3600, left: 60, right: 120}\n")
-    simulator = SimulatorProcess(
-        domain_id=ros_domain_id,
-        parameters={"scenario_file": str(long_run), "fast_mode": True, "bag_path": str(bag)},
-    ).start()
+    simulator = _recording_long_run(tmp_path, bag, ros_domain_id)
     _wait_for_sim_time(ros_context, simulator, 3.0)
     assert simulator.process is not None
     simulator.process.kill()
