@@ -67,10 +67,18 @@ class Run:
 
 @dataclass
 class _Collector:
+    """Raw samples by log time, per series, as read from the bag."""
+
     odom: list[tuple[int, float, float, float, float, float, float]] = field(default_factory=list)
     wheel_odom: dict[int, tuple[float, float, float]] = field(default_factory=dict)
-    scalars: dict[str, dict[int, float]] = field(default_factory=dict)
-    commands: tuple[list[tuple[int, float]], list[tuple[int, float]]] = ((), ())  # type: ignore[assignment]
+    scalars: dict[str, dict[int, float]] = field(
+        default_factory=lambda: {
+            name: {} for name in (*_SCALAR_TOPICS.values(), *_ICR_TOPICS.values())
+        }
+    )
+    commands: tuple[list[tuple[int, float]], list[tuple[int, float]]] = field(
+        default_factory=lambda: ([], [])
+    )
 
 
 def _odom_namespace(topics: dict[str, str], namespace: str | None) -> str:
@@ -140,10 +148,7 @@ def _recorded_parameters(bag: Path) -> dict[str, Any]:
 def _collect(
     reader: AnyReader, prefix: str, progress: Callable[[int, int], None] | None
 ) -> _Collector:
-    collector = _Collector(
-        scalars={name: {} for name in (*_SCALAR_TOPICS.values(), *_ICR_TOPICS.values())}
-    )
-    collector.commands = ([], [])
+    collector = _Collector()
     wanted = {f"{prefix}/odom", f"{prefix}/odom/wheel"} | {
         f"{prefix}/{name}" for name in (*_SCALAR_TOPICS, *_ICR_TOPICS, *_COMMAND_TOPICS)
     }

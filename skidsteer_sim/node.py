@@ -42,13 +42,12 @@ from skidsteer_sim.parameters import (
     NodeParameters,
     ParameterError,
     ParameterValue,
+    from_mapping,
 )
 from skidsteer_sim.recording import PARAMETERS_KEY, BagWriterProcess, RecordingError
 from skidsteer_sim.ros_parameters import (
     descriptor,
-    from_ros_value,
     parameters_of,
-    replace_fields,
     to_ros_value,
 )
 from skidsteer_sim.scenario import ScenarioError, load_scenario
@@ -61,7 +60,7 @@ from skidsteer_sim.simulator import (
     initial_state,
     speed_limit,
 )
-from skidsteer_sim.wheel_odometry import WheelOdometry, wheel_speeds_for_twist
+from skidsteer_sim.wheel_odometry import wheel_speeds_for_twist
 
 NODE_NAME = "skidsteer_sim"
 PARAMETERS = parameters_of((ModelParameters, NodeParameters))
@@ -97,9 +96,8 @@ class SkidSteerSimNode(Node):
         self._log = self.get_logger()  # type: ignore[no-untyped-call]
         model, config = self._declare_tables()
         self._config = config
-        self._simulator = Simulator(
-            model, initial_state(config), speed_limit=speed_limit(model, config.max_wheel_speed)
-        )
+        self._simulator = Simulator(model, initial_state(config))
+        self._configure_simulator(model, config)
         self._commands = CommandHold()
         self._scenario = load_scenario(config.scenario_file) if config.scenario_file else None
         # Simulated time: tick 0 is the node clock's reading at the first tick (real-time
@@ -115,6 +113,9 @@ class SkidSteerSimNode(Node):
         self._wheel_speeds = (0.0, 0.0)
         self._recorded_command: tuple[float, float] | None = None
         self.finished = False  # the scenario ended and shutdown_after_scenario is set
+        self._shutdown_at_ns: float = math.inf  # elapsed simulated time at which to finish
+        if self._scenario is not None and config.shutdown_after_scenario:
+            self._shutdown_at_ns = round(self._scenario.profile.duration * _NS_PER_S)
         self._command_topics = [
             self.resolve_topic_name(f"wheel_speed_cmd/{side}") for side in SIDES
         ]
@@ -126,7 +127,6 @@ class SkidSteerSimNode(Node):
                     Float64, f"wheel_speed_cmd/{side}", self._command_callback(side), 10
                 )
             self.create_subscription(twist_type, "cmd_vel", self._cmd_vel_callback, 10)
-        self._wheel_odometry = WheelOdometry(config.initial_x, config.initial_y, config.initial_yaw)
         self._build_encoders(config)
         self._odom_pub = self._publisher(Odometry, "odom", 10)
         self._slip_pubs = [self._publisher(Float64, f"slip/{side}", 10) for side in SIDES]
@@ -155,6 +155,13 @@ class SkidSteerSimNode(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._diagnostics_wall = time.monotonic()
         self._diagnostics_sim_ns = 0
+
+    def _configure_simulator(self, model: ModelParameters, config: NodeParameters) -> None:
+        """The model and what the simulator derives from both tables (at start, on change)."""
+        simulator = self._simulator
+        simulator.model = model
+        simulator.speed_limit = speed_limit(model, config.max_wheel_speed)
+        simulator.odometry_track = model.track_width * config.wheel_separation_multiplier
 
     def _build_encoders(self, config: NodeParameters) -> None:
         """Per-tick messages as fixed-layout CDR (skidsteer_sim.cdr), rebuilt on parameters."""
@@ -208,9 +215,7 @@ class SkidSteerSimNode(Node):
     def _reset(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         """~/reset: initial pose at rest, commands forgotten, numerical fault cleared."""
         fault = self._simulator.fault
-        config = self._config
-        self._simulator.reset(initial_state(config))
-        self._wheel_odometry.reset(config.initial_x, config.initial_y, config.initial_yaw)
+        self._simulator.reset(initial_state(self._config))
         self._commands.clear()
         response.success = True
         response.message = "reset to the initial pose at rest" + (
@@ -249,10 +254,10 @@ class SkidSteerSimNode(Node):
         values: dict[str, ParameterValue] = {}
         for name, (_table, declared) in PARAMETERS.items():
             override = overrides.get(name)
-            values[name] = (
-                declared.default if override is None else from_ros_value(declared, override.value)
-            )
-        model, config = self._tables(values)
+            values[name] = declared.default if override is None else declared.coerce(override.value)
+        grouped = self._by_table(values)
+        model = from_mapping(ModelParameters, grouped[ModelParameters])
+        config = from_mapping(NodeParameters, grouped[NodeParameters])
         self.declare_parameters(
             "",
             [
@@ -264,25 +269,23 @@ class SkidSteerSimNode(Node):
         return model, config
 
     @staticmethod
-    def _tables(values: dict[str, ParameterValue]) -> tuple[ModelParameters, NodeParameters]:
-        model = {
-            name: value for name, value in values.items() if PARAMETERS[name][0] is ModelParameters
-        }
-        config = {
-            name: value for name, value in values.items() if PARAMETERS[name][0] is NodeParameters
-        }
-        return ModelParameters(**model), NodeParameters(**config)  # type: ignore[arg-type]
+    def _by_table(values: dict[str, ParameterValue]) -> dict[type, dict[str, ParameterValue]]:
+        """Validated values grouped by the table that declares them (model table first)."""
+        grouped: dict[type, dict[str, ParameterValue]] = {ModelParameters: {}, NodeParameters: {}}
+        for name, value in values.items():
+            grouped[PARAMETERS[name][0]][name] = value
+        return grouped
 
     def _tables_with(self, parameters: list[Parameter]) -> tuple[ModelParameters, NodeParameters]:
         """The current tables with ``parameters`` applied; raises ParameterError."""
-        changes: dict[type, dict[str, ParameterValue]] = {ModelParameters: {}, NodeParameters: {}}
-        for parameter in parameters:
-            if parameter.name in PARAMETERS:
-                table, declared = PARAMETERS[parameter.name]
-                changes[table][parameter.name] = from_ros_value(declared, parameter.value)
+        changes = self._by_table({
+            parameter.name: PARAMETERS[parameter.name][1].coerce(parameter.value)
+            for parameter in parameters
+            if parameter.name in PARAMETERS
+        })  # fmt: skip
         return (
-            replace_fields(self._simulator.model, changes[ModelParameters]),
-            replace_fields(self._config, changes[NodeParameters]),
+            from_mapping(ModelParameters, changes[ModelParameters], base=self._simulator.model),
+            from_mapping(NodeParameters, changes[NodeParameters], base=self._config),
         )
 
     def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
@@ -298,8 +301,8 @@ class SkidSteerSimNode(Node):
         rate_changed = config.update_rate != self._config.update_rate
         if rate_changed:
             self._reanchor()  # with the old period
-        self._simulator.model, self._config = model, config
-        self._simulator.speed_limit = speed_limit(model, config.max_wheel_speed)
+        self._config = config
+        self._configure_simulator(model, config)
         self._build_encoders(config)
         if rate_changed and self._tick_timer is not None:
             self.destroy_timer(self._tick_timer)
@@ -336,17 +339,17 @@ class SkidSteerSimNode(Node):
     def _cmd_vel_callback(self, message: Twist | TwistStamped) -> None:
         """cmd_vel: no-slip inverse kinematics to both sides; the latest command wins."""
         twist = message.twist if isinstance(message, TwistStamped) else message
-        model, config = self._simulator.model, self._config
+        simulator = self._simulator
         speeds = wheel_speeds_for_twist(
             twist.linear.x,
             twist.angular.z,
-            wheel_radius=model.wheel_radius,
-            track=model.track_width * config.wheel_separation_multiplier,
+            wheel_radius=simulator.model.wheel_radius,
+            track=simulator.odometry_track,  # the same effective track as the encoders
         )
         now_ns = self._now_ns()
         for side, omega in zip(SIDES, speeds, strict=True):
             outcome = self._commands.receive(
-                side, omega, now_ns / _NS_PER_S, config.max_wheel_speed
+                side, omega, now_ns / _NS_PER_S, self._config.max_wheel_speed
             )
             if outcome != "accepted":
                 self._log.warn(
@@ -420,23 +423,10 @@ class SkidSteerSimNode(Node):
             return
         tick_start_ns = self._sim_time_ns()
         self._wheel_speeds = self._command_at(tick_start_ns)
-        duration = self._period_ns / _NS_PER_S
-        self._simulator.tick(self._wheel_speeds, duration)
-        if self._simulator.fault is None:
-            self._wheel_odometry.update(
-                *self._wheel_speeds,
-                duration,
-                wheel_radius=self._simulator.model.wheel_radius,
-                track=self._simulator.model.track_width * self._config.wheel_separation_multiplier,
-            )
+        self._simulator.tick(self._wheel_speeds, self._period_ns / _NS_PER_S)
         self._tick_index += 1
         self._publish_tick()
-        scenario = self._scenario
-        if (
-            scenario is not None
-            and self._config.shutdown_after_scenario
-            and self._elapsed_ns() >= round(scenario.profile.duration * _NS_PER_S)
-        ):
+        if self._elapsed_ns() >= self._shutdown_at_ns:
             self.finished = True
 
     def _elapsed_ns(self) -> int:
@@ -447,8 +437,7 @@ class SkidSteerSimNode(Node):
         """Wheel speeds over the tick: the scenario's, or the held commands (watchdog)."""
         if self._scenario is None:
             return self._commands.wheel_speeds(tick_start_ns / _NS_PER_S, self._config.cmd_timeout)
-        elapsed = (tick_start_ns - self._run_start_ns) / _NS_PER_S
-        speeds = self._scenario.profile.wheel_speeds_at(elapsed)
+        speeds = self._scenario.profile.wheel_speeds_at(self._elapsed_ns() / _NS_PER_S)
         if self._recorder is not None and speeds != self._recorded_command:
             self._recorded_command = speeds
             for topic, value in zip(self._command_topics, speeds, strict=True):
@@ -514,7 +503,7 @@ class SkidSteerSimNode(Node):
             [force * model.wheel_radius for force in forces.longitudinal],
         )
         self._publish(self._joint_pub, joints, stamp_ns)
-        encoder = self._wheel_odometry
+        encoder = self._simulator.wheel_odometry
         wheel = self._odometry(
             stamp_ns, (encoder.x, encoder.y, encoder.yaw), (encoder.linear, 0.0, encoder.angular)
         )

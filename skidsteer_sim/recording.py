@@ -40,6 +40,16 @@ class BagInfo:
     counts: dict[str, int]
 
 
+def refuse_existing(path: Path) -> None:
+    """RecordingError if ``path`` exists: a bag is never overwritten."""
+    if path.exists():
+        message = (
+            f"bag_path '{path}' exists already; refusing to overwrite it "
+            "(choose a new bag_path or remove the old bag)"
+        )
+        raise RecordingError(message)
+
+
 class BagRecorder:
     """Writes messages of declared topics to a new rosbag2 at ``path``.
 
@@ -56,12 +66,7 @@ class BagRecorder:
         custom_data: Mapping[str, str] | None = None,
     ) -> None:
         self.path = Path(path)
-        if self.path.exists():
-            message = (
-                f"bag_path '{self.path}' exists already; refusing to overwrite it "
-                "(choose a new bag_path or remove the old bag)"
-            )
-            raise RecordingError(message)
+        refuse_existing(self.path)
         if storage not in STORAGES:
             message = f"bag_storage '{storage}' is invalid: allowed is one of {sorted(STORAGES)}"
             raise RecordingError(message)
@@ -177,8 +182,7 @@ class BagWriterProcess:
         custom_data: Mapping[str, str] | None = None,
     ) -> None:
         self.path = Path(path)
-        if self.path.exists():  # refuse before a process is spent on it
-            BagRecorder(self.path, topics=topics, storage=storage)
+        refuse_existing(self.path)  # before a process is spent on it
         context = multiprocessing.get_context("spawn")  # no fork of the DDS threads
         self._connection, child = context.Pipe()
         self._process = context.Process(

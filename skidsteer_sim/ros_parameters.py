@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import dataclasses
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from typing import Any, TypeVar
 
 from rcl_interfaces.msg import (
@@ -60,16 +59,6 @@ def to_ros_value(value: ParameterValue) -> Any:
     return list(value) if isinstance(value, tuple) else value
 
 
-def from_ros_value(declared: DeclaredParameter, value: Any) -> ParameterValue:
-    """Validate a value from ROS (an override, or a set_parameters request) for the table."""
-    return declared.coerce(value)
-
-
 def parameters_of(tables: Iterable[type[Any]]) -> dict[str, tuple[type[Any], DeclaredParameter]]:
     """Name -> (table, declaration) for every parameter of ``tables``."""
     return {item.name: (table, item) for table in tables for item in declared_parameters(table)}
-
-
-def replace_fields(instance: Table, values: Mapping[str, ParameterValue]) -> Table:
-    """A copy of a table with ``values`` (validated again, cross-checks included)."""
-    return dataclasses.replace(instance, **values)  # type: ignore[type-var]

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from skidsteer_sim.integrator import Integrator, State, TickStats
 from skidsteer_sim.observables import Observables, observe
 from skidsteer_sim.parameters import ModelParameters, NodeParameters
+from skidsteer_sim.wheel_odometry import WheelOdometry
 
 SIDES = ("left", "right")
 
@@ -101,22 +102,28 @@ def violation(state: State, model: ModelParameters, limit: float) -> str | None:
 
 @dataclass
 class Simulator:
-    """Integrates the model tick by tick, with a numerical guard.
+    """Integrates the model tick by tick, with a numerical guard, and the wheel encoders.
 
     A tick whose result is non-finite or beyond :func:`speed_limit` is discarded: the last
     good state is kept (and published), ``fault`` says why, and the simulation stays halted
-    until :meth:`reset`.
+    until :meth:`reset`.  The encoders (wheel angles and the dead-reckoned ``wheel_odometry``
+    on the track ``odometry_track``) advance with every accepted tick.
     """
 
     model: ModelParameters
     state: State
     speed_limit: float = math.inf
+    odometry_track: float = 1.0
     integrator: Integrator = field(default_factory=Integrator)
     ticks: int = 0
     truncated_ticks: int = 0
     fault: str | None = None
     last_stats: TickStats = field(default_factory=lambda: TickStats(0, 0, False))
-    wheel_angles: tuple[float, float] = (0.0, 0.0)  # left, right, rad (the encoders)
+    wheel_angles: tuple[float, float] = (0.0, 0.0)  # left, right, rad
+    wheel_odometry: WheelOdometry = field(default_factory=WheelOdometry)
+
+    def __post_init__(self) -> None:
+        self.wheel_odometry.reset(self.state.x, self.state.y, self.state.yaw)
 
     def tick(self, wheel_speeds: tuple[float, float], duration: float) -> TickStats:
         """Advance by ``duration`` seconds under constant ``wheel_speeds`` (unless halted)."""
@@ -124,19 +131,23 @@ class Simulator:
         if self.fault is not None:
             self.last_stats = TickStats(0, 0, False)
             return self.last_stats
-        self.wheel_angles = (
-            self.wheel_angles[0] + wheel_speeds[0] * duration,
-            self.wheel_angles[1] + wheel_speeds[1] * duration,
-        )
         candidate, self.last_stats = self.integrator.step(
             self.state, wheel_speeds, duration, self.model
         )
         self.truncated_ticks += int(self.last_stats.truncated)
         problem = violation(candidate, self.model, self.speed_limit)
-        if problem is None:
-            self.state = candidate
-        else:
+        if problem is not None:
             self.fault = f"numerical guard at tick {self.ticks}: {problem}; halted until reset"
+            return self.last_stats
+        self.state = candidate
+        left, right = wheel_speeds
+        self.wheel_angles = (
+            self.wheel_angles[0] + left * duration,
+            self.wheel_angles[1] + right * duration,
+        )
+        self.wheel_odometry.update(
+            left, right, duration, wheel_radius=self.model.wheel_radius, track=self.odometry_track
+        )
         return self.last_stats
 
     def reset(self, state: State) -> None:
@@ -145,6 +156,7 @@ class Simulator:
         self.integrator.reset()
         self.fault = None
         self.wheel_angles = (0.0, 0.0)
+        self.wheel_odometry.reset(state.x, state.y, state.yaw)
 
     def observe(self, wheel_speeds: tuple[float, float]) -> Observables:
         """Slips, S and ICRs of the current state under ``wheel_speeds``."""
