@@ -33,7 +33,7 @@ soak: $(STAMP)
 	$(VPY) -m pytest -m slow -s
 
 demo: $(STAMP)
-	$(VPY) -m skidsteer_sim.demo
+	$(VPY) -m skidsteer_sim.cli.demo
 
 run: $(STAMP)
 	$(VENV)/bin/skidsteer_sim_node --ros-args --params-file config/skidsteer_sim.yaml
@@ -45,8 +45,8 @@ bench: $(STAMP)
 	$(VPY) bench/run_all.py
 
 docs: $(STAMP)
-	$(VPY) -m skidsteer_sim.parameter_docs yaml > config/skidsteer_sim.yaml
-	$(VPY) -m skidsteer_sim.parameter_docs readme README.md
+	$(VPY) -m skidsteer_sim.cli.parameter_docs yaml > config/skidsteer_sim.yaml
+	$(VPY) -m skidsteer_sim.cli.parameter_docs readme README.md
 
 clean:
 	rm -rf $(VENV) build install log .pytest_cache .mypy_cache .ruff_cache

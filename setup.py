@@ -10,6 +10,7 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
+    package_data={package_name: ["py.typed"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
@@ -40,9 +41,9 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "skidsteer_sim_node = skidsteer_sim.node:main",
-            "skidsteer_sim_analyze = skidsteer_sim.analysis:main",
-            "skidsteer_sim_track_table = skidsteer_sim.track_table:main",
+            "skidsteer_sim_node = skidsteer_sim.ros.node:main",
+            "skidsteer_sim_analyze = skidsteer_sim.cli.analyze:main",
+            "skidsteer_sim_track_table = skidsteer_sim.cli.track_table:main",
         ],
         "pytest11": [
             "skidsteer_sim = skidsteer_sim.testing",

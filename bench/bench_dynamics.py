@@ -26,10 +26,9 @@ import numpy as np
 import numpy.typing as npt
 from scipy.integrate import solve_ivp
 
-from skidsteer_sim.dynamics import state_derivative, velocity_derivative
-from skidsteer_sim.integrator import State, rosenbrock_substep
-from skidsteer_sim.parameters import ModelParameters
-from skidsteer_sim.simulation import CommandProfile, rpm, simulate
+from skidsteer_sim.model import CommandProfile, ModelParameters, State, rpm, simulate, vehicle_model
+from skidsteer_sim.model.integrator import rosenbrock_substep
+from skidsteer_sim.model.vehicle import state_derivative
 
 DURATION = 60.0
 TICK = 0.01
@@ -59,7 +58,7 @@ def sample_times() -> FloatArray:
 def run_scipy(params: ModelParameters, method: str, rtol: float) -> FloatArray:
     solution = solve_ivp(
         state_derivative, (0.0, DURATION), np.zeros(6), method=method, t_eval=sample_times(),
-        rtol=rtol, atol=rtol * 1e-3, args=(WHEELS, params),
+        rtol=rtol, atol=rtol * 1e-3, args=(WHEELS, vehicle_model(params)),
     )  # fmt: skip
     return np.asarray(solution.y[:2], dtype=float)
 
@@ -67,11 +66,12 @@ def run_scipy(params: ModelParameters, method: str, rtol: float) -> FloatArray:
 def run_scipy_per_tick(params: ModelParameters, method: str, rtol: float) -> FloatArray:
     """solve_ivp restarted every tick, as a fixed-rate node must (commands may change)."""
     state = np.zeros(6)
+    model = vehicle_model(params)
     positions = [state[:2].copy()]
     for _ in range(round(DURATION / TICK)):
         solution = solve_ivp(
             state_derivative, (0.0, TICK), state, method=method, rtol=rtol, atol=rtol * 1e-3,
-            args=(WHEELS, params),
+            args=(WHEELS, model),
         )  # fmt: skip
         state = solution.y[:, -1]
         positions.append(state[:2].copy())
@@ -79,7 +79,7 @@ def run_scipy_per_tick(params: ModelParameters, method: str, rtol: float) -> Flo
 
 
 def run_ours(params: ModelParameters) -> FloatArray:
-    run = simulate(CommandProfile.constant(DURATION, *WHEELS), params, tick=TICK)
+    run = simulate(CommandProfile.constant(DURATION, *WHEELS), vehicle_model(params), tick=TICK)
     return np.vstack([run.x, run.y])
 
 
@@ -92,10 +92,10 @@ def substep_costs(repeat: int) -> list[tuple[str, float]]:
     rows = []
     state = State(vx=0.727, vy=-0.0066, yaw_rate=0.791)
     for law in ("paper", "friction_circle"):
-        params = ModelParameters(tyre_force_law=law)
+        model = vehicle_model(ModelParameters(tyre_force_law=law))
         for name, call in (
-            ("substep", partial(rosenbrock_substep, state, WHEELS, TICK, params)),
-            ("rhs", partial(velocity_derivative, 0.727, -0.0066, 0.791, *WHEELS, params)),
+            ("substep", partial(rosenbrock_substep, state, WHEELS, TICK, model)),
+            ("rhs", partial(model.velocity_derivative, 0.727, -0.0066, 0.791, *WHEELS)),
         ):
             number = 2000
             times = timeit.repeat(call, number=number, repeat=repeat)
@@ -190,9 +190,10 @@ if __name__ == "__main__":
 def rk4_substep(state: State, duration: float, params: ModelParameters) -> State:
     """Baseline: one classical RK4 step of the same right-hand side (explicit, not stiff-safe)."""
     x0 = np.array(state)
+    model = vehicle_model(params)
 
     def rate(values: FloatArray) -> FloatArray:
-        return state_derivative(0.0, values, WHEELS, params)
+        return state_derivative(0.0, values, WHEELS, model)
 
     k1 = rate(x0)
     k2 = rate(x0 + 0.5 * duration * k1)
@@ -209,7 +210,7 @@ def summary_rows(repeat: int = 3) -> list[tuple[str, float, str, str, float, str
     ours = (
         statistics.median(
             timeit.repeat(
-                partial(rosenbrock_substep, state, WHEELS, 1e-3, params),
+                partial(rosenbrock_substep, state, WHEELS, 1e-3, vehicle_model(params)),
                 number=number,
                 repeat=repeat,
             )

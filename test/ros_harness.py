@@ -1,4 +1,8 @@
-"""In-process harness: the simulator node and a test node on one executor and one Context."""
+"""Test helpers on real rclpy: a probe node with its executor, futures, service calls.
+
+:func:`probe` is a test node and executor on a given Context (for tests that talk to a
+simulator process); :func:`harness` adds a fresh Context and in-process simulator nodes.
+"""
 
 from __future__ import annotations
 
@@ -17,7 +21,7 @@ from rclpy.node import Node
 from rclpy.task import Future
 from std_msgs.msg import Float64
 
-from skidsteer_sim.node import SkidSteerSimNode
+from skidsteer_sim.ros import SkidSteerSimNode
 from skidsteer_sim.testing import next_domain_id
 
 SIM_TOPICS: dict[str, Any] = {
@@ -42,12 +46,66 @@ def stamp_seconds(message: Any) -> float:
 
 
 @dataclass
-class Harness:
+class Probe:
+    """A test node and the executor that spins it."""
+
+    node: Node
+    executor: SingleThreadedExecutor
+
+    def wait(self, future: Future, timeout: float = 20.0, what: str = "the future") -> Any:
+        """Spin until ``future`` is done (AssertionError naming ``what`` if it is not)."""
+        self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+        assert future.done(), f"{what}: nothing within {timeout:g} s"
+        return future.result()
+
+    def first(
+        self,
+        message_type: Any,
+        topic: str,
+        accept: Callable[[Any], bool] = lambda _message: True,
+        timeout: float = 20.0,
+    ) -> Any:
+        """The first message on ``topic`` that ``accept`` accepts."""
+        found: Future = Future()
+
+        def check(message: Any) -> None:
+            if not found.done() and accept(message):
+                found.set_result(message)
+
+        subscription = self.node.create_subscription(message_type, topic, check, 100)
+        try:
+            return self.wait(found, timeout, f"a matching message on {topic}")
+        finally:
+            self.node.destroy_subscription(subscription)
+
+    def call(self, service_type: Any, name: str, request: Any, timeout: float = 10.0) -> Any:
+        """Call the service ``name`` once it is there; its response."""
+        client = self.node.create_client(service_type, name)
+        try:
+            assert client.wait_for_service(timeout_sec=timeout), f"no service {name}"
+            return self.wait(client.call_async(request), timeout, f"the response of {name}")
+        finally:
+            self.node.destroy_client(client)
+
+
+@contextmanager
+def probe(context: Context, name: str = "test_probe") -> Iterator[Probe]:
+    """A test node ``name`` and its executor on ``context``; both destroyed after."""
+    executor = SingleThreadedExecutor(context=context)
+    node = Node(name, context=context)
+    executor.add_node(node)
+    try:
+        yield Probe(node, executor)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+
+
+@dataclass
+class Harness(Probe):
     """A Context with a test node; simulators are added with :meth:`add_simulator`."""
 
-    context: Context
-    executor: SingleThreadedExecutor
-    node: Node
+    context: Context = field(kw_only=True)
     namespace: str = ""
     received: dict[str, list[Any]] = field(default_factory=dict)
     simulators: list[SkidSteerSimNode] = field(default_factory=list)
@@ -125,7 +183,7 @@ def harness(domain_id: int | None = None) -> Iterator[Harness]:
     executor = SingleThreadedExecutor(context=context)
     node = Node("test_driver", context=context)
     executor.add_node(node)
-    result = Harness(context=context, executor=executor, node=node)
+    result = Harness(node, executor, context=context)
     try:
         yield result
     finally:

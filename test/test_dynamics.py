@@ -8,19 +8,12 @@ import random
 import numpy as np
 import pytest
 
-from skidsteer_sim.dynamics import (
-    generalized_force,
-    global_acceleration,
-    state_derivative,
-    velocity_derivative,
-    velocity_jacobian,
-    wheel_forces,
-)
-from skidsteer_sim.friction import friction_coefficient, sigma_1, sigma_2
-from skidsteer_sim.observables import observe
-from skidsteer_sim.parameters import ModelParameters
+from skidsteer_sim.model import FrictionCurve, ModelParameters, observe, vehicle_model
+from skidsteer_sim.model.vehicle import global_acceleration, state_derivative
 
 PARAMS = ModelParameters()
+MODEL = vehicle_model(PARAMS)
+CURVE = FrictionCurve.from_parameters(PARAMS)
 WHEEL_X = (0.14, -0.14, 0.14, -0.14)  # +/- L/2
 WHEEL_Y = (0.215, 0.215, -0.215, -0.215)  # +/- W/2
 
@@ -44,7 +37,7 @@ def random_states(count: int, seed: int = 7) -> list[Sample]:
 
 def test_forces_oppose_sliding_velocity_for_any_wheel_direction() -> None:
     for vx, vy, yaw_rate, omega_left, omega_right in random_states(300):
-        forces = wheel_forces(vx, vy, yaw_rate, omega_left, omega_right, PARAMS)
+        forces = MODEL.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right)
         rims = (omega_left, omega_left, omega_right, omega_right)
         for wheel in range(4):
             sliding_x = vx - yaw_rate * WHEEL_Y[wheel] - PARAMS.wheel_radius * rims[wheel]
@@ -61,7 +54,7 @@ def test_longitudinal_force_is_eq15_for_forward_wheels() -> None:
     k = PARAMS.friction_stiffness
     for vx, vy, yaw_rate, raw_left, raw_right in random_states(200, seed=3):
         omega_left, omega_right = abs(raw_left) + 1.0, abs(raw_right) + 1.0
-        forces = wheel_forces(vx, vy, yaw_rate, omega_left, omega_right, PARAMS)
+        forces = MODEL.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right)
         for wheel, omega, u in (
             (0, omega_left, vx - 0.5 * PARAMS.track_width * yaw_rate),
             (2, omega_right, vx + 0.5 * PARAMS.track_width * yaw_rate),
@@ -71,13 +64,11 @@ def test_longitudinal_force_is_eq15_for_forward_wheels() -> None:
             sign = 1.0 if slip >= 0 else -1.0
             bracket = -slip  # (u v1 - 1) of eq. 15, with the paper's clamp on lambda
             magnitude = (
-                load * k * sigma_1(abs(slip), PARAMS)
-                - load * k * sign * sigma_2(abs(slip), PARAMS) * bracket
+                load * k * CURVE.sigma_1(abs(slip))
+                - load * k * sign * CURVE.sigma_2(abs(slip)) * bracket
             )
             assert forces.longitudinal[wheel] == pytest.approx(sign * magnitude, abs=1e-9)
-            assert forces.longitudinal[wheel] == pytest.approx(
-                load * friction_coefficient(slip, PARAMS)
-            )
+            assert forces.longitudinal[wheel] == pytest.approx(load * CURVE.coefficient(slip))
 
 
 def test_lateral_forces_are_eqs12_13() -> None:
@@ -85,7 +76,7 @@ def test_lateral_forces_are_eqs12_13() -> None:
         if abs(yaw_rate) < 0.1:
             continue
         omega_left, omega_right = abs(raw_left) + 1.0, abs(raw_right) + 1.0
-        forces = wheel_forces(vx, vy, yaw_rate, omega_left, omega_right, PARAMS)
+        forces = MODEL.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right)
         seen = observe(vx, vy, yaw_rate, omega_left, omega_right, PARAMS)
         half_l, half_w = 0.5 * PARAMS.wheelbase, 0.5 * PARAMS.track_width
         if abs(seen.icr_left_y - half_w) < 1e-3 or abs(seen.icr_right_y + half_w) < 1e-3:
@@ -103,10 +94,10 @@ def test_lateral_forces_are_eqs12_13() -> None:
 
 def test_generalized_force_is_eq14() -> None:
     for vx, vy, yaw_rate, omega_left, omega_right in random_states(50, seed=11):
-        forces = wheel_forces(vx, vy, yaw_rate, omega_left, omega_right, PARAMS)
+        forces = MODEL.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right)
         f1, _f2, f3, _f4 = forces.longitudinal
         p1, p2, p3, p4 = forces.lateral
-        fx, fy, moment = generalized_force(forces, PARAMS)
+        fx, fy, moment = MODEL.contacts.generalized_force(forces)
         assert fx == pytest.approx(2 * (f1 + f3))  # eq. 14a
         assert fy == pytest.approx(p1 + p2 + p3 + p4)  # eq. 14b
         eq14c = (
@@ -116,11 +107,11 @@ def test_generalized_force_is_eq14() -> None:
 
 
 def test_gyroscopic_terms_do_no_work() -> None:
-    with_terms = ModelParameters()
-    without = ModelParameters(rotating_frame_terms=False)
+    with_terms = vehicle_model(ModelParameters())
+    without = vehicle_model(ModelParameters(rotating_frame_terms=False))
     for state in random_states(50, seed=13):
-        a = np.array(velocity_derivative(*state, with_terms))
-        b = np.array(velocity_derivative(*state, without))
+        a = np.array(with_terms.velocity_derivative(*state))
+        b = np.array(without.velocity_derivative(*state))
         vx, vy = state[0], state[1]
         assert (a - b)[0] * vx + (a - b)[1] * vy == pytest.approx(0.0, abs=1e-12)
 
@@ -130,7 +121,7 @@ def test_global_form_eq17_agrees_with_body_form() -> None:
     for state in random_states(50, seed=19):
         yaw = rng.uniform(-math.pi, math.pi)
         full = (0.3, -0.2, yaw, *state[:3])
-        rates = state_derivative(0.0, full, state[3:], PARAMS)
+        rates = state_derivative(0.0, full, state[3:], MODEL)
         dvx, dvy, dr = rates[3:]
         vx, vy, yaw_rate = state[:3]
         # Inertial acceleration = R(phi) (dv/dt + r x v) in the body frame.
@@ -140,14 +131,14 @@ def test_global_form_eq17_agrees_with_body_form() -> None:
             math.sin(yaw) * ax + math.cos(yaw) * ay,
             dr,
         )
-        assert global_acceleration(full, state[3:], PARAMS) == pytest.approx(body_in_global)
+        assert global_acceleration(full, state[3:], MODEL) == pytest.approx(body_in_global)
 
 
 def test_paper_eq17_is_the_image_of_body_equations_without_rotating_terms() -> None:
     dropped = ModelParameters(rotating_frame_terms=False)
     for state in random_states(30, seed=23):
         full = (0.0, 0.0, 0.7, *state[:3])
-        dvx, dvy, dr = velocity_derivative(*state, dropped)
+        dvx, dvy, dr = vehicle_model(dropped).velocity_derivative(*state)
         vx, vy, yaw_rate = state[:3]
         ax, ay = dvx - vy * yaw_rate, dvy + vx * yaw_rate
         image = (
@@ -155,7 +146,9 @@ def test_paper_eq17_is_the_image_of_body_equations_without_rotating_terms() -> N
             math.sin(0.7) * ax + math.cos(0.7) * ay,
             dr,
         )
-        paper = global_acceleration(full, state[3:], dropped, paper_coriolis_term=True)
+        paper = global_acceleration(
+            full, state[3:], vehicle_model(dropped), paper_coriolis_term=True
+        )
         assert paper == pytest.approx(image)
 
 
@@ -163,15 +156,15 @@ def test_paper_eq17_is_the_image_of_body_equations_without_rotating_terms() -> N
 @pytest.mark.parametrize("state", random_states(12, seed=29))
 def test_jacobian_matches_finite_differences(model: str, state: Sample) -> None:
     # alpha = 1: no falling branch, so the floored slope is the exact one everywhere.
-    params = ModelParameters(model=model, sliding_ratio=1.0)
-    jacobian = np.array(velocity_jacobian(*state, params))
-    base = np.array(velocity_derivative(*state, params))
+    vehicle = vehicle_model(ModelParameters(model=model, sliding_ratio=1.0))
+    jacobian = np.array(vehicle.velocity_jacobian(*state))
+    base = np.array(vehicle.velocity_derivative(*state))
     numeric = np.zeros((3, 3))
     for column in range(3):
         velocity = [*state[:3]]
         velocity[column] += 1e-7
         vx, vy, yaw_rate = velocity
-        shifted = velocity_derivative(vx, vy, yaw_rate, state[3], state[4], params)
+        shifted = vehicle.velocity_derivative(vx, vy, yaw_rate, state[3], state[4])
         numeric[:, column] = (np.array(shifted) - base) / 1e-7
     if model == "reduced":
         numeric[:, 1] = 0.0  # vy is slaved to -S r there
@@ -180,8 +173,9 @@ def test_jacobian_matches_finite_differences(model: str, state: Sample) -> None:
 
 def test_reduced_model_keeps_its_constraint_rate() -> None:
     params = ModelParameters(model="reduced", reduced_model_skid=0.05)
+    vehicle = vehicle_model(params)
     for state in random_states(30, seed=31):
-        _dvx, dvy, dr = velocity_derivative(*state, params)
+        _dvx, dvy, dr = vehicle.velocity_derivative(*state)
         assert dvy + params.reduced_model_skid * dr == pytest.approx(0.0, abs=1e-12)
 
 
@@ -189,11 +183,12 @@ def test_reduced_model_eq21_mass_matrix() -> None:
     # vy dynamics of eq. 21: (m + Ig/S^2) dvy/dt = Fy - Mz/S - m vx r, with vy = -S r.
     skid = 0.05
     params = ModelParameters(model="reduced", reduced_model_skid=skid)
+    vehicle = vehicle_model(params)
     for vx, _vy, yaw_rate, omega_left, omega_right in random_states(20, seed=37):
         vy = -skid * yaw_rate
-        forces = wheel_forces(vx, vy, yaw_rate, omega_left, omega_right, params)
-        fx, fy, moment = generalized_force(forces, params)
-        dvx, dvy, _dr = velocity_derivative(vx, vy, yaw_rate, omega_left, omega_right, params)
+        forces = vehicle.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right)
+        fx, fy, moment = vehicle.contacts.generalized_force(forces)
+        dvx, dvy, _dr = vehicle.velocity_derivative(vx, vy, yaw_rate, omega_left, omega_right)
         m, inertia = params.mass, params.yaw_inertia
         assert dvy == pytest.approx(
             (fy - moment / skid - m * vx * yaw_rate) / (m + inertia / skid**2)

@@ -13,13 +13,11 @@ from typing import Any
 
 import pytest
 from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.task import Future
 from std_msgs.msg import Float64
 
-from skidsteer_sim.simulation import rpm
-from skidsteer_sim.steady_state import solve_steady_state
+from ros_harness import probe
+from skidsteer_sim.model import rpm, solve_steady_state
 from skidsteer_sim.testing import SimulatorProcess, executable_path, ros_environment
 
 pytestmark = pytest.mark.ros
@@ -31,9 +29,6 @@ def drive_and_collect(
     context: Any, simulator: SimulatorProcess, left: float, right: float, seconds: float
 ) -> list[Odometry]:
     """Publish commands at 20 Hz and record odom for ``seconds`` of simulated time."""
-    node = Node("controller_under_test", context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
     odometry: list[Odometry] = []
     done: Future = Future()
 
@@ -46,22 +41,20 @@ def drive_and_collect(
         ):
             done.done() or done.set_result(True)
 
-    node.create_subscription(Odometry, simulator.topic("odom"), record, 100)
-    publishers = [
-        node.create_publisher(Float64, simulator.topic(f"wheel_speed_cmd/{side}"), 10)
-        for side in ("left", "right")
-    ]
+    with probe(context, "controller_under_test") as controller:
+        node = controller.node
+        node.create_subscription(Odometry, simulator.topic("odom"), record, 100)
+        publishers = [
+            node.create_publisher(Float64, simulator.topic(f"wheel_speed_cmd/{side}"), 10)
+            for side in ("left", "right")
+        ]
 
-    def command() -> None:
-        for publisher, value in zip(publishers, (left, right), strict=True):
-            publisher.publish(Float64(data=value))
+        def command() -> None:
+            for publisher, value in zip(publishers, (left, right), strict=True):
+                publisher.publish(Float64(data=value))
 
-    node.create_timer(0.05, command)
-    try:
-        executor.spin_until_future_complete(done, timeout_sec=seconds + 20.0)
-    finally:
-        executor.shutdown()
-        node.destroy_node()
+        node.create_timer(0.05, command)
+        controller.executor.spin_until_future_complete(done, timeout_sec=seconds + 20.0)
     assert done.done(), f"odom stopped after {len(odometry)} messages:\n{simulator.output()}"
     return odometry
 
@@ -138,15 +131,20 @@ def test_sigterm_exits_cleanly(ros_domain_id: int, ros_context: Any) -> None:
     assert "Traceback" not in simulator.output()
 
 
-def test_start_up_time_to_first_odom(ros_domain_id: int, ros_context: Any) -> None:
-    simulator = SimulatorProcess(domain_id=ros_domain_id).start()
+def test_first_odom_is_the_initial_pose_at_rest(ros_domain_id: int, ros_context: Any) -> None:
+    pose = {"initial_x": 1.5, "initial_y": -0.25, "initial_yaw": 0.5}
+    simulator = SimulatorProcess(domain_id=ros_domain_id, parameters=pose).start()
     try:
-        simulator.wait_for_odom(ros_context)
+        first = simulator.wait_for_odom(ros_context)
         startup = time.monotonic() - simulator.started_at
     finally:
-        simulator.stop()
-    print(f"\nstart-up to first odom: {startup:.2f} s")
-    assert startup < 20.0  # a bound for a hung start, not a performance test (see bench/)
+        assert simulator.stop() == 0
+    print(f"\nstart-up to first odom: {startup:.2f} s (bench/ measures it against rclpy)")
+    position, orientation = first.pose.pose.position, first.pose.pose.orientation
+    assert (position.x, position.y) == (1.5, -0.25)
+    assert 2.0 * math.atan2(orientation.z, orientation.w) == pytest.approx(0.5, abs=1e-12)
+    twist = first.twist.twist
+    assert (twist.linear.x, twist.linear.y, twist.angular.z) == (0.0, 0.0, 0.0)
 
 
 @pytest.fixture(scope="module")
@@ -194,20 +192,13 @@ def test_colcon_installed_executable_starts(
         ["bash", "-c", command], env=ros_environment(ros_domain_id),
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )  # fmt: skip
-    node = Node("colcon_check", context=ros_context)
-    executor = SingleThreadedExecutor(context=ros_context)
-    executor.add_node(node)
-    first: Future = Future()
-    node.create_subscription(Odometry, "/odom", lambda m: first.done() or first.set_result(m), 10)
     try:
-        executor.spin_until_future_complete(first, timeout_sec=30.0)
+        with probe(ros_context, "colcon_check") as check:
+            first = check.first(Odometry, "/odom", timeout=30.0)
     finally:
-        executor.shutdown()
-        node.destroy_node()
         process.terminate()
         output, _ = process.communicate(timeout=10)
-    assert first.done(), output
-    assert math.isfinite(first.result().pose.pose.position.x)
+    assert math.isfinite(first.pose.pose.position.x), output
 
 
 def test_readme_example_passes(pytester: pytest.Pytester) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import pytest
@@ -11,42 +10,19 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from ros_harness import harness
-from skidsteer_sim.analysis import read_run, summarize
-from skidsteer_sim.parameters import ModelParameters
-from skidsteer_sim.simulation import rpm
-from skidsteer_sim.steady_state import solve_steady_state
-from skidsteer_sim.testing import play_scenario
-from skidsteer_sim.track_table import main as track_table
-from skidsteer_sim.track_table import sweep
-from skidsteer_sim.wheel_odometry import (
-    WheelOdometry,
-    twist_for_wheel_speeds,
+from skidsteer_sim.bag import read_run
+from skidsteer_sim.cli.analyze import summarize
+from skidsteer_sim.model import (
+    ModelParameters,
+    rpm,
+    solve_steady_state,
     wheel_speeds_for_twist,
 )
+from skidsteer_sim.testing import play_scenario
 
 pytestmark = pytest.mark.ros
 RESOURCES = Path(__file__).parent / "resources"
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
-
-
-def test_inverse_kinematics_round_trip() -> None:
-    left, right = wheel_speeds_for_twist(0.5, 1.2, wheel_radius=0.08, track=0.43 * 1.4)
-    assert (left, right) == pytest.approx(
-        ((0.5 - 0.6 * 0.43 * 1.4) / 0.08, (0.5 + 0.6 * 0.43 * 1.4) / 0.08)
-    )
-    assert twist_for_wheel_speeds(
-        left, right, wheel_radius=0.08, track=0.43 * 1.4
-    ) == pytest.approx((0.5, 1.2))
-
-
-def test_wheel_odometry_integrates_arcs_exactly() -> None:
-    odometry = WheelOdometry()
-    omega = 2 * math.pi / 10.0  # a full circle in 10 s
-    left, right = wheel_speeds_for_twist(1.0, omega, wheel_radius=0.1, track=0.5)
-    for _ in range(1000):
-        odometry.update(left, right, 0.01, wheel_radius=0.1, track=0.5)
-    assert (odometry.x, odometry.y) == pytest.approx((0.0, 0.0), abs=1e-9)
-    assert odometry.yaw == pytest.approx(2 * math.pi)
 
 
 def test_cmd_vel_twist_drives_by_inverse_kinematics_and_joint_states_follow() -> None:
@@ -166,29 +142,6 @@ def test_analysis_shows_encoder_drift(tmp_path: Path) -> None:
     heading_error = (kinematic_rate - steady.yaw_rate) * 20.0  # the encoders over-count the turn
     assert summary.encoder_heading_error == pytest.approx(heading_error, rel=0.02)
     assert summary.encoder_drift > 0.5  # metres off after 20 s
-
-
-def test_track_table_shows_the_geometric_multiplier(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path
-) -> None:
-    rows = sweep(ModelParameters(), mean_rim_speed=0.5)
-    gentle = rows[0][1]
-    assert gentle is not None
-    assert gentle.effective_track_multiplier == pytest.approx(1 + 0.28**2 / 0.43**2, rel=2e-3)
-    assert (
-        track_table(
-            [
-                "--params-file",
-                str(RESOURCES / "custom_robot.yaml"),
-                "--plot",
-                str(tmp_path / "t.png"),
-            ]
-        )
-        == 0
-    )
-    output = capsys.readouterr().out
-    assert "1 + L^2/W^2 = 1.424" in output and (tmp_path / "t.png").exists()
-    assert track_table(["--speed", "-1"]) == 1
 
 
 def test_joint_names_from_parameters() -> None:

@@ -13,9 +13,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
 from ros_harness import Harness, harness, stamp_ns, stamp_seconds
-from skidsteer_sim.parameters import ModelParameters, ParameterError
-from skidsteer_sim.simulation import rpm
-from skidsteer_sim.steady_state import solve_steady_state
+from skidsteer_sim.model import rpm, solve_steady_state
+from skidsteer_sim.parameter_spec import ParameterError
 
 pytestmark = pytest.mark.ros
 RESOURCES = Path(__file__).parent / "resources"
@@ -42,7 +41,7 @@ def test_odometry_frames_covariance_and_rest_before_any_command() -> None:
 
 
 def test_left_turn_matches_steady_state_and_pose_follows_twist() -> None:
-    steady = solve_steady_state(rpm(60), rpm(120), ModelParameters())
+    steady = solve_steady_state(rpm(60), rpm(120))
     with harness() as h:
         h.listen()
         h.add_simulator()
@@ -73,7 +72,7 @@ def test_left_turn_matches_steady_state_and_pose_follows_twist() -> None:
 
 
 def test_icr_topics_are_the_icrs_in_the_base_frame() -> None:
-    steady = solve_steady_state(rpm(60), rpm(120), ModelParameters())
+    steady = solve_steady_state(rpm(60), rpm(120))
     with harness() as h:
         h.listen()
         h.add_simulator()
@@ -137,11 +136,14 @@ def test_diagnostics_ok_when_all_is_well() -> None:
     with harness() as h:
         h.listen()
         h.add_simulator(parameter_overrides=[Parameter("update_rate", value=20.0)])
-        status = h.wait_for_messages("/diagnostics", 2)[-1].status[0]
+        reports = h.wait_for_messages("/diagnostics", 2)
+        status = reports[-1].status[0]
         assert (status.level, status.message) == (b"\x00", "simulating"), status
         values = {value.key: value.value for value in status.values}
-        assert 0.5 < float(values["real_time_factor"]) < 2.0  # paced in real time
-        assert values["fault"] == "none"
+        assert values["fault"] == "none" and values["watchdog"] == "none"
+        assert float(values["real_time_factor"]) > 0.0  # its value: test_runtime.py
+        # Once per second of simulated time (the tick clock), whatever the wall clock does.
+        assert stamp_ns(reports[-1]) - stamp_ns(reports[-2]) == 1_000_000_000
 
 
 def test_params_file_is_loaded() -> None:
@@ -166,13 +168,8 @@ def test_invalid_parameter_at_start_is_refused_with_its_range() -> None:
 
 
 def _set_remotely(h: Harness, name: str, value: object) -> object:
-    client = h.node.create_client(SetParameters, "/skidsteer_sim/set_parameters")
-    assert client.wait_for_service(timeout_sec=10.0)
     request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
-    future = client.call_async(request)
-    h.executor.spin_until_future_complete(future, timeout_sec=10.0)
-    assert future.done()
-    return future.result().results[0]
+    return h.call(SetParameters, "/skidsteer_sim/set_parameters", request).results[0]
 
 
 def test_invalid_parameter_at_run_time_is_refused_and_nothing_changes() -> None:

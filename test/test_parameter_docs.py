@@ -6,7 +6,7 @@ from pathlib import Path
 
 import yaml
 
-from skidsteer_sim.parameter_docs import all_parameters, markdown_table, params_file, with_table
+from skidsteer_sim.cli.parameter_docs import all_parameters, markdown_table, params_file, with_table
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 

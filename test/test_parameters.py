@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
-from skidsteer_sim.parameters import (
-    ModelParameters,
-    ParameterError,
-    declared_parameters,
-    model_parameters,
-)
+from skidsteer_sim.model import ModelParameters, model_parameters
+from skidsteer_sim.parameter_spec import ParameterError, declared_parameters
+from skidsteer_sim.runtime import NodeParameters
 
 
 def test_defaults_are_the_papers_robot() -> None:
@@ -71,7 +69,19 @@ def test_operative_constraint_bounds_reduced_model_skid() -> None:
     assert model_parameters(model="full", reduced_model_skid=0.2).reduced_model_skid == 0.2
 
 
-def test_every_parameter_has_unit_description_and_a_valid_default() -> None:
-    for declared in declared_parameters(ModelParameters):
-        assert declared.spec.description
-        assert declared.coerce(declared.default) == declared.default
+SI_UNITS = {"m", "kg", "kg*m^2", "m/s", "m/s^2", "rad", "rad/s", "s", "Hz", "1"}
+
+
+@pytest.mark.parametrize("table", [ModelParameters, NodeParameters], ids=lambda t: t.__name__)
+def test_every_parameter_has_an_si_unit_a_description_and_a_valid_default(table: type) -> None:
+    for declared in declared_parameters(table):
+        spec = declared.spec
+        assert len(spec.description) > 20, declared.name
+        assert declared.coerce(declared.default) == declared.default, declared.name
+        if declared.value_type in (float, int):
+            assert spec.unit in SI_UNITS, f"{declared.name}: unit {spec.unit!r}"
+        elif declared.value_type is tuple and not declared.is_string_array:
+            # Mixed units (covariances): the description names them.
+            assert re.search(r"m/?s?\)?\^2 and \(?rad", spec.description), declared.name
+        else:
+            assert spec.unit == "", f"{declared.name} is not a quantity but has {spec.unit!r}"

@@ -15,17 +15,15 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.task import Future
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
+from std_msgs.msg import Float64
 
-from skidsteer_sim.analysis import AnalysisError, read_run, summarize
-from skidsteer_sim.analysis import main as analyze
-from skidsteer_sim.recording import BagRecorder
-from skidsteer_sim.simulation import rpm
-from skidsteer_sim.steady_state import solve_steady_state
+from ros_harness import probe
+from skidsteer_sim.bag import BagReadError, BagRecorder, bag_spec, read_run
+from skidsteer_sim.cli.analyze import main as analyze
+from skidsteer_sim.cli.analyze import summarize
+from skidsteer_sim.model import rpm, solve_steady_state
 from skidsteer_sim.testing import (
     SimulatorProcess,
     executable_path,
@@ -190,23 +188,14 @@ def test_invalid_scenario_file_is_refused_at_start(tmp_path: Path) -> None:
 
 def _wait_for_sim_time(context: Any, simulator: SimulatorProcess, seconds: float) -> Odometry:
     """Subscribe to odom until a message stamped at least ``seconds`` arrives."""
-    node = Node("bag_watcher", context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    reached: Future = Future()
-
-    def check(message: Odometry) -> None:
-        if message.header.stamp.sec >= seconds and not reached.done():
-            reached.set_result(message)
-
-    node.create_subscription(Odometry, "/odom", check, 100)
-    try:
-        executor.spin_until_future_complete(reached, timeout_sec=60.0)
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-    assert reached.done(), simulator.output()
-    return reached.result()
+    with probe(context, "bag_watcher") as watcher:
+        try:
+            message: Odometry = watcher.first(
+                Odometry, "/odom", lambda odom: odom.header.stamp.sec >= seconds, timeout=60.0
+            )
+        except AssertionError as error:
+            raise AssertionError(simulator.output()) from error
+    return message
 
 
 def _recording_long_run(tmp_path: Path, bag: Path, domain_id: int) -> SimulatorProcess:
@@ -244,34 +233,21 @@ def test_fast_mode_receives_commands_between_ticks(ros_domain_id: int, ros_conte
     ).start()
     try:
         simulator.wait_for_odom(ros_context)
-        node = Node("fast_commander", context=ros_context)
-        executor = SingleThreadedExecutor(context=ros_context)
-        executor.add_node(node)
-        from std_msgs.msg import Float64  # noqa: PLC0415
+        with probe(ros_context, "fast_commander") as commander:
+            publishers = [
+                commander.node.create_publisher(Float64, f"/wheel_speed_cmd/{side}", 10)
+                for side in ("left", "right")
+            ]
 
-        publishers = [
-            node.create_publisher(Float64, f"/wheel_speed_cmd/{side}", 10)
-            for side in ("left", "right")
-        ]
-        moving: Future = Future()
+            def command() -> None:
+                for publisher in publishers:
+                    publisher.publish(Float64(data=rpm(120)))
 
-        def check(message: Odometry) -> None:
-            if message.twist.twist.linear.x > 0.5 and not moving.done():
-                moving.set_result(message)
-
-        node.create_subscription(Odometry, "/odom", check, 100)
-
-        def command() -> None:
-            for publisher in publishers:
-                publisher.publish(Float64(data=rpm(120)))
-
-        node.create_timer(0.02, command)
-        started = time.monotonic()
-        executor.spin_until_future_complete(moving, timeout_sec=30.0)
-        executor.shutdown()
-        node.destroy_node()
-        assert moving.done(), simulator.output()
-        message = moving.result()
+            commander.node.create_timer(0.02, command)
+            started = time.monotonic()
+            message = commander.first(
+                Odometry, "/odom", lambda odom: odom.twist.twist.linear.x > 0.5, timeout=30.0
+            )
         simulated = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
         assert simulated > time.monotonic() - started  # ran ahead of the wall clock
     finally:
@@ -279,36 +255,24 @@ def test_fast_mode_receives_commands_between_ticks(ros_domain_id: int, ros_conte
 
 
 def test_analysis_refuses_missing_empty_and_foreign_bags(tmp_path: Path) -> None:
-    with pytest.raises(AnalysisError, match="does not exist"):
+    with pytest.raises(BagReadError, match="does not exist"):
         read_run(tmp_path / "missing")
     (tmp_path / "not_a_bag").mkdir()
-    with pytest.raises(AnalysisError, match="not a readable rosbag2"):
+    with pytest.raises(BagReadError, match="not a readable rosbag2"):
         read_run(tmp_path / "not_a_bag")
-    empty = BagRecorder(tmp_path / "empty", topics={"/odom": "nav_msgs/msg/Odometry"})
+    empty = BagRecorder(bag_spec(tmp_path / "empty", topics={"/odom": "nav_msgs/msg/Odometry"}))
     empty.close()
-    with pytest.raises(AnalysisError, match="no odom messages"):
+    with pytest.raises(BagReadError, match="no odom messages"):
         read_run(tmp_path / "empty")
-    foreign = BagRecorder(tmp_path / "foreign", topics={"/chatter": "std_msgs/msg/String"})
+    foreign = BagRecorder(
+        bag_spec(tmp_path / "foreign", topics={"/chatter": "std_msgs/msg/String"})
+    )
     message = TYPESTORE.types["std_msgs/msg/String"](data="hello")
     foreign.write("/chatter", 1, bytes(TYPESTORE.serialize_cdr(message, "std_msgs/msg/String")))
     foreign.close()
-    with pytest.raises(AnalysisError, match="not a skidsteer_sim bag"):
+    with pytest.raises(BagReadError, match="not a skidsteer_sim bag"):
         read_run(tmp_path / "foreign")
     assert analyze([str(tmp_path / "foreign")]) == 1
-
-
-def test_recorder_flushes_durably_before_close(tmp_path: Path) -> None:
-    """What a hard crash would leave: flushed chunks are on disk before close()."""
-    recorder = BagRecorder(
-        tmp_path / "crash", topics={"/chatter": "std_msgs/msg/String"}, flush_period=1.0
-    )
-    message = TYPESTORE.types["std_msgs/msg/String"](data="x" * 100)
-    data = bytes(TYPESTORE.serialize_cdr(message, "std_msgs/msg/String"))
-    for index in range(300):  # 3 s of simulated time at 100 Hz
-        recorder.write("/chatter", index * 10_000_000, data)
-    on_disk = (tmp_path / "crash" / "crash.mcap").stat().st_size
-    assert on_disk > 200 * len(data)  # at least 2 s were flushed without closing
-    recorder.close()
 
 
 def test_sigkill_of_the_node_still_leaves_a_closed_bag(

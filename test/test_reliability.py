@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 import time
@@ -13,8 +14,6 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rcl_interfaces.srv import SetParameters
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.task import Future
 from rosbags.highlevel import AnyReader
@@ -22,9 +21,9 @@ from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from ros_harness import harness
-from skidsteer_sim.scenario import load_scenario
-from skidsteer_sim.simulation import rpm, simulate
+from ros_harness import harness, probe
+from skidsteer_sim.model import rpm, simulate
+from skidsteer_sim.runtime import load_scenario
 from skidsteer_sim.testing import SimulatorProcess, play_scenario
 
 pytestmark = pytest.mark.ros
@@ -97,17 +96,6 @@ def test_watchdog_stops_and_the_next_command_resumes() -> None:
         assert h.received["/odom"][-1].twist.twist.linear.x > 0.3
 
 
-def _call(
-    node: Node, executor: SingleThreadedExecutor, service_type: Any, name: str, request: Any
-) -> Any:
-    client = node.create_client(service_type, name)
-    assert client.wait_for_service(timeout_sec=10.0), name
-    future = client.call_async(request)
-    executor.spin_until_future_complete(future, timeout_sec=10.0)
-    assert future.done(), name
-    return future.result()
-
-
 def test_numerical_guard_reports_error_keeps_finite_state_and_recovers_on_reset(
     tmp_path: Path, ros_domain_id: int, ros_context: Any
 ) -> None:
@@ -121,53 +109,42 @@ def test_numerical_guard_reports_error_keeps_finite_state_and_recovers_on_reset(
         "sliding_ratio": 1.0, "max_wheel_speed": 100.0,
     }  # fmt: skip
     simulator = SimulatorProcess(domain_id=ros_domain_id, parameters=stressed).start()
-    node = Node("guard_probe", context=ros_context)
-    executor = SingleThreadedExecutor(context=ros_context)
-    executor.add_node(node)
     odometry: list[Odometry] = []
-    statuses: list[Any] = []
     error: Future = Future()
     recovered: Future = Future()
 
     def on_diagnostics(array: DiagnosticArray) -> None:
-        statuses.append(array.status[0])
         if array.status[0].level == b"\x02" and not error.done():
             error.set_result(array.status[0])
         if error.done() and values_of(array)["fault"] == "none" and not recovered.done():
             recovered.set_result(array.status[0])
 
-    node.create_subscription(Odometry, "/odom", odometry.append, 1000)
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 1000)
     try:
-        executor.spin_until_future_complete(error, timeout_sec=30.0)
-        assert error.done(), simulator.output()
-        assert "numerical guard" in error.result().message
-        # Halted, the node keeps publishing its last good state; collect some of it (the
-        # fault can precede the discovery of the odom subscription).
-        published: Future = Future()
-        node.create_timer(
-            0.01, lambda: len(odometry) > 20 and not published.done() and published.set_result(True)
-        )
-        executor.spin_until_future_complete(published, timeout_sec=30.0)
-        limit = 2 * 0.08 * 100.0 + 1.0
-        assert odometry and all(math.isfinite(m.twist.twist.angular.z) for m in odometry)
-        assert all(
-            abs(m.twist.twist.angular.z) * math.hypot(0.43, 0.28) / 2 <= limit for m in odometry
-        )
-        sane = [Parameter("update_rate", value=100.0), Parameter("max_substeps", value=200)]
-        request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in sane])
-        results = _call(
-            node, executor, SetParameters, "/skidsteer_sim/set_parameters", request
-        ).results
-        assert all(result.successful for result in results)
-        answer = _call(node, executor, Trigger, "/skidsteer_sim/reset", Trigger.Request())
-        assert answer.success and "cleared: numerical guard" in answer.message
-        executor.spin_until_future_complete(recovered, timeout_sec=30.0)
-        assert recovered.done()
-        assert recovered.result().level != b"\x02"
+        with probe(ros_context, "guard_probe") as guard:
+            guard.node.create_subscription(Odometry, "/odom", odometry.append, 1000)
+            guard.node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 1000)
+            assert "numerical guard" in guard.wait(error, 30.0, simulator.output()).message
+            # Halted, the node keeps publishing its last good state; collect some of it (the
+            # fault can precede the discovery of the odom subscription).
+            published: Future = Future()
+            guard.node.create_timer(
+                0.01,
+                lambda: len(odometry) > 20 and not published.done() and published.set_result(True),
+            )
+            guard.wait(published, 30.0, "odom while halted")
+            limit = 2 * 0.08 * 100.0 + 1.0
+            assert all(math.isfinite(m.twist.twist.angular.z) for m in odometry)
+            assert all(
+                abs(m.twist.twist.angular.z) * math.hypot(0.43, 0.28) / 2 <= limit for m in odometry
+            )
+            sane = [Parameter("update_rate", value=100.0), Parameter("max_substeps", value=200)]
+            request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in sane])
+            results = guard.call(SetParameters, "/skidsteer_sim/set_parameters", request).results
+            assert all(result.successful for result in results)
+            answer = guard.call(Trigger, "/skidsteer_sim/reset", Trigger.Request())
+            assert answer.success and "cleared: numerical guard" in answer.message
+            assert guard.wait(recovered, 30.0, "recovery after reset").level != b"\x02"
     finally:
-        executor.shutdown()
-        node.destroy_node()
         assert simulator.stop() == 0
 
 
@@ -184,11 +161,7 @@ def test_reset_returns_to_the_initial_pose_at_rest() -> None:
         h.drive(rpm(60), rpm(120))
         h.wait_for_sim_time(1.0)
         assert h.received["/odom"][-1].pose.pose.position.x != pytest.approx(2.0, abs=0.05)
-        client = h.node.create_client(Trigger, "/skidsteer_sim/reset")
-        assert client.wait_for_service(timeout_sec=10.0)
-        future = client.call_async(Trigger.Request())
-        h.executor.spin_until_future_complete(future, timeout_sec=10.0)
-        assert future.result().success
+        assert h.call(Trigger, "/skidsteer_sim/reset", Trigger.Request()).success
         first = len(h.received["/odom"])
         after = h.wait_for_messages("/odom", first + 1)[first]
         assert after.pose.pose.position.x == pytest.approx(2.0, abs=0.02)
@@ -227,13 +200,19 @@ def test_late_ticks_under_a_cpu_hog_skip_no_physics(
         },
     ).start()
     simulator.wait_for_odom(ros_context)
+    assert simulator.process is not None
+    # The node and two busy loops share one CPU, whatever the machine has.
+    cpu = {min(os.sched_getaffinity(0))}
+    os.sched_setaffinity(simulator.process.pid, cpu)
     hog = [
         sys.executable,
         "-c",
         "import time\nend = time.monotonic() + 4\nwhile time.monotonic() < end: pass",
     ]
     started = time.monotonic()
-    hogs = [subprocess.Popen(hog) for _ in range(3)]  # three busy loops on two cores
+    hogs = [subprocess.Popen(hog) for _ in range(2)]
+    for process in hogs:
+        os.sched_setaffinity(process.pid, cpu)
     for process in hogs:
         process.wait(timeout=30)
     wall = time.monotonic() - started

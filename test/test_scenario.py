@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from skidsteer_sim.scenario import ScenarioError, load_scenario
-from skidsteer_sim.simulation import rpm
+from skidsteer_sim.model import rpm
+from skidsteer_sim.runtime import ScenarioError, load_scenario
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
 

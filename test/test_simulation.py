@@ -8,10 +8,18 @@ import math
 import numpy as np
 import pytest
 
-from skidsteer_sim.integrator import Integrator, State
-from skidsteer_sim.parameters import ModelParameters
-from skidsteer_sim.simulation import CommandProfile, Segment, Trajectory, rpm, simulate
-from skidsteer_sim.steady_state import solve_steady_state
+from skidsteer_sim.model import (
+    CommandProfile,
+    Integrator,
+    ModelParameters,
+    Segment,
+    State,
+    Trajectory,
+    rpm,
+    simulate,
+    solve_steady_state,
+    vehicle_model,
+)
 
 LEFT_TURN = (rpm(60), rpm(120))
 
@@ -51,8 +59,8 @@ def test_paper_steady_slips_for_60_120_rpm() -> None:
 @pytest.mark.parametrize("model", ["full", "reduced"])
 def test_simulation_from_rest_converges_to_steady_state(stiffness: float, model: str) -> None:
     params = ModelParameters(friction_stiffness=stiffness, model=model)
-    run = simulate(CommandProfile.constant(20.0, *LEFT_TURN), params)
-    steady = solve_steady_state(*LEFT_TURN, params)
+    run = simulate(CommandProfile.constant(20.0, *LEFT_TURN), vehicle_model(params))
+    steady = solve_steady_state(*LEFT_TURN, vehicle_model(params))
     assert run.vx[-1] == pytest.approx(steady.vx, abs=1e-6)
     assert run.yaw_rate[-1] == pytest.approx(steady.yaw_rate, abs=1e-6)
     assert run.slip_left[-1] == pytest.approx(steady.slip_left, abs=1e-6)
@@ -69,7 +77,7 @@ def _error_with_substeps(substeps: int) -> float:
     def final(count: int) -> State:
         run = simulate(
             profile,
-            params,
+            vehicle_model(params),
             tick=1.0,
             initial_state=start,
             integrator=Integrator(fixed_substeps=count),
@@ -91,11 +99,11 @@ def test_l_stable_far_beyond_the_tyre_time_constant() -> None:
     # K = 50: tau = r omega / (g K) is 1-2 ms; one substep per 10 ms tick (h/tau up to 10),
     # where an explicit method diverges.  Linear friction: the test of L-stability proper.
     params = ModelParameters(friction_stiffness=50.0, peak_slip=0.9)
-    steady = solve_steady_state(*LEFT_TURN, params)
+    steady = solve_steady_state(*LEFT_TURN, vehicle_model(params))
     start = State(vx=0.8 * steady.vx, yaw_rate=1.2 * steady.yaw_rate)
     run = simulate(
         CommandProfile.constant(2.0, *LEFT_TURN),
-        params,
+        vehicle_model(params),
         initial_state=start,
         integrator=Integrator(fixed_substeps=1),
     )
@@ -106,8 +114,8 @@ def test_l_stable_far_beyond_the_tyre_time_constant() -> None:
 
 def test_stable_at_largest_friction_stiffness_at_a_slow_tick() -> None:
     params = ModelParameters(friction_stiffness=50.0)
-    run = simulate(CommandProfile.constant(5.0, *LEFT_TURN), params, tick=0.05)
-    steady = solve_steady_state(*LEFT_TURN, params)
+    run = simulate(CommandProfile.constant(5.0, *LEFT_TURN), vehicle_model(params), tick=0.05)
+    steady = solve_steady_state(*LEFT_TURN, vehicle_model(params))
     assert all_finite(run)
     assert np.abs(run.vx).max() <= 1.01 * steady.vx
     assert run.yaw_rate[-1] == pytest.approx(steady.yaw_rate, abs=1e-6)
@@ -116,9 +124,9 @@ def test_stable_at_largest_friction_stiffness_at_a_slow_tick() -> None:
 def test_adaptive_rule_keeps_accuracy_at_largest_stiffness() -> None:
     profile = CommandProfile.constant(3.0, *LEFT_TURN)
     params = ModelParameters(friction_stiffness=50.0)
-    run = simulate(profile, params).final_state()
+    run = simulate(profile, vehicle_model(params)).final_state()
     tight = ModelParameters(friction_stiffness=50.0, substep_tolerance=1e-8, max_substeps=100000)
-    reference = simulate(profile, tight).final_state()
+    reference = simulate(profile, vehicle_model(tight)).final_state()
     assert math.hypot(run.x - reference.x, run.y - reference.y) < 1e-4
 
 
@@ -153,8 +161,8 @@ def test_finite_in_a_pivot_about_a_stopped_side() -> None:
 
 def test_friction_circle_pivots_about_a_stopped_side() -> None:
     params = ModelParameters(tyre_force_law="friction_circle")
-    run = simulate(CommandProfile.constant(10.0, 0.0, rpm(120)), params)
-    steady = solve_steady_state(0.0, rpm(120), params)
+    run = simulate(CommandProfile.constant(10.0, 0.0, rpm(120)), vehicle_model(params))
+    steady = solve_steady_state(0.0, rpm(120), vehicle_model(params))
     assert all_finite(run)
     assert run.yaw_rate[-1] == pytest.approx(steady.yaw_rate, abs=1e-6)
     assert run.slip_left[-1] == -1.0  # the stopped side slides
@@ -162,7 +170,7 @@ def test_friction_circle_pivots_about_a_stopped_side() -> None:
 
 def test_friction_circle_bounds_the_resultant_force() -> None:
     params = ModelParameters(tyre_force_law="friction_circle")
-    run = simulate(CommandProfile.constant(3.0, 0.0, rpm(120)), params)
+    run = simulate(CommandProfile.constant(3.0, 0.0, rpm(120)), vehicle_model(params))
     resultant = np.hypot(run.longitudinal_force, run.lateral_force)
     assert resultant.max() <= params.peak_friction * params.normal_load * (1 + 1e-12)
 
@@ -177,7 +185,9 @@ def test_spin_in_place_has_no_forward_speed() -> None:
 def test_stopped_wheels_bring_robot_to_rest_without_gaining_energy() -> None:
     params = ModelParameters()
     moving = State(vx=0.8, vy=-0.05, yaw_rate=1.2)
-    run = simulate(CommandProfile.constant(5.0, 0.0, 0.0), params, initial_state=moving)
+    run = simulate(
+        CommandProfile.constant(5.0, 0.0, 0.0), vehicle_model(params), initial_state=moving
+    )
     energy = (
         0.5 * params.mass * (run.vx**2 + run.vy**2) + 0.5 * params.yaw_inertia * run.yaw_rate**2
     )
@@ -187,7 +197,7 @@ def test_stopped_wheels_bring_robot_to_rest_without_gaining_energy() -> None:
 
 def test_reduced_model_satisfies_operative_constraint_along_a_run() -> None:
     params = ModelParameters(model="reduced", reduced_model_skid=0.05)
-    run = simulate(CommandProfile.constant(5.0, *LEFT_TURN), params)
+    run = simulate(CommandProfile.constant(5.0, *LEFT_TURN), vehicle_model(params))
     assert np.abs(run.vy + 0.05 * run.yaw_rate).max() < 1e-12
     assert run.skid[-1] == pytest.approx(0.05, rel=1e-9)
 

@@ -6,7 +6,6 @@ Both print their figures; the bounds asserted are stated in each test.
 from __future__ import annotations
 
 import contextlib
-import os
 import subprocess
 import sys
 import textwrap
@@ -17,11 +16,10 @@ from typing import Any
 import pytest
 import yaml
 from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.task import Future
 from std_msgs.msg import Float64
 
+from ros_harness import probe
 from skidsteer_sim.testing import SimulatorProcess, executable_path, ros_environment
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -129,9 +127,6 @@ def test_command_flood_grows_no_queue_and_no_latency(ros_domain_id: int, ros_con
         simulator.wait_for_odom(ros_context)
         assert simulator.process is not None
         before = rss_mb(simulator.process.pid)
-        node = Node("flood_probe", context=ros_context)
-        executor = SingleThreadedExecutor(context=ros_context)
-        executor.add_node(node)
         responded: Future = Future()
         armed = []
 
@@ -145,25 +140,22 @@ def test_command_flood_grows_no_queue_and_no_latency(ros_domain_id: int, ros_con
             if armed and message.data > 0.2 and not responded.done():
                 responded.set_result(time.monotonic())
 
-        node.create_subscription(Odometry, "/odom", on_odom, 10)
-
-        node.create_subscription(Float64, "/slip/left", on_slip, 10)
-        flooder = subprocess.Popen(
-            [sys.executable, "-c", FLOODER, "10"], env=ros_environment(ros_domain_id),
-            stdout=subprocess.PIPE, text=True,
-        )  # fmt: skip
-        executor.spin_until_future_complete(responded, timeout_sec=60.0)
-        after = rss_mb(simulator.process.pid)
-        output, _ = flooder.communicate(timeout=60)
-        executor.shutdown()
-        node.destroy_node()
+        with probe(ros_context, "flood_probe") as flood:
+            flood.node.create_subscription(Odometry, "/odom", on_odom, 10)
+            flood.node.create_subscription(Float64, "/slip/left", on_slip, 10)
+            flooder = subprocess.Popen(
+                [sys.executable, "-c", FLOODER, "10"], env=ros_environment(ros_domain_id),
+                stdout=subprocess.PIPE, text=True,
+            )  # fmt: skip
+            switched_at = flood.wait(responded, 60.0, simulator.output())
+            after = rss_mb(simulator.process.pid)
+            output, _ = flooder.communicate(timeout=60)
         figures = dict(
             line.split()
             for line in output.splitlines()
             if line.split()[:1] in (["rate"], ["switch"])
         )
-        assert responded.done(), simulator.output()
-        latency = responded.result() - float(figures["switch"])
+        latency = switched_at - float(figures["switch"])
         rate = float(figures["rate"])
         print(f"\nflood: {rate:.0f} Hz per topic for 10 s; "
               f"command->slip latency {latency * 1e3:.1f} ms; "
@@ -173,4 +165,3 @@ def test_command_flood_grows_no_queue_and_no_latency(ros_domain_id: int, ros_con
         assert after - before < MEMORY_BOUND_MB
     finally:
         assert simulator.stop() == 0
-    assert os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == "LOCALHOST"

@@ -6,10 +6,14 @@ import math
 
 import pytest
 
-from skidsteer_sim.dynamics import velocity_derivative
-from skidsteer_sim.parameters import ModelParameters
-from skidsteer_sim.simulation import rpm
-from skidsteer_sim.steady_state import solve_steady_state
+from skidsteer_sim.model import (
+    CommandProfile,
+    ModelParameters,
+    rpm,
+    simulate,
+    solve_steady_state,
+    vehicle_model,
+)
 
 
 def quasi_static_slip(rim_left: float, rim_right: float, params: ModelParameters) -> float:
@@ -21,14 +25,16 @@ def quasi_static_slip(rim_left: float, rim_right: float, params: ModelParameters
 
 def test_steady_state_is_a_root_of_the_dynamics() -> None:
     params = ModelParameters()
-    steady = solve_steady_state(rpm(60), rpm(120), params)
-    rates = velocity_derivative(steady.vx, steady.vy, steady.yaw_rate, rpm(60), rpm(120), params)
+    steady = solve_steady_state(rpm(60), rpm(120), vehicle_model(params))
+    rates = vehicle_model(params).velocity_derivative(
+        steady.vx, steady.vy, steady.yaw_rate, rpm(60), rpm(120)
+    )
     assert max(abs(rate) for rate in rates) < 1e-9
 
 
 def test_paper_turn_matches_quasi_static_closed_form() -> None:
     params = ModelParameters(friction_stiffness=50.0)  # stiff: inertia terms negligible
-    steady = solve_steady_state(rpm(60), rpm(120), params)
+    steady = solve_steady_state(rpm(60), rpm(120), vehicle_model(params))
     expected = quasi_static_slip(0.08 * rpm(60), 0.08 * rpm(120), params)
     assert expected == pytest.approx(0.10765, abs=1e-5)
     assert steady.slip_right == pytest.approx(expected, abs=1e-4)
@@ -40,7 +46,7 @@ def test_skid_follows_the_centripetal_balance() -> None:
     # S = 2 vx a b / (g K (a + b)).
     for stiffness in (2.0, 6.0, 20.0):
         params = ModelParameters(friction_stiffness=stiffness)
-        steady = solve_steady_state(rpm(60), rpm(120), params)
+        steady = solve_steady_state(rpm(60), rpm(120), vehicle_model(params))
         a, b = 0.08 * rpm(60), 0.08 * rpm(120)
         expected = 2 * steady.vx * a * b / (params.gravity * stiffness * (a + b))
         assert steady.skid == pytest.approx(expected, rel=1e-9)
@@ -48,13 +54,14 @@ def test_skid_follows_the_centripetal_balance() -> None:
 
 
 def test_without_rotating_frame_terms_there_is_no_skid() -> None:
-    steady = solve_steady_state(rpm(60), rpm(120), ModelParameters(rotating_frame_terms=False))
+    dropped = vehicle_model(ModelParameters(rotating_frame_terms=False))
+    steady = solve_steady_state(rpm(60), rpm(120), dropped)
     assert steady.skid == pytest.approx(0.0, abs=1e-12)
 
 
 def test_gentle_turns_need_track_multiplier_one_plus_l2_over_w2() -> None:
     params = ModelParameters(friction_stiffness=50.0)
-    steady = solve_steady_state(rpm(100), rpm(101), params)
+    steady = solve_steady_state(rpm(100), rpm(101), vehicle_model(params))
     expected = 1 + params.wheelbase**2 / params.track_width**2
     assert steady.effective_track_multiplier == pytest.approx(expected, rel=1e-3)
 
@@ -76,15 +83,13 @@ def test_turn_radius_is_speed_over_yaw_rate_and_signed() -> None:
 
 def test_reduced_model_steady_state_keeps_its_skid() -> None:
     params = ModelParameters(model="reduced", reduced_model_skid=0.03)
-    steady = solve_steady_state(rpm(60), rpm(120), params)
+    steady = solve_steady_state(rpm(60), rpm(120), vehicle_model(params))
     assert steady.skid == pytest.approx(0.03)
     assert steady.vy == pytest.approx(-0.03 * steady.yaw_rate)
 
 
 def test_the_equilibrium_reached_from_rest_is_returned() -> None:
     # Two equilibria for these wheel speeds: inner side sliding, or outer side spinning.
-    from skidsteer_sim.simulation import CommandProfile, simulate  # noqa: PLC0415
-
     left, right = 1.775, 8.225
     run = simulate(CommandProfile.constant(15.0, left, right))
     steady = solve_steady_state(left, right)

@@ -16,9 +16,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from skidsteer_sim.parameters import ModelParameters
-from skidsteer_sim.simulation import CommandProfile, Trajectory, rpm, simulate
-from skidsteer_sim.steady_state import SteadyState, solve_steady_state
+from skidsteer_sim.model import (
+    CommandProfile,
+    ModelParameters,
+    SteadyState,
+    Trajectory,
+    rpm,
+    simulate,
+    solve_steady_state,
+    vehicle_model,
+)
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 FIGURES = DOCS / "figures"
@@ -28,7 +35,9 @@ SCENARIOS = {"left_turn": (60.0, 120.0), "right_turn": (120.0, 60.0)}
 
 
 def run(left_rpm: float, right_rpm: float, params: ModelParameters) -> Trajectory:
-    return simulate(CommandProfile.constant(DURATION, rpm(left_rpm), rpm(right_rpm)), params)
+    return simulate(
+        CommandProfile.constant(DURATION, rpm(left_rpm), rpm(right_rpm)), vehicle_model(params)
+    )
 
 
 def figure_scenario(name: str, title: str, runs: dict[str, Trajectory]) -> Path:
@@ -68,7 +77,12 @@ def figure_scenario(name: str, title: str, runs: dict[str, Trajectory]) -> Path:
 
 def stiffness_sweep(values: tuple[float, ...]) -> list[tuple[float, SteadyState]]:
     return [
-        (value, solve_steady_state(rpm(60), rpm(120), ModelParameters(friction_stiffness=value)))
+        (
+            value,
+            solve_steady_state(
+                rpm(60), rpm(120), vehicle_model(ModelParameters(friction_stiffness=value))
+            ),
+        )
         for value in values
     ]
 
@@ -140,16 +154,16 @@ def main() -> None:
         }
         title = f"{left_rpm:g}/{right_rpm:g} rpm from rest, defaults (K = {params.friction_stiffness:g})"
         figure_scenario(name, title, runs[name])
-    left = solve_steady_state(rpm(60), rpm(120), params)
-    right = solve_steady_state(rpm(120), rpm(60), params)
-    left_dropped = solve_steady_state(rpm(60), rpm(120), dropped)
+    left = solve_steady_state(rpm(60), rpm(120), vehicle_model(params))
+    right = solve_steady_state(rpm(120), rpm(60), vehicle_model(params))
+    left_dropped = solve_steady_state(rpm(60), rpm(120), vehicle_model(dropped))
     sweep = stiffness_sweep((0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0))
     figure_sweep(sweep)
     circle = dataclasses.replace(params, tyre_force_law="friction_circle")
-    pivot_paper = simulate(CommandProfile.constant(10.0, 0.0, rpm(120)), params)
-    pivot_circle = simulate(CommandProfile.constant(10.0, 0.0, rpm(120)), circle)
+    pivot_paper = simulate(CommandProfile.constant(10.0, 0.0, rpm(120)), vehicle_model(params))
+    pivot_circle = simulate(CommandProfile.constant(10.0, 0.0, rpm(120)), vehicle_model(circle))
     figure_pivot(pivot_paper, pivot_circle)
-    circle_turn = solve_steady_state(rpm(60), rpm(120), circle)
+    circle_turn = solve_steady_state(rpm(60), rpm(120), vehicle_model(circle))
     skid_needed_stiffness = (
         2
         * left.vx
@@ -166,7 +180,7 @@ def main() -> None:
     for peak in (0.08, 0.10, 0.15, 0.20):
         for alpha in (0.5, 0.8, 1.0):
             variant = dataclasses.replace(params, peak_slip=peak, sliding_ratio=alpha)
-            steady = solve_steady_state(rpm(60), rpm(120), variant)
+            steady = solve_steady_state(rpm(60), rpm(120), vehicle_model(variant))
             peak_rows.append(
                 f"| {peak:g} | {alpha:g} | {steady.slip_left:+.4f} | {steady.slip_right:+.4f} | "
                 f"{steady.skid * 1000:.2f} | {steady.turn_radius:.4f} |"

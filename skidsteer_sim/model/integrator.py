@@ -6,8 +6,9 @@ velocity block is integrated by ROS2, the two-stage Rosenbrock/W-method of Verwe
 (SIAM J. Sci. Comput. 20, 1999) with gamma = 1 + 1/sqrt(2): second order for any Jacobian
 approximation, L-stable with the exact one.  Its embedded first-order solution gives the error
 that the substep rule keeps below ``substep_tolerance``.  The pose follows on SE(2) with the
-mean twist of each substep (second order; exact for constant twist).  See docs/model.md,
-"Integration".
+mean twist of each substep (second order; exact for constant twist).  The integrator is
+given the :class:`~skidsteer_sim.model.vehicle.VehicleModel` (right-hand side and Jacobian)
+and imports none.  See docs/model.md, "Integration".
 """
 
 from __future__ import annotations
@@ -15,8 +16,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from skidsteer_sim.dynamics import Matrix3, Vector3, velocity_derivative, velocity_jacobian
-from skidsteer_sim.parameters import ModelParameters
+from skidsteer_sim.model.vehicle import Matrix3, Vector3, VehicleModel
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 _SAFETY = 0.9
@@ -86,7 +86,7 @@ def advance_pose(state: State, mean_twist: Vector3, duration: float) -> tuple[fl
 
 
 def rosenbrock_substep(
-    state: State, wheel_speeds: tuple[float, float], duration: float, params: ModelParameters
+    state: State, wheel_speeds: tuple[float, float], duration: float, model: VehicleModel
 ) -> tuple[State, float]:
     """One ROS2 substep of length ``duration``; returns the new state and its error estimate.
 
@@ -95,8 +95,8 @@ def rosenbrock_substep(
     """
     omega_left, omega_right = wheel_speeds
     vx, vy, yaw_rate = state.vx, state.vy, state.yaw_rate
-    (j11, j12, j13), (j21, j22, j23), (j31, j32, j33) = velocity_jacobian(
-        vx, vy, yaw_rate, omega_left, omega_right, params
+    (j11, j12, j13), (j21, j22, j23), (j31, j32, j33) = model.velocity_jacobian(
+        vx, vy, yaw_rate, omega_left, omega_right
     )
     scale = GAMMA * duration
     solver = _inverse3(
@@ -106,14 +106,13 @@ def rosenbrock_substep(
             (-scale * j31, -scale * j32, 1.0 - scale * j33),
         )
     )
-    k1 = _apply(solver, velocity_derivative(vx, vy, yaw_rate, omega_left, omega_right, params))
-    f1 = velocity_derivative(
+    k1 = _apply(solver, model.velocity_derivative(vx, vy, yaw_rate, omega_left, omega_right))
+    f1 = model.velocity_derivative(
         vx + duration * k1[0],
         vy + duration * k1[1],
         yaw_rate + duration * k1[2],
         omega_left,
         omega_right,
-        params,
     )
     k2 = _apply(solver, (f1[0] - 2.0 * k1[0], f1[1] - 2.0 * k1[1], f1[2] - 2.0 * k1[2]))
     new_velocity = (
@@ -121,6 +120,7 @@ def rosenbrock_substep(
         vy + duration * (1.5 * k1[1] + 0.5 * k2[1]),
         yaw_rate + duration * (1.5 * k1[2] + 0.5 * k2[2]),
     )
+    params = model.parameters
     lever = 0.5 * math.hypot(params.track_width, params.wheelbase)
     half = 0.5 * duration
     error = max(
@@ -147,7 +147,7 @@ def _next_length(length: float, proposal: float, ratio: float, finite: bool) -> 
 
 
 class Integrator:
-    """Advances a :class:`State` by one tick under constant wheel speeds.
+    """Advances a :class:`State` of a given vehicle model by one tick at constant wheel speeds.
 
     Its only memory is the substep length proposed at the end of the last tick, so
     consecutive ticks in steady motion take one substep each.  Deterministic: the same
@@ -171,23 +171,15 @@ class Integrator:
         state: State,
         wheel_speeds: tuple[float, float],
         duration: float,
-        params: ModelParameters,
+        model: VehicleModel,
     ) -> tuple[State, TickStats]:
         """The state ``duration`` seconds later, and the work it took."""
         if self._fixed_substeps is not None:
             length = duration / self._fixed_substeps
             for _ in range(self._fixed_substeps):
-                state, _error = rosenbrock_substep(state, wheel_speeds, length, params)
+                state, _error = rosenbrock_substep(state, wheel_speeds, length, model)
             return state, TickStats(self._fixed_substeps, 0, False)
-        return self._adaptive_step(state, wheel_speeds, duration, params)
-
-    def _adaptive_step(
-        self,
-        state: State,
-        wheel_speeds: tuple[float, float],
-        duration: float,
-        params: ModelParameters,
-    ) -> tuple[State, TickStats]:
+        params = model.parameters
         tolerance = params.substep_tolerance
         remaining = duration
         proposal = duration if self._proposed is None else self._proposed
@@ -200,7 +192,7 @@ class Integrator:
             last_attempt = accepted + rejected + 1 >= params.max_substeps
             if last_attempt:
                 length, truncated = remaining, True
-            candidate, error = rosenbrock_substep(state, wheel_speeds, length, params)
+            candidate, error = rosenbrock_substep(state, wheel_speeds, length, model)
             ratio = error / tolerance
             finite = candidate.is_finite()
             if (ratio <= 1.0 and finite) or last_attempt:

@@ -1,12 +1,12 @@
 """Fixed-layout CDR encoders for the messages the node publishes every tick.
 
-rclpy's ``serialize_message`` walks the Python message objects field by field: measured here
-25 us for an Odometry, 12 us for a JointState, 11 us for a PointStamped — more than the
-physics of a tick.  These messages have a layout fixed by the frame ids and joint names, so
-each encoder builds the constant part once and packs the numbers with one ``struct`` call
-(about 2 us).  The bytes are plain little-endian CDR with the standard encapsulation header,
-as rmw_fastrtps and rosbag2 expect; the tests decode them with rosbags and compare field by
-field.  No ROS imports here.
+rclpy's ``serialize_message`` walks the Python message objects field by field, which costs
+more than the physics of a tick (``bench/`` measures both).  These messages have a layout
+fixed by the frame ids and joint names, so each encoder builds the constant part once and
+packs the numbers with one ``struct`` call.  The bytes are plain little-endian CDR with the
+standard encapsulation header, as rmw_fastrtps and rosbag2 expect, with zero padding (so
+runs are byte-identical); the tests decode them with rosbags and compare field by field.
+Standard library only.
 """
 
 from __future__ import annotations

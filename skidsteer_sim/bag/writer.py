@@ -17,18 +17,20 @@ import contextlib
 import multiprocessing
 import signal
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from pathlib import Path
 
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
+from skidsteer_sim.errors import InputError
+
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 PARAMETERS_KEY = "skidsteer_sim.parameters"  # custom_data: the run's parameters as YAML
 
 
-class RecordingError(RuntimeError):
+class RecordingError(InputError, RuntimeError):
     """The bag cannot be created or written (the message names the path)."""
 
 
@@ -50,30 +52,50 @@ def refuse_existing(path: Path) -> None:
         raise RecordingError(message)
 
 
-class BagRecorder:
-    """Writes messages of declared topics to a new rosbag2 at ``path``.
+@dataclass(frozen=True)
+class BagSpec:
+    """What to record: a new bag at ``path`` with these topics (name -> message type).
 
-    An existing ``path`` is refused, never overwritten.
+    ``flush_period`` is the simulated time between durable flushes, s; ``custom_data``
+    goes to metadata.yaml.  An unknown ``storage`` is a RecordingError.
     """
 
-    def __init__(
-        self,
-        path: str | Path,
-        *,
-        topics: Mapping[str, str],
-        storage: str = "mcap",
-        flush_period: float = 1.0,
-        custom_data: Mapping[str, str] | None = None,
-    ) -> None:
-        self.path = Path(path)
-        refuse_existing(self.path)
-        if storage not in STORAGES:
-            message = f"bag_storage '{storage}' is invalid: allowed is one of {sorted(STORAGES)}"
+    path: Path
+    topics: dict[str, str]
+    storage: str = "mcap"
+    flush_period: float = 1.0
+    custom_data: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.storage not in STORAGES:
+            message = (
+                f"bag_storage '{self.storage}' is invalid: allowed is one of {sorted(STORAGES)}"
+            )
             raise RecordingError(message)
-        self._flush_period_ns = round(flush_period * 1e9)
+
+
+def bag_spec(
+    path: str | Path,
+    *,
+    topics: Mapping[str, str],
+    storage: str = "mcap",
+    flush_period: float = 1.0,
+    custom_data: Mapping[str, str] | None = None,
+) -> BagSpec:
+    """A :class:`BagSpec` from keywords (any mappings, a path as text)."""
+    return BagSpec(Path(path), dict(topics), storage, flush_period, dict(custom_data or {}))
+
+
+class BagRecorder:
+    """Writes messages of the spec's topics to a new rosbag2 (an existing path is refused)."""
+
+    def __init__(self, spec: BagSpec) -> None:
+        self.path = spec.path
+        refuse_existing(self.path)
+        self._flush_period_ns = round(spec.flush_period * 1e9)
         self._next_flush_ns: int | None = None
-        self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
-        for key, value in (custom_data or {}).items():
+        self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[spec.storage])
+        for key, value in spec.custom_data.items():
             self._writer.set_custom_data(key, value)
         typestore = get_typestore(Stores.ROS2_JAZZY)
         try:
@@ -84,9 +106,9 @@ class BagRecorder:
             ) from error
         self._connections = {
             topic: self._writer.add_connection(topic, msgtype, typestore=typestore)
-            for topic, msgtype in topics.items()
+            for topic, msgtype in spec.topics.items()
         }
-        self.counts = dict.fromkeys(topics, 0)
+        self.counts = dict.fromkeys(spec.topics, 0)
         self._closed = False
 
     def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
@@ -101,16 +123,7 @@ class BagRecorder:
 
     def flush(self) -> None:
         """Make everything written so far durable (see the module docstring)."""
-        storage = self._writer.storage
-        close_chunk = getattr(storage, "close_chunk", None)
-        pending = getattr(getattr(storage, "chunk", None), "bio", None)
-        if close_chunk is not None and pending is not None and pending.tell():
-            close_chunk()
-        for handle in (getattr(storage, "bio", None), getattr(storage, "conn", None)):
-            if handle is not None and hasattr(handle, "flush"):
-                handle.flush()
-            if handle is not None and hasattr(handle, "commit"):
-                handle.commit()
+        flush_storage(self._writer, self.path)
 
     def close(self) -> BagInfo:
         """Write summary and metadata; idempotent."""
@@ -120,17 +133,36 @@ class BagRecorder:
         return BagInfo(self.path, dict(self.counts))
 
 
+def flush_storage(writer: Writer, path: Path) -> None:
+    """Make what ``writer`` wrote so far durable, without closing the bag.
+
+    rosbags has no public flush: its ``Writer`` offers open, add_connection, write,
+    set_custom_data, close and abort only, and its documentation names no way to bound
+    what a crash loses.  So this one function reaches into the storage plugins: MCAP's open
+    chunk (``close_chunk``, ``chunk.bio``) and file (``bio``), sqlite3's connection
+    (``conn``).  test_bag_writer checks these on the installed rosbags, so an upgrade that
+    moves them fails loudly there; here a storage without them is a RecordingError.
+    """
+    storage = writer.storage
+    close_chunk = getattr(storage, "close_chunk", None)
+    pending = getattr(getattr(storage, "chunk", None), "bio", None)
+    handles = [getattr(storage, name, None) for name in ("bio", "conn")]
+    if not any(handle is not None for handle in handles):
+        message = f"bag_path '{path}': this rosbags storage offers no way to flush the bag"
+        raise RecordingError(message)
+    if close_chunk is not None and pending is not None and pending.tell():
+        close_chunk()
+    for handle in handles:
+        if handle is not None and hasattr(handle, "flush"):
+            handle.flush()
+        if handle is not None and hasattr(handle, "commit"):
+            handle.commit()
+
+
 _BATCH = 64  # messages per hand-over to the writer process
 
 
-def _serve(
-    connection: Connection,
-    path: str,
-    topics: dict[str, str],
-    storage: str,
-    flush_period: float,
-    custom_data: dict[str, str],
-) -> None:
+def _serve(connection: Connection, spec: BagSpec) -> None:
     """Writer process: receive batches, write them with :class:`BagRecorder`, close on EOF.
 
     Ignores SIGINT/SIGTERM (a Ctrl-C reaches the whole process group): the node decides
@@ -138,11 +170,9 @@ def _serve(
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    names = list(topics)
+    names = list(spec.topics)
     try:
-        recorder = BagRecorder(
-            path, topics=topics, storage=storage, flush_period=flush_period, custom_data=custom_data
-        )
+        recorder = BagRecorder(spec)
     except RecordingError as error:
         connection.send(("error", str(error)))
         return
@@ -172,30 +202,13 @@ class BagWriterProcess:
     permission) are raised here, before the run starts.
     """
 
-    def __init__(
-        self,
-        path: str | Path,
-        *,
-        topics: Mapping[str, str],
-        storage: str = "mcap",
-        flush_period: float = 1.0,
-        custom_data: Mapping[str, str] | None = None,
-    ) -> None:
-        self.path = Path(path)
+    def __init__(self, spec: BagSpec) -> None:
+        self.path = spec.path
         refuse_existing(self.path)  # before a process is spent on it
         context = multiprocessing.get_context("spawn")  # no fork of the DDS threads
         self._connection, child = context.Pipe()
         self._process = context.Process(
-            target=_serve,
-            args=(
-                child,
-                str(self.path),
-                dict(topics),
-                storage,
-                flush_period,
-                dict(custom_data or {}),
-            ),
-            name="skidsteer_sim_bag_writer",
+            target=_serve, args=(child, spec), name="skidsteer_sim_bag_writer"
         )
         self._process.start()
         child.close()
@@ -209,7 +222,7 @@ class BagWriterProcess:
         if status != "ok":
             self._process.join()
             raise RecordingError(message)
-        self._index = {topic: index for index, topic in enumerate(topics)}
+        self._index = {topic: index for index, topic in enumerate(spec.topics)}
         self._batch: list[tuple[int, int, bytes]] = []
         self._info: BagInfo | None = None
         # If the interpreter exits without close() (an exception in the node), end the pipe

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from dataclasses import dataclass
 
-from skidsteer_sim.dynamics import contact_speeds_x
-from skidsteer_sim.friction import longitudinal_slip
-from skidsteer_sim.parameters import ModelParameters
+from skidsteer_sim.model.friction import longitudinal_slip
+from skidsteer_sim.model.parameters import ModelParameters
+from skidsteer_sim.model.vehicle import contact_speeds_x
 
 
-class Observables(NamedTuple):
+@dataclass(frozen=True, slots=True)
+class Observables:
     """Slip and ICR diagnostics of one instant (body frame, SI units).
 
     The three ICRs share the x-coordinate ``skid`` (S, eq. 3); their y-coordinates are
@@ -23,6 +24,11 @@ class Observables(NamedTuple):
     icr_left_y: float
     icr_right_y: float
     icr_body_y: float
+
+    def values(self) -> tuple[float, float, float, float, float, float]:
+        """(slip_left, slip_right, skid, icr_left_y, icr_right_y, icr_body_y)."""
+        return (self.slip_left, self.slip_right, self.skid, self.icr_left_y, self.icr_right_y,
+                self.icr_body_y)  # fmt: skip
 
 
 def regularised_yaw_rate(yaw_rate: float, params: ModelParameters) -> float:
@@ -43,9 +49,10 @@ def observe(
     rim_left = params.wheel_radius * omega_left
     rim_right = params.wheel_radius * omega_right
     divisor = regularised_yaw_rate(yaw_rate, params)
+    floor = params.slip_speed_floor
     return Observables(
-        slip_left=longitudinal_slip(rim_left, u_left, params),
-        slip_right=longitudinal_slip(rim_right, u_right, params),
+        slip_left=longitudinal_slip(rim_left, u_left, floor),
+        slip_right=longitudinal_slip(rim_right, u_right, floor),
         skid=-vy / divisor,
         icr_left_y=(vx - rim_left) / divisor,
         icr_right_y=(vx - rim_right) / divisor,

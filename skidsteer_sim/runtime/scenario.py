@@ -19,14 +19,15 @@ from pathlib import Path
 
 import yaml
 
-from skidsteer_sim.simulation import RAD_PER_S_PER_RPM, CommandProfile, Segment
+from skidsteer_sim.errors import InputError
+from skidsteer_sim.model import RAD_PER_S_PER_RPM, CommandProfile, Segment
 
 UNITS = {"rpm": RAD_PER_S_PER_RPM, "rad/s": 1.0}
 _TOP_KEYS = {"name", "units", "segments"}
 _SEGMENT_KEYS = {"duration", "left", "right", "ramp"}
 
 
-class ScenarioError(ValueError):
+class ScenarioError(InputError, ValueError):
     """An invalid scenario file: the message starts with ``file:line:``."""
 
 

@@ -20,13 +20,14 @@ from typing import Any
 import numpy as np
 import yaml
 
-from skidsteer_sim.parameters import (
+from skidsteer_sim.model import (
     ModelParameters,
-    ParameterError,
-    declared_parameters,
-    from_mapping,
+    SteadyState,
+    SteadyStateError,
+    solve_steady_state,
+    vehicle_model,
 )
-from skidsteer_sim.steady_state import SteadyState, SteadyStateError, solve_steady_state
+from skidsteer_sim.parameter_spec import ParameterError, declared_parameters, from_mapping
 
 DEFAULT_RATIOS = (0.02, 0.05, 0.1, 0.2, 0.33, 0.5, 0.75, 1.0, 1.5, 2.0)
 
@@ -55,10 +56,11 @@ def sweep(
     left side, beyond 1 the left side turns backwards, and a spin in place has k -> infinity.
     """
     mean = mean_rim_speed / params.wheel_radius
+    model = vehicle_model(params)
     rows: list[tuple[float, SteadyState | None]] = []
     for ratio in ratios:
         try:
-            rows.append((ratio, solve_steady_state(mean * (1 - ratio), mean * (1 + ratio), params)))
+            rows.append((ratio, solve_steady_state(mean * (1 - ratio), mean * (1 + ratio), model)))
         except SteadyStateError:
             rows.append((ratio, None))
     return rows

@@ -14,13 +14,13 @@ import subprocess
 import time
 from pathlib import Path
 
-from skidsteer_sim import analysis
+from skidsteer_sim.cli import analyze
 from skidsteer_sim.testing import executable_path, next_domain_id, ros_environment
 
 
 def config_path(relative: str) -> Path:
     """A file of config/ from the source tree, else from the installed share directory."""
-    source = Path(__file__).resolve().parent.parent / "config" / relative
+    source = Path(__file__).resolve().parents[2] / "config" / relative
     if source.exists():
         return source
     from ament_index_python.packages import get_package_share_directory
@@ -53,7 +53,7 @@ def main(argv: list[str] | None = None) -> int:
         return result.returncode
     print(f"recorded in {time.monotonic() - started:.1f} s wall time\n")
     figures = arguments.output / f"{run_name}_analysis"
-    status = analysis.main([str(bag), "--output", str(figures)])
+    status = analyze.main([str(bag), "--output", str(figures)])
     if status == 0:
         print(f"\nbag:     {bag}\nfigures: {figures / 'run.png'}\ntable:   {figures / 'run.csv'}")
     return status

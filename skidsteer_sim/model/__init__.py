@@ -1,0 +1,73 @@
+"""The physics of a four-wheel skid-steer (Rousseau & Ha 2013, after Yi et al. 2007), corrected.
+
+numpy and scipy only: nothing here imports ROS, bags, plots or another part of skidsteer_sim
+but the parameter-spec engine (a test enforces it).  The parts:
+
+- :class:`ModelParameters`: the model's parameter table;
+- :class:`TyreForceLaw` (``paper``, ``friction_circle``) and :class:`VehicleModel`
+  (``full``, ``reduced``): the variants, chosen by name once, by :func:`vehicle_model`;
+- :class:`Integrator`: the L-stable Rosenbrock stepper, given a vehicle model;
+- :func:`simulate` and :func:`solve_steady_state`: batch runs and steady motion.
+"""
+
+from skidsteer_sim.model.commands import RAD_PER_S_PER_RPM, CommandProfile, Segment, rpm
+from skidsteer_sim.model.friction import FrictionCurve, longitudinal_slip, sliding_slip
+from skidsteer_sim.model.integrator import Integrator, State, TickStats
+from skidsteer_sim.model.observables import Observables, observe
+from skidsteer_sim.model.parameters import ModelParameters, model_parameters
+from skidsteer_sim.model.steady_state import SteadyState, SteadyStateError, solve_steady_state
+from skidsteer_sim.model.trajectory import Trajectory, simulate
+from skidsteer_sim.model.tyre import (
+    TYRE_FORCE_LAWS,
+    FrictionCircleTyreLaw,
+    PaperTyreLaw,
+    TyreForceLaw,
+)
+from skidsteer_sim.model.vehicle import (
+    VEHICLE_MODELS,
+    OperativeConstraintModel,
+    PlanarRigidBody,
+    VehicleModel,
+    WheelForces,
+    vehicle_model,
+)
+from skidsteer_sim.model.wheel_odometry import (
+    WheelOdometry,
+    twist_for_wheel_speeds,
+    wheel_speeds_for_twist,
+)
+
+__all__ = [
+    "RAD_PER_S_PER_RPM",
+    "TYRE_FORCE_LAWS",
+    "VEHICLE_MODELS",
+    "CommandProfile",
+    "FrictionCircleTyreLaw",
+    "FrictionCurve",
+    "Integrator",
+    "ModelParameters",
+    "Observables",
+    "OperativeConstraintModel",
+    "PaperTyreLaw",
+    "PlanarRigidBody",
+    "Segment",
+    "State",
+    "SteadyState",
+    "SteadyStateError",
+    "TickStats",
+    "Trajectory",
+    "TyreForceLaw",
+    "VehicleModel",
+    "WheelForces",
+    "WheelOdometry",
+    "longitudinal_slip",
+    "model_parameters",
+    "observe",
+    "rpm",
+    "simulate",
+    "sliding_slip",
+    "solve_steady_state",
+    "twist_for_wheel_speeds",
+    "vehicle_model",
+    "wheel_speeds_for_twist",
+]

@@ -1,0 +1,235 @@
+"""The model's parameter table: robot, friction and integration (SI units, no ROS)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from skidsteer_sim.parameter_spec import (
+    ParameterError,
+    ParameterSpec,
+    declare,
+    from_mapping,
+    validate_fields,
+)
+
+
+def _length(minimum: float = 0.0, maximum: float = 10.0) -> dict[str, Any]:
+    return {"minimum": minimum, "maximum": maximum, "minimum_exclusive": True}
+
+
+@dataclass(frozen=True, slots=True)
+class ModelParameters:
+    """Robot, friction and integration parameters of the dynamics core (SI units).
+
+    Defaults are the robot of Rousseau & Ha (2013), section 4; the friction defaults
+    (not given by the paper) are for rubber on hard ground, see docs/model.md.
+    """
+
+    wheel_radius: float = declare(
+        0.08,
+        ParameterSpec(
+            "m",
+            "Wheel radius r. Scales every wheel speed command into a rim speed r*omega; "
+            "a wrong value scales all speeds and slips.",
+            **_length(0.0, 2.0),
+        ),
+    )
+    track_width: float = declare(
+        0.43,
+        ParameterSpec(
+            "m",
+            "Track W: lateral distance between left and right wheel contact points. "
+            "Sets the yaw moment of the traction forces.",
+            **_length(),
+        ),
+    )
+    wheelbase: float = declare(
+        0.28,
+        ParameterSpec(
+            "m",
+            "Wheelbase L: distance between front and rear axles. The lateral skid forces "
+            "act at +/-L/2; a longer wheelbase resists turning more.",
+            **_length(),
+        ),
+    )
+    mass: float = declare(
+        5.0,
+        ParameterSpec(
+            "kg",
+            "Robot mass m; the normal load per wheel is m*g/4 (paper assumption 6).",
+            minimum=0.0,
+            maximum=10000.0,
+            minimum_exclusive=True,
+        ),
+    )
+    yaw_inertia: float = declare(
+        0.45,
+        ParameterSpec(
+            "kg*m^2",
+            "Moment of inertia I_g about the vertical axis through the mass centre.",
+            minimum=0.0,
+            maximum=100000.0,
+            minimum_exclusive=True,
+        ),
+    )
+    gravity: float = declare(
+        9.81,
+        ParameterSpec(
+            "m/s^2",
+            "Gravitational acceleration g (the paper gives none).",
+            minimum=0.0,
+            maximum=30.0,
+            minimum_exclusive=True,
+        ),
+    )
+    friction_stiffness: float = declare(
+        6.0,
+        ParameterSpec(
+            "1",
+            "Friction stiffness K: slope of mu(lambda) below the peak slip (eq. 6). "
+            "Peak friction mu_p = K*peak_slip. Larger K = stiffer tyre forces (shorter time "
+            "constant r*omega/(g*K)).",
+            minimum=0.0,
+            maximum=50.0,
+            minimum_exclusive=True,
+        ),
+    )
+    peak_slip: float = declare(
+        0.15,
+        ParameterSpec(
+            "1",
+            "Peak slip lambda_m: slip of the maximum friction coefficient (eq. 6). Below it "
+            "friction grows linearly; beyond it the wheel slides and friction falls towards mu_s.",
+            minimum=0.0,
+            maximum=1.0,
+            minimum_exclusive=True,
+            maximum_exclusive=True,
+        ),
+    )
+    sliding_ratio: float = declare(
+        0.8,
+        ParameterSpec(
+            "1",
+            "Sliding ratio alpha = mu_s / mu_p: full-slide friction as a fraction of the peak "
+            "(alpha = 1: no drop after the peak).",
+            minimum=0.0,
+            maximum=1.0,
+        ),
+    )
+    slip_speed_floor: float = declare(
+        0.01,
+        ParameterSpec(
+            "m/s",
+            "Regularisation of eq. 2: slip is (r*omega - u) / max(|r*omega|, floor), so it "
+            "stays finite at zero wheel speed. Too large blurs slip at low speed; too small makes "
+            "standstill very stiff (the integrator copes, but slower).",
+            minimum=1e-5,
+            maximum=1.0,
+        ),
+    )
+    icr_yaw_rate_floor: float = declare(
+        1e-3,
+        ParameterSpec(
+            "rad/s",
+            "Regularisation of eqs. 3 and 5: ICR coordinates divide by "
+            "sign(yaw_rate)*max(|yaw_rate|, floor), so a straight run reports a far but finite "
+            "ICR. Only the outputs use it, not the dynamics.",
+            minimum=1e-9,
+            maximum=1.0,
+        ),
+    )
+    tyre_force_law: str = declare(
+        "paper",
+        ParameterSpec(
+            "",
+            "Magnitude of each contact force: 'paper' = mu(longitudinal slip) with the lateral "
+            "force P = F tan(theta) (eqs. 10-13; unbounded laterally, so a stopped side can pin "
+            "the robot); 'friction_circle' = mu(|sliding velocity| / D) along the sliding "
+            "direction, never above mu_p*N. Identical below the peak slip.",
+            choices=("paper", "friction_circle"),  # one per TyreForceLaw subclass
+        ),
+    )
+    model: str = declare(
+        "full",
+        ParameterSpec(
+            "",
+            "Dynamics: 'full' = 3-DOF Newton-Euler (eqs. 14-17, corrected); 'reduced' = the "
+            "paper's reduced model under the operative constraint vy + S*yaw_rate = 0 "
+            "(eqs. 19-21).",
+            choices=("full", "reduced"),  # one per VehicleModel subclass
+        ),
+    )
+    reduced_model_skid: float = declare(
+        0.01,
+        ParameterSpec(
+            "m",
+            "S imposed by the operative constraint in the 'reduced' model (eq. 18), "
+            "0 < S < wheelbase/2. Unused by the 'full' model, which computes S.",
+            minimum=0.0,
+            maximum=5.0,
+            minimum_exclusive=True,
+        ),
+    )
+    rotating_frame_terms: bool = declare(
+        True,
+        ParameterSpec(
+            "",
+            "Keep the rigid-body terms of the rotating body frame (m*(dvx/dt - vy*yaw_rate), "
+            "m*(dvy/dt + vx*yaw_rate)). false reproduces the paper's eqs. 14/16 literally, "
+            "which is "
+            "wrong physics; for comparison only.",
+            allowed_text="true or false",
+        ),
+    )
+    substep_tolerance: float = declare(
+        1e-4,
+        ParameterSpec(
+            "m/s",
+            "Error allowed per integrator substep, as a contact-point speed (the adaptive "
+            "substep rule). Smaller = more accurate and more substeps.",
+            minimum=1e-9,
+            maximum=1.0,
+        ),
+    )
+    max_substeps: int = declare(
+        200,
+        ParameterSpec(
+            "1",
+            "Upper bound on substeps per tick, which bounds the cost of a tick. If reached, "
+            "the last substep is taken regardless of the error (the method stays stable) and "
+            "the tick is counted as truncated.",
+            minimum=1,
+            maximum=100000,
+        ),
+    )
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        limit = self.wheelbase / 2.0
+        if self.model == "reduced" and not self.reduced_model_skid < limit:
+            message = (
+                f"parameter 'reduced_model_skid' = {self.reduced_model_skid!r} m is invalid: "
+                f"the operative constraint needs 0 < S < wheelbase/2 = {limit:g} m"
+            )
+            raise ParameterError(message)
+
+    @property
+    def normal_load(self) -> float:
+        """Normal force per wheel N = m*g/4 (assumption 6), N."""
+        return self.mass * self.gravity / 4.0
+
+    @property
+    def sliding_friction(self) -> float:
+        """mu_s = alpha * K * lambda_m (section 3)."""
+        return self.sliding_ratio * self.friction_stiffness * self.peak_slip
+
+    @property
+    def peak_friction(self) -> float:
+        """mu_p = K * lambda_m."""
+        return self.friction_stiffness * self.peak_slip
+
+
+def model_parameters(**values: object) -> ModelParameters:
+    """ModelParameters from keyword values, defaults for the rest, validated."""
+    return from_mapping(ModelParameters, values)

@@ -1,0 +1,398 @@
+"""The ROS 2 node: wiring only — declare, subscribe, publish, spin.
+
+The behaviour lives in :mod:`skidsteer_sim.runtime` (simulator, commands and watchdog, tick
+schedule, diagnostics) and the physics in :mod:`skidsteer_sim.model`; the topic names, types
+and frames are the interface contract in README.md.
+"""
+
+from __future__ import annotations
+
+import gc
+import signal
+import sys
+import threading
+import time
+from typing import TYPE_CHECKING, Any
+
+import rclpy
+import yaml
+from geometry_msgs.msg import Twist, TwistStamped
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from skidsteer_sim.errors import InputError
+from skidsteer_sim.model import wheel_speeds_for_twist
+from skidsteer_sim.parameter_spec import ParameterError
+from skidsteer_sim.ros.parameters import (
+    PARAMETERS,
+    Tables,
+    declare_tables,
+    tables_with,
+    to_ros_value,
+)
+from skidsteer_sim.ros.publishers import TickPublishers
+from skidsteer_sim.runtime import (
+    NS_PER_S,
+    SIDES,
+    CommandHold,
+    CommandOutcome,
+    DiagnosticsReporter,
+    EventCounts,
+    Simulator,
+    TickSchedule,
+    catch_up_limit,
+    first_tick_time,
+    initial_state,
+    load_scenario,
+    period_ns,
+)
+
+if TYPE_CHECKING:
+    from skidsteer_sim.bag import BagWriterProcess
+
+NODE_NAME = "skidsteer_sim"
+SPIN_TIMEOUT = 0.1  # s: how long a stop request may wait for the executor
+
+
+class SkidSteerSimNode(Node):
+    """Simulates a skid-steered UGV; see README.md for topics, parameters and frames."""
+
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__(NODE_NAME, **node_options)
+        self._log = self.get_logger()  # type: ignore[no-untyped-call]
+        model_params, node_params = declare_tables(self)
+        self._node_params = node_params
+        self._simulator = Simulator.from_parameters(model_params, node_params)
+        self._commands = CommandHold()
+        self._scenario = (
+            load_scenario(node_params.scenario_file) if node_params.scenario_file else None
+        )
+        rate = node_params.update_rate
+        self._schedule = TickSchedule(period_ns(rate), catch_up_limit(rate))
+        self._diagnostics = DiagnosticsReporter()
+        self._wall_start = time.monotonic()
+        self._wheel_speeds = (0.0, 0.0)
+        self._recorded_command: tuple[float, float] | None = None
+        self.finished = False  # the scenario ended and shutdown_after_scenario is set
+        self._shutdown_at_ns: float = float("inf")  # elapsed simulated time to finish at
+        if self._scenario is not None and node_params.shutdown_after_scenario:
+            self._shutdown_at_ns = round(self._scenario.profile.duration * NS_PER_S)
+        self._command_topics = [
+            self.resolve_topic_name(f"wheel_speed_cmd/{side}") for side in SIDES
+        ]
+        self._cmd_vel_type = TwistStamped if node_params.cmd_vel_stamped else Twist
+        self._cmd_vel_topic = self.resolve_topic_name("cmd_vel")
+        if self._scenario is None:
+            for side in SIDES:
+                self.create_subscription(
+                    Float64, f"wheel_speed_cmd/{side}", self._command_callback(side), 10
+                )
+            self.create_subscription(self._cmd_vel_type, "cmd_vel", self._cmd_vel_callback, 10)
+        self._outputs = TickPublishers(self, node_params)
+        self._recorder = self._open_bag() if node_params.bag_path else None
+        if self._recorder is not None:
+            self._outputs.record = self._recorder.write
+        self._tick_timer = (
+            None if node_params.fast_mode else self.create_timer(1.0 / rate, self._on_tick)
+        )
+        self.create_service(Trigger, "~/reset", self._reset)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+    @property
+    def fast_mode(self) -> bool:
+        """Whether the caller drives the ticks with :meth:`fast_tick` (no timer)."""
+        return self._node_params.fast_mode
+
+    def _tables(self) -> Tables:
+        return self._simulator.parameters, self._node_params
+
+    def _open_bag(self) -> BagWriterProcess:
+        """The writer process of ``bag_path``: every publication, command and the parameters."""
+        from skidsteer_sim.bag import PARAMETERS_KEY, BagWriterProcess, bag_spec  # noqa: PLC0415 (rosbags only when recording)
+
+        node_params = self._node_params
+        topics = self._outputs.topic_types()
+        topics.update(dict.fromkeys(self._command_topics, "std_msgs/msg/Float64"))
+        topics[self._cmd_vel_topic] = (
+            "geometry_msgs/msg/TwistStamped" if node_params.cmd_vel_stamped
+            else "geometry_msgs/msg/Twist"
+        )  # fmt: skip
+        tables = dict(zip((type(table) for table in self._tables()), self._tables(), strict=True))
+        parameters = {
+            name: to_ros_value(getattr(tables[table], name))
+            for name, (table, _declared) in PARAMETERS.items()
+        }
+        spec = bag_spec(
+            node_params.bag_path,
+            topics=topics,
+            storage=node_params.bag_storage,
+            flush_period=node_params.bag_flush_period,
+            custom_data={PARAMETERS_KEY: yaml.safe_dump(parameters, sort_keys=False)},
+        )
+        return BagWriterProcess(spec)
+
+    def _record(self, topic: str, stamp_ns: int, message: Any) -> None:
+        if self._recorder is not None:
+            self._recorder.write(topic, stamp_ns, serialize_message(message))
+
+    def _reset(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        """~/reset: initial pose at rest, commands forgotten, numerical fault cleared."""
+        fault = self._simulator.fault
+        self._simulator.reset(initial_state(self._node_params))
+        self._commands.clear()
+        response.success = True
+        response.message = "reset to the initial pose at rest" + (
+            f" (cleared: {fault})" if fault else ""
+        )
+        self._log.info(response.message)
+        return response
+
+    def real_time_factor(self) -> float:
+        """Simulated time since tick 0 over the wall time it took."""
+        wall = time.monotonic() - self._wall_start
+        if not self._schedule.started or wall <= 0:
+            return 0.0
+        return self._schedule.elapsed_ns() / NS_PER_S / wall
+
+    def destroy_node(self) -> None:
+        """Close the bag (summary and metadata written), then destroy the node."""
+        if self._schedule.started:
+            self._log.info(
+                f"simulated {self._schedule.elapsed_ns() / NS_PER_S:.2f} s, real-time factor "
+                f"{self.real_time_factor():.1f}"
+            )
+        if self._recorder is not None:
+            info = self._recorder.close()
+            self._log.info(f"bag closed: {info.path} ({sum(info.counts.values())} messages)")
+        super().destroy_node()  # type: ignore[no-untyped-call]
+
+    # -- parameters at run time -----------------------------------------------------------
+
+    def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        try:
+            tables_with(parameters, self._tables())
+        except ParameterError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, parameters: list[Parameter]) -> None:
+        """Valid changes take effect on the next tick; a new update_rate restarts the timer."""
+        model_params, node_params = tables_with(parameters, self._tables())
+        rate = node_params.update_rate
+        rate_changed = rate != self._node_params.update_rate
+        if rate_changed:
+            self._schedule.change_period(period_ns(rate), catch_up_limit(rate))
+        self._node_params = node_params
+        self._simulator.configure(model_params, node_params)
+        self._outputs.configure(node_params)
+        if rate_changed and self._tick_timer is not None:
+            self.destroy_timer(self._tick_timer)
+            self._tick_timer = self.create_timer(1.0 / rate, self._on_tick)
+
+    # -- commands -----------------------------------------------------------------------
+
+    def _command_callback(self, side: str) -> Any:
+        topic = self._command_topics[SIDES.index(side)]
+
+        def receive(message: Float64) -> None:
+            now_ns = self._now_ns()
+            limit = self._node_params.max_wheel_speed
+            outcome = self._commands.receive(side, message.data, now_ns / NS_PER_S, limit)
+            if outcome is CommandOutcome.REFUSED:
+                self._log.warn(
+                    f"wheel_speed_cmd/{side}: refused {message.data!r} rad/s (must be finite); "
+                    "the last valid command stays",
+                    throttle_duration_sec=1.0,
+                )
+            elif outcome is CommandOutcome.CLAMPED:
+                self._log.warn(
+                    f"wheel_speed_cmd/{side}: {message.data!r} rad/s clamped to "
+                    f"max_wheel_speed = {limit:g} rad/s",
+                    throttle_duration_sec=1.0,
+                )
+            self._record(topic, now_ns, message)
+
+        return receive
+
+    def _cmd_vel_callback(self, message: Twist | TwistStamped) -> None:
+        """cmd_vel: no-slip inverse kinematics to both sides; the latest command wins."""
+        twist = message.twist if isinstance(message, TwistStamped) else message
+        simulator = self._simulator
+        speeds = wheel_speeds_for_twist(
+            twist.linear.x,
+            twist.angular.z,
+            wheel_radius=simulator.parameters.wheel_radius,
+            track=simulator.odometry_track,  # the same effective track as the encoders
+        )
+        now_ns = self._now_ns()
+        for side, omega in zip(SIDES, speeds, strict=True):
+            outcome = self._commands.receive(
+                side, omega, now_ns / NS_PER_S, self._node_params.max_wheel_speed
+            )
+            if outcome is not CommandOutcome.ACCEPTED:
+                self._log.warn(
+                    f"cmd_vel: ({twist.linear.x!r} m/s, {twist.angular.z!r} rad/s) gives "
+                    f"{omega!r} rad/s on the {side} side: {outcome.value}",
+                    throttle_duration_sec=1.0,
+                )
+        self._record(self._cmd_vel_topic, now_ns, message)
+
+    # -- ticks --------------------------------------------------------------------------
+
+    def _now_ns(self) -> int:
+        """Simulated time now; before tick 0, what tick 0 will be."""
+        if self._schedule.started:
+            return self._schedule.tick_time_ns()
+        return 0 if self.fast_mode else self.get_clock().now().nanoseconds
+
+    def _start(self, anchor_ns: int) -> None:
+        """Tick 0 at ``anchor_ns``: publish the initial state."""
+        self._schedule.start(anchor_ns)
+        self._wall_start = time.monotonic()
+        self._diagnostics.start(anchor_ns, self._wall_start)
+        self._publish_tick()
+
+    def _on_tick(self) -> None:
+        """Real-time mode: run every tick due on the node's clock, publish each, skip none."""
+        if not self.context.ok():  # shutting down (SIGINT/SIGTERM): publishing would fail
+            return
+        now_ns = self.get_clock().now().nanoseconds
+        if not self._schedule.started:
+            until_next = self._tick_timer.time_until_next_call() if self._tick_timer else None
+            self._start(first_tick_time(now_ns, until_next, self._schedule.period_ns))
+            return
+        for _ in range(self._schedule.due(now_ns)):
+            self._advance()
+
+    def fast_tick(self) -> None:
+        """Fast mode: one tick now (the caller spins the executor in between)."""
+        if not self._schedule.started:
+            self._start(0)
+        else:
+            self._advance()
+
+    def _advance(self) -> None:
+        if self.finished:
+            return
+        tick_start_ns = self._schedule.tick_time_ns()
+        self._wheel_speeds = self._command_at(tick_start_ns)
+        self._simulator.tick(self._wheel_speeds, self._schedule.period_ns / NS_PER_S)
+        self._schedule.advance()
+        self._publish_tick()
+        if self._schedule.elapsed_ns() >= self._shutdown_at_ns:
+            self.finished = True
+
+    def _command_at(self, tick_start_ns: int) -> tuple[float, float]:
+        """Wheel speeds over the tick: the scenario's, or the held commands (watchdog)."""
+        if self._scenario is None:
+            return self._commands.wheel_speeds(
+                tick_start_ns / NS_PER_S, self._node_params.cmd_timeout
+            )
+        elapsed = self._schedule.elapsed_ns() / NS_PER_S
+        speeds = self._scenario.profile.wheel_speeds_at(elapsed)
+        if speeds != self._recorded_command:
+            self._recorded_command = speeds
+            for topic, value in zip(self._command_topics, speeds, strict=True):
+                self._record(topic, tick_start_ns, Float64(data=value))
+        return speeds
+
+    def _publish_tick(self) -> None:
+        stamp_ns = self._schedule.tick_time_ns()
+        seen = self._simulator.observe(self._wheel_speeds)
+        self._outputs.publish_tick(stamp_ns, self._simulator, self._wheel_speeds, seen)
+        if not self._diagnostics.due(stamp_ns):
+            return
+        commands = self._commands
+        health = self._diagnostics.report(
+            stamp_ns,
+            time.monotonic(),
+            simulator=self._simulator,
+            observables=seen,
+            watchdog_sides=commands.expired_sides(
+                stamp_ns / NS_PER_S, self._node_params.cmd_timeout
+            ),
+            totals=EventCounts(
+                commands.refused,
+                commands.clamped,
+                self._schedule.late_callbacks,
+                self._simulator.truncated_ticks,
+            ),
+        )
+        if self._diagnostics.escalated:
+            self._log.error(health.message)
+        self._outputs.publish_diagnostics(stamp_ns, health)
+
+
+def make_executor() -> Executor:
+    """The EventsExecutor of rclpy, chosen by measurement for both modes (see bench/).
+
+    Fast mode polls the executor once per tick (spin_once with zero timeout, so commands
+    and parameter requests are served between ticks); the SingleThreadedExecutor rebuilds
+    its wait set on each poll, the EventsExecutor does not, and in real-time mode it also
+    costs less CPU.  The loop always spins with a timeout and never shuts rclpy down from a
+    callback, which avoids the EventsExecutor's known hangs on Jazzy.
+    """
+    return EventsExecutor()
+
+
+def _stop_on_signals() -> threading.Event:
+    """An event that SIGINT and SIGTERM set.
+
+    rclpy's own handlers would shut the context down under a running callback (and the bag
+    with it); a flag lets the loop end after the callback in progress.
+    """
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda _signum, _frame: stop.set())
+    return stop
+
+
+def _spin(node: SkidSteerSimNode, executor: Executor, stop: threading.Event) -> None:
+    """Serve callbacks (and, in fast mode, run the ticks) until a stop or the scenario's end."""
+    # Everything allocated so far (rclpy, numpy, scipy, ...) is permanent: keep the cyclic
+    # collector from walking it every few hundred ticks, which showed as tick jitter.
+    gc.collect()
+    gc.freeze()
+    timeout = 0.0 if node.fast_mode else SPIN_TIMEOUT
+    while not stop.is_set() and not node.finished and rclpy.ok():
+        executor.spin_once(timeout_sec=timeout)  # commands arrive between ticks
+        if node.fast_mode:
+            node.fast_tick()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``skidsteer_sim_node``: spin until SIGINT/SIGTERM; 2 on bad input."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = _stop_on_signals()
+    executor: Executor | None = None
+    node = None
+    try:
+        node = SkidSteerSimNode()
+        executor = make_executor()
+        executor.add_node(node)
+        _spin(node, executor, stop)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except InputError as error:  # a bad parameter, scenario file or bag path
+        rclpy.logging.get_logger(NODE_NAME).fatal(str(error))
+        print(f"{NODE_NAME}: {error}", file=sys.stderr)
+        return 2
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

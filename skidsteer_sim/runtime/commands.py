@@ -1,0 +1,76 @@
+"""Held per-side wheel speed commands with the ``cmd_timeout`` watchdog and the speed clamp."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+
+SIDES = ("left", "right")
+
+
+class CommandOutcome(Enum):
+    """What became of a received command."""
+
+    ACCEPTED = "accepted"
+    CLAMPED = "clamped"
+    REFUSED = "refused"
+
+
+@dataclass
+class HeldCommand:
+    """The last valid command of one side and when it arrived (simulated time, s)."""
+
+    omega: float = 0.0
+    received_at: float | None = None
+
+
+@dataclass
+class CommandHold:
+    """Per-side wheel speed commands with the ``cmd_timeout`` watchdog.
+
+    Before the first command a side is at rest (0 rad/s); a side that has been commanded
+    keeps its value until it is older than the timeout, then reads 0 until the next one.
+    Non-finite commands are refused and counted (the last valid one stays); magnitudes above
+    ``max_wheel_speed`` are clamped and counted.
+    """
+
+    sides: dict[str, HeldCommand] = field(
+        default_factory=lambda: {side: HeldCommand() for side in SIDES}
+    )
+    refused: int = 0
+    clamped: int = 0
+
+    def receive(
+        self, side: str, omega: float, now: float, max_wheel_speed: float
+    ) -> CommandOutcome:
+        """Store a command for ``side`` received at ``now``; say what became of it."""
+        if not math.isfinite(omega):
+            self.refused += 1
+            return CommandOutcome.REFUSED
+        limited = max(-max_wheel_speed, min(max_wheel_speed, omega))
+        self.sides[side] = HeldCommand(limited, now)
+        if limited != omega:
+            self.clamped += 1
+            return CommandOutcome.CLAMPED
+        return CommandOutcome.ACCEPTED
+
+    def clear(self) -> None:
+        """Forget every command: both sides at rest, as before the first command."""
+        self.sides = {side: HeldCommand() for side in SIDES}
+
+    def expired(self, side: str, now: float, timeout: float) -> bool:
+        """Whether the watchdog has set ``side`` to 0 (never before its first command)."""
+        held = self.sides[side]
+        return timeout > 0.0 and held.received_at is not None and now - held.received_at > timeout
+
+    def expired_sides(self, now: float, timeout: float) -> tuple[str, ...]:
+        """The sides the watchdog holds at 0 at ``now``."""
+        return tuple(side for side in SIDES if self.expired(side, now, timeout))
+
+    def wheel_speeds(self, now: float, timeout: float) -> tuple[float, float]:
+        """(omega_left, omega_right) in force at ``now``, rad/s."""
+        left, right = (
+            0.0 if self.expired(side, now, timeout) else self.sides[side].omega for side in SIDES
+        )
+        return left, right

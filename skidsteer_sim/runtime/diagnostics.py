@@ -1,0 +1,166 @@
+"""What /diagnostics reports, assembled without ROS from the simulator and the counters."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+from skidsteer_sim.model import Observables
+from skidsteer_sim.runtime.schedule import NS_PER_S
+from skidsteer_sim.runtime.simulator import Simulator
+
+DIAGNOSTICS_PERIOD = 1.0  # s of simulated time between reports
+
+
+class Level(Enum):
+    """diagnostic_msgs/DiagnosticStatus levels (the byte values of the message)."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+
+
+@dataclass(frozen=True)
+class Health:
+    """What /diagnostics reports: a level, the reasons, and values as text."""
+
+    level: Level
+    message: str
+    values: tuple[tuple[str, str], ...]
+
+
+@dataclass(frozen=True)
+class EventCounts:
+    """Counters of events the operator should hear about."""
+
+    refused_commands: int = 0
+    clamped_commands: int = 0
+    late_ticks: int = 0
+    truncated_ticks: int = 0
+
+    def __sub__(self, other: EventCounts) -> EventCounts:
+        return EventCounts(
+            self.refused_commands - other.refused_commands,
+            self.clamped_commands - other.clamped_commands,
+            self.late_ticks - other.late_ticks,
+            self.truncated_ticks - other.truncated_ticks,
+        )
+
+
+def _reasons(
+    simulator: Simulator,
+    observables: Observables,
+    watchdog_sides: tuple[str, ...],
+    since_last_report: EventCounts,
+) -> list[str]:
+    """Why the simulation is not plainly OK; events count in the period they happened in."""
+    params = simulator.parameters
+    reasons = []
+    if abs(observables.skid) >= 0.5 * params.wheelbase:
+        reasons.append(
+            f"|S| = {abs(observables.skid):.3f} m >= wheelbase/2: operative constraint violated, "
+            "the robot skids sideways"
+        )
+    for side, slip in (("left", observables.slip_left), ("right", observables.slip_right)):
+        if abs(slip) > params.peak_slip:
+            reasons.append(f"{side} wheels slide (|slip| {abs(slip):.3f} > peak_slip)")
+    if watchdog_sides:
+        reasons.append(f"cmd_timeout: no recent command on {', '.join(watchdog_sides)}")
+    if since_last_report.refused_commands:
+        reasons.append(f"{since_last_report.refused_commands} non-finite command(s) refused")
+    if since_last_report.clamped_commands:
+        reasons.append(
+            f"{since_last_report.clamped_commands} command(s) clamped to max_wheel_speed"
+        )
+    if since_last_report.truncated_ticks:
+        reasons.append(f"{since_last_report.truncated_ticks} tick(s) hit max_substeps")
+    if since_last_report.late_ticks:
+        reasons.append(f"{since_last_report.late_ticks} tick(s) ran late")
+    return reasons
+
+
+def assess(
+    simulator: Simulator,
+    observables: Observables,
+    *,
+    watchdog_sides: tuple[str, ...],
+    totals: EventCounts,
+    since_last_report: EventCounts,
+    real_time_factor: float,
+) -> Health:
+    """OK, WARN with every reason, or ERROR (a numerical fault) with the fault first."""
+    reasons = _reasons(simulator, observables, watchdog_sides, since_last_report)
+    values = (
+        ("slip_left", f"{observables.slip_left:.6f}"),
+        ("slip_right", f"{observables.slip_right:.6f}"),
+        ("skid", f"{observables.skid:.6f}"),
+        ("yaw_rate", f"{simulator.state.yaw_rate:.6f}"),
+        ("ticks", str(simulator.ticks)),
+        ("substeps_last_tick", str(simulator.last_stats.substeps)),
+        ("truncated_ticks", str(totals.truncated_ticks)),
+        ("late_ticks", str(totals.late_ticks)),
+        ("refused_commands", str(totals.refused_commands)),
+        ("clamped_commands", str(totals.clamped_commands)),
+        ("watchdog", ",".join(watchdog_sides) or "none"),
+        ("real_time_factor", f"{real_time_factor:.2f}"),
+        ("fault", simulator.fault or "none"),
+    )
+    if simulator.fault is not None:
+        return Health(Level.ERROR, "; ".join([simulator.fault, *reasons]), values)
+    if reasons:
+        return Health(Level.WARN, "; ".join(reasons), values)
+    return Health(Level.OK, "simulating", values)
+
+
+class DiagnosticsReporter:
+    """When to report (every :data:`DIAGNOSTICS_PERIOD` of simulated time) and what.
+
+    Keeps what the last report counted, so events are reported in the period they happened
+    in, and the wall time of the last report for the real-time factor over the period.
+    """
+
+    def __init__(self, period_s: float = DIAGNOSTICS_PERIOD) -> None:
+        self._period_ns = round(period_s * NS_PER_S)
+        self._next_ns = 0
+        self._reported = EventCounts()
+        self._last_level = Level.OK
+        self._wall_s = 0.0
+        self._sim_ns = 0
+        self.escalated = False  # the last report is the first ERROR since a non-ERROR one
+
+    def start(self, stamp_ns: int, wall_s: float) -> None:
+        """The run starts at ``stamp_ns`` (simulated) and ``wall_s`` (monotonic wall clock)."""
+        self._next_ns = self._sim_ns = stamp_ns
+        self._wall_s = wall_s
+
+    def due(self, stamp_ns: int) -> bool:
+        """Whether a report is due at simulated time ``stamp_ns``."""
+        return stamp_ns >= self._next_ns
+
+    def report(
+        self,
+        stamp_ns: int,
+        wall_s: float,
+        *,
+        simulator: Simulator,
+        observables: Observables,
+        watchdog_sides: tuple[str, ...],
+        totals: EventCounts,
+    ) -> Health:
+        """The report at ``stamp_ns``; the next one is due a period later."""
+        self._next_ns = stamp_ns + self._period_ns
+        elapsed_wall = wall_s - self._wall_s
+        factor = (stamp_ns - self._sim_ns) / NS_PER_S / elapsed_wall if elapsed_wall > 0 else 0.0
+        self._wall_s, self._sim_ns = wall_s, stamp_ns
+        health = assess(
+            simulator,
+            observables,
+            watchdog_sides=watchdog_sides,
+            totals=totals,
+            since_last_report=totals - self._reported,
+            real_time_factor=factor,
+        )
+        self._reported = totals
+        self.escalated = health.level is Level.ERROR and self._last_level is not Level.ERROR
+        self._last_level = health.level
+        return health

@@ -1,0 +1,92 @@
+"""The tick schedule of real-time mode, on a clock of integer nanoseconds (no ROS).
+
+Tick k is simulated at ``anchor + k * period``.  A timer callback asks :meth:`TickSchedule.due`
+how many ticks to run now: the ticks whose time has come, rounded to the nearest tick so that
+jitter of up to half a period neither skips nor doubles one, capped at the catch-up limit
+(the rest follow in later callbacks).  A clock that goes back (a restarted /clock) re-anchors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+NS_PER_S = 1_000_000_000
+MAX_CATCH_UP = 1.0  # s of simulated time one timer callback may run to catch up
+
+
+def period_ns(update_rate: float) -> int:
+    """The tick period in integer nanoseconds."""
+    return round(1.0 / update_rate * NS_PER_S)
+
+
+def catch_up_limit(update_rate: float) -> int:
+    """Most ticks one callback runs: :data:`MAX_CATCH_UP` seconds' worth, at least one."""
+    return max(1, int(MAX_CATCH_UP * update_rate))
+
+
+def first_tick_time(now_ns: int, until_next_ns: int | None, period: int) -> int:
+    """When tick 0 is: the *scheduled* time of the timer call that runs at ``now_ns``.
+
+    Anchoring on the schedule rather than on the (late) callback gives the ticks the timer's
+    phase, so the half-period rounding of :meth:`TickSchedule.due` absorbs jitter both ways.
+    """
+    if until_next_ns is None:
+        return now_ns
+    return min(now_ns, now_ns + until_next_ns - period)
+
+
+@dataclass
+class TickSchedule:
+    """Which ticks are due on a clock; counts late callbacks.  Fast mode just advances it."""
+
+    period_ns: int
+    catch_up_limit: int = 1
+    anchor_ns: int | None = None
+    run_start_ns: int = 0
+    tick_index: int = 0
+    late_callbacks: int = 0
+
+    @property
+    def started(self) -> bool:
+        """Whether tick 0 has happened."""
+        return self.anchor_ns is not None
+
+    def start(self, anchor_ns: int) -> None:
+        """Tick 0 is at ``anchor_ns``; the run starts there."""
+        self.anchor_ns = self.run_start_ns = anchor_ns
+        self.tick_index = 0
+
+    def tick_time_ns(self) -> int:
+        """Simulated time of the current tick (the last one run), ns."""
+        if self.anchor_ns is None:
+            raise RuntimeError("the tick schedule has not started")
+        return self.anchor_ns + self.tick_index * self.period_ns
+
+    def elapsed_ns(self) -> int:
+        """Simulated time since tick 0 of the run (rate changes included), ns."""
+        return self.tick_time_ns() - self.run_start_ns
+
+    def due(self, now_ns: int) -> int:
+        """How many ticks to run at clock reading ``now_ns`` (call :meth:`advance` for each)."""
+        if self.anchor_ns is None:
+            raise RuntimeError("the tick schedule has not started")
+        period = self.period_ns
+        due = (now_ns - self.anchor_ns + period // 2) // period
+        if due < self.tick_index:  # the clock went back (e.g. a restarted /clock)
+            self.anchor_ns, self.tick_index = now_ns, 0
+            return 0
+        behind = due - self.tick_index
+        if behind > 1:
+            self.late_callbacks += 1
+        return min(behind, self.catch_up_limit)
+
+    def advance(self) -> None:
+        """One tick has been run."""
+        self.tick_index += 1
+
+    def change_period(self, period: int, catch_up: int) -> None:
+        """A new rate from the current tick on: it becomes tick 0 of the new schedule."""
+        if self.anchor_ns is not None:
+            self.anchor_ns += self.tick_index * self.period_ns
+        self.tick_index = 0
+        self.period_ns, self.catch_up_limit = period, catch_up

@@ -1,0 +1,143 @@
+"""The simulator the node drives, without ROS: state, numerical guard, reset, encoders.
+
+The node feeds it wheel speeds and publishes what it reports; everything here is testable
+without DDS, on simulated time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from skidsteer_sim.model import (
+    Integrator,
+    ModelParameters,
+    Observables,
+    State,
+    TickStats,
+    VehicleModel,
+    WheelForces,
+    WheelOdometry,
+    observe,
+    vehicle_model,
+)
+from skidsteer_sim.runtime.parameters import NodeParameters
+
+POSITION_LIMIT = 1e9  # m: beyond this a pose is no longer meaningful in a double
+
+
+def initial_state(node_params: NodeParameters) -> State:
+    """At rest at the configured initial pose."""
+    return State(x=node_params.initial_x, y=node_params.initial_y, yaw=node_params.initial_yaw)
+
+
+def speed_limit(model_params: ModelParameters, max_wheel_speed: float) -> float:
+    """Physical bound on any contact-point speed, m/s: twice the fastest rim speed + 1 m/s.
+
+    Friction only pulls the contacts towards their rim speeds, so a state beyond this can
+    only come from a numerical failure.
+    """
+    return 2.0 * model_params.wheel_radius * max_wheel_speed + 1.0
+
+
+def violation(state: State, model_params: ModelParameters, limit: float) -> str | None:
+    """Why ``state`` is not physical (non-finite, too fast, too far), or None."""
+    if not state.is_finite():
+        return f"non-finite state {tuple(state)}"
+    lever = 0.5 * math.hypot(model_params.track_width, model_params.wheelbase)
+    speed = max(abs(state.vx), abs(state.vy), abs(state.yaw_rate) * lever)
+    if speed > limit:
+        return f"contact speed {speed:.3g} m/s beyond the physical bound {limit:.3g} m/s"
+    if max(abs(state.x), abs(state.y)) > POSITION_LIMIT:
+        return f"position beyond {POSITION_LIMIT:g} m"
+    return None
+
+
+@dataclass
+class Simulator:
+    """Integrates a vehicle model tick by tick, with a numerical guard, and the wheel encoders.
+
+    A tick whose result is non-finite or beyond :func:`speed_limit` is discarded: the last
+    good state is kept (and published), ``fault`` says why, and the simulation stays halted
+    until :meth:`reset`.  The encoders (wheel angles and the dead-reckoned ``wheel_odometry``
+    on the track ``odometry_track``) advance with every accepted tick.
+    """
+
+    model: VehicleModel
+    state: State
+    speed_limit: float = math.inf
+    odometry_track: float = 1.0
+    integrator: Integrator = field(default_factory=Integrator)
+    ticks: int = 0
+    truncated_ticks: int = 0
+    fault: str | None = None
+    last_stats: TickStats = field(default_factory=lambda: TickStats(0, 0, False))
+    wheel_angles: tuple[float, float] = (0.0, 0.0)  # left, right, rad
+    wheel_odometry: WheelOdometry = field(default_factory=WheelOdometry)
+
+    def __post_init__(self) -> None:
+        self.wheel_odometry.reset(self.state.x, self.state.y, self.state.yaw)
+
+    @classmethod
+    def from_parameters(
+        cls, model_params: ModelParameters, node_params: NodeParameters
+    ) -> Simulator:
+        """At rest at the initial pose, configured from both tables."""
+        simulator = cls(vehicle_model(model_params), initial_state(node_params))
+        simulator.configure(model_params, node_params)
+        return simulator
+
+    @property
+    def parameters(self) -> ModelParameters:
+        """The model parameters in force."""
+        return self.model.parameters
+
+    def configure(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
+        """The model and what derives from both tables (at start, and on a parameter change)."""
+        self.model = vehicle_model(model_params)
+        self.speed_limit = speed_limit(model_params, node_params.max_wheel_speed)
+        self.odometry_track = model_params.track_width * node_params.wheel_separation_multiplier
+
+    def tick(self, wheel_speeds: tuple[float, float], duration: float) -> TickStats:
+        """Advance by ``duration`` seconds under constant ``wheel_speeds`` (unless halted)."""
+        self.ticks += 1
+        if self.fault is not None:
+            self.last_stats = TickStats(0, 0, False)
+            return self.last_stats
+        candidate, self.last_stats = self.integrator.step(
+            self.state, wheel_speeds, duration, self.model
+        )
+        self.truncated_ticks += int(self.last_stats.truncated)
+        problem = violation(candidate, self.parameters, self.speed_limit)
+        if problem is not None:
+            self.fault = f"numerical guard at tick {self.ticks}: {problem}; halted until reset"
+            return self.last_stats
+        self.state = candidate
+        left, right = wheel_speeds
+        self.wheel_angles = (
+            self.wheel_angles[0] + left * duration,
+            self.wheel_angles[1] + right * duration,
+        )
+        self.wheel_odometry.update(
+            left, right, duration, wheel_radius=self.parameters.wheel_radius,
+            track=self.odometry_track,
+        )  # fmt: skip
+        return self.last_stats
+
+    def reset(self, state: State) -> None:
+        """Back to ``state`` (the initial pose at rest), integrator memory and fault cleared."""
+        self.state = state
+        self.integrator.reset()
+        self.fault = None
+        self.wheel_angles = (0.0, 0.0)
+        self.wheel_odometry.reset(state.x, state.y, state.yaw)
+
+    def observe(self, wheel_speeds: tuple[float, float]) -> Observables:
+        """Slips, S and ICRs of the current state under ``wheel_speeds``."""
+        state = self.state
+        return observe(state.vx, state.vy, state.yaw_rate, *wheel_speeds, self.parameters)
+
+    def wheel_forces(self, wheel_speeds: tuple[float, float]) -> WheelForces:
+        """The four contact forces of the current state under ``wheel_speeds``."""
+        state = self.state
+        return self.model.wheel_forces(state.vx, state.vy, state.yaw_rate, *wheel_speeds)

@@ -1,0 +1,94 @@
+"""Record the physics' outputs as exact digests, to prove a refactor changes no bit.
+
+test/resources/physics_golden.json was written by this script's first version on the code
+before the redesign (the physics as it was); test_physics_golden.py recomputes the same runs
+with :func:`record` and compares every digest.  Rerun it (``python tools/record_golden.py >
+test/resources/physics_golden.json``) only for a change that is meant to alter the physics,
+and say so in the commit.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+
+import numpy as np
+
+from skidsteer_sim.model import (
+    CommandProfile,
+    Segment,
+    model_parameters,
+    simulate,
+    solve_steady_state,
+    vehicle_model,
+)
+
+CASES: dict[str, dict[str, object]] = {
+    "paper": {},
+    "friction_circle": {"tyre_force_law": "friction_circle"},
+    "reduced": {"model": "reduced"},
+    "no_rotating_terms": {"rotating_frame_terms": False},
+    "stiff": {"friction_stiffness": 50.0, "substep_tolerance": 1e-6},
+    "soft_heavy": {"friction_stiffness": 1.0, "mass": 40.0, "yaw_inertia": 3.0},
+}
+PROFILE = CommandProfile(
+    (
+        Segment(3.0, 6.283185307179586, 12.566370614359172),
+        Segment(1.0, -4.0, 4.0, ramp=True),
+        Segment(2.0, 0.0, 10.0),
+        Segment(1.5, -8.0, -8.0, ramp=True),
+        Segment(1.0, 0.0, 0.0),
+    )
+)
+STEADY_FIELDS = (
+    "vx", "vy", "yaw_rate", "slip_left", "slip_right", "skid", "icr_left_y", "icr_right_y",
+    "icr_body_y", "turn_radius", "effective_track_multiplier",
+)  # fmt: skip
+STEADY_POINTS = ((6.283185307179586, 12.566370614359172), (1.8, 8.2), (-5.0, 5.0), (3.0, 3.0))
+
+
+def digest(array: np.ndarray) -> str:
+    """sha256 of the array's bytes: equal digests mean bit-identical values."""
+    return hashlib.sha256(np.ascontiguousarray(array).tobytes()).hexdigest()
+
+
+def record() -> dict[str, object]:
+    """Digests of every case's trajectory, its final state and its steady states."""
+    result: dict[str, object] = {}
+    for name, values in CASES.items():
+        params = model_parameters(**values)
+        model = vehicle_model(params)
+        run = simulate(PROFILE, model, tick=0.01)
+        fields = {
+            key: digest(getattr(run, key))
+            for key in (
+                "x",
+                "y",
+                "yaw",
+                "vx",
+                "vy",
+                "yaw_rate",
+                "slip_left",
+                "slip_right",
+                "skid",
+                "icr_body_y",
+                "longitudinal_force",
+                "lateral_force",
+                "substeps",
+            )
+        }
+        final = [float(value).hex() for value in run.final_state()]
+        steady = []
+        if name in ("paper", "friction_circle", "reduced"):
+            for left, right in STEADY_POINTS:
+                state = solve_steady_state(left, right, model)
+                numbers = [getattr(state, name) for name in STEADY_FIELDS]
+                steady.append([float(value).hex() for value in numbers])
+        result[name] = {"fields": fields, "final": final, "steady": steady}
+    return result
+
+
+if __name__ == "__main__":
+    json.dump(record(), sys.stdout, indent=1, sort_keys=True)
+    sys.stdout.write("\n")

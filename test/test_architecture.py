@@ -1,0 +1,121 @@
+"""The walls between the parts: what each subpackage may import (statements and at run time)."""
+
+from __future__ import annotations
+
+import ast
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import skidsteer_sim
+
+PACKAGE = Path(skidsteer_sim.__file__).parent
+PARTS = ("model", "runtime", "ros", "bag", "cli")
+THIRD_PARTY_GUIS_AND_ROS = ("rclpy", "rosbags", "matplotlib")
+# What each part must never import: third-party packages and other parts of skidsteer_sim.
+FORBIDDEN: dict[str, tuple[str, ...]] = {
+    "model": (*THIRD_PARTY_GUIS_AND_ROS, "yaml", "skidsteer_sim.runtime", "skidsteer_sim.ros",
+              "skidsteer_sim.bag", "skidsteer_sim.cli", "skidsteer_sim.testing"),
+    "runtime": (*THIRD_PARTY_GUIS_AND_ROS, "skidsteer_sim.ros", "skidsteer_sim.bag",
+                "skidsteer_sim.cli", "skidsteer_sim.testing"),
+    "bag": ("rclpy", "matplotlib", "skidsteer_sim.ros", "skidsteer_sim.cli",
+            "skidsteer_sim.testing"),
+    "ros": ("matplotlib", "skidsteer_sim.cli", "skidsteer_sim.testing"),
+}  # fmt: skip
+
+
+def imported_names(path: Path) -> set[str]:
+    """Every module an ``import`` statement in ``path`` names (top level or in a function)."""
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module)
+    return names
+
+
+def is_under(name: str, forbidden: str) -> bool:
+    return name == forbidden or name.startswith(forbidden + ".")
+
+
+@pytest.mark.parametrize("part", sorted(FORBIDDEN))
+def test_import_statements_respect_the_walls(part: str) -> None:
+    offending = [
+        f"{path.relative_to(PACKAGE)} imports {name}"
+        for path in sorted((PACKAGE / part).rglob("*.py"))
+        for name in imported_names(path)
+        for forbidden in FORBIDDEN[part]
+        if is_under(name, forbidden)
+    ]
+    assert not offending, offending
+
+
+def loaded_modules(modules: list[str]) -> set[str]:
+    """sys.modules after importing ``modules`` in a fresh interpreter."""
+    code = (
+        "import importlib, json, sys\n"
+        f"for name in {modules!r}: importlib.import_module(name)\n"
+        "print(json.dumps(sorted(sys.modules)))\n"
+    )
+    output = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60
+    ).stdout
+    return set(json.loads(output))
+
+
+def modules_of(part: str) -> list[str]:
+    return sorted(
+        "skidsteer_sim." + ".".join(path.relative_to(PACKAGE).with_suffix("").parts)
+        for path in (PACKAGE / part).rglob("*.py")
+        if path.name != "__init__.py"
+    )
+
+
+@pytest.mark.parametrize("part", ["model", "runtime", "bag"])
+def test_importing_a_part_loads_nothing_beyond_its_wall(part: str) -> None:
+    loaded = loaded_modules(modules_of(part))
+    offending = sorted(
+        name for name in loaded for forbidden in FORBIDDEN[part] if is_under(name, forbidden)
+    )
+    assert not offending, offending
+
+
+def test_the_node_loads_rosbags_only_to_record() -> None:
+    loaded = loaded_modules(["skidsteer_sim.ros"])
+    assert "rclpy" in loaded
+    assert not [name for name in loaded if is_under(name, "rosbags")]
+
+
+@pytest.mark.parametrize("part", PARTS)
+def test_each_part_names_its_public_surface(part: str) -> None:
+    init = PACKAGE / part / "__init__.py"
+    tree = ast.parse(init.read_text())
+    assert ast.get_docstring(tree), f"{part}/__init__.py has no docstring"
+    exported = [
+        node
+        for node in tree.body
+        if isinstance(node, ast.Assign)
+        and any(isinstance(target, ast.Name) and target.id == "__all__" for target in node.targets)
+    ]
+    assert exported, f"{part}/__init__.py has no __all__"
+
+
+def test_the_package_ships_its_type_marker() -> None:
+    assert (PACKAGE / "py.typed").exists()
+    setup = (PACKAGE.parent / "setup.py").read_text()
+    assert '"py.typed"' in setup
+
+
+def test_no_file_points_outside_the_repository() -> None:
+    repository = PACKAGE.parent
+    sources = [
+        *PACKAGE.rglob("*.py"),
+        *(repository / "docs").glob("*.md"),
+        repository / "README.md",
+    ]
+    mentions = [str(path) for path in sources if "DESIGN.md" in path.read_text()]
+    assert not mentions, mentions

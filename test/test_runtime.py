@@ -1,0 +1,295 @@
+"""The node's behaviour without DDS: simulator, watchdog, clamp, guard, schedule, diagnostics.
+
+Everything runs on simulated time and a fake clock of integer nanoseconds.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+
+from skidsteer_sim.model import CommandProfile, ModelParameters, State, rpm, simulate
+from skidsteer_sim.runtime import (
+    CommandHold,
+    CommandOutcome,
+    DiagnosticsReporter,
+    EventCounts,
+    Health,
+    Level,
+    NodeParameters,
+    Simulator,
+    TickSchedule,
+    catch_up_limit,
+    first_tick_time,
+    period_ns,
+    speed_limit,
+)
+
+TICK = 0.01
+MS = 1_000_000
+
+
+def simulator(**node_values: Any) -> Simulator:
+    return Simulator.from_parameters(ModelParameters(), NodeParameters(**node_values))
+
+
+def fault_of(sim: Simulator) -> str | None:
+    """The fault now (a call, so that the type checker does not carry an earlier narrowing)."""
+    return sim.fault
+
+
+def escalated(reporter: DiagnosticsReporter) -> bool:
+    return reporter.escalated
+
+
+# -- simulator ------------------------------------------------------------------------------
+
+
+def test_simulator_ticks_are_the_batch_simulation() -> None:
+    sim = simulator()
+    for _ in range(300):
+        sim.tick((rpm(60), rpm(120)), TICK)
+    batch = simulate(CommandProfile.constant(3.0, rpm(60), rpm(120)))
+    assert sim.state == batch.final_state()
+    assert sim.ticks == 300 and sim.fault is None
+
+
+def test_simulator_starts_at_the_initial_pose_and_its_encoders_follow_the_wheels() -> None:
+    sim = simulator(initial_x=1.0, initial_y=2.0, initial_yaw=0.5)
+    assert sim.state == State(1.0, 2.0, 0.5)
+    assert (sim.wheel_odometry.x, sim.wheel_odometry.y, sim.wheel_odometry.yaw) == (1.0, 2.0, 0.5)
+    for _ in range(100):
+        sim.tick((2.0, 4.0), TICK)
+    assert sim.wheel_angles == pytest.approx((2.0, 4.0))  # omega * 1 s
+    # No-slip odometry on the track W * multiplier: yaw rate r (w_r - w_l) / W.
+    assert sim.wheel_odometry.yaw - 0.5 == pytest.approx(0.08 * 2.0 / 0.43)
+
+
+def test_guard_halts_on_a_state_beyond_the_physical_bound_and_reset_clears_it() -> None:
+    sim = simulator()
+    sim.speed_limit = 0.5  # m/s: a run at 1 m/s must trip it
+    good = sim.state
+    for _ in range(200):
+        sim.tick((12.5, 12.5), TICK)
+        if sim.fault:
+            break
+        good = sim.state
+    assert sim.fault is not None and "beyond the physical bound 0.5 m/s" in sim.fault
+    assert sim.state == good and abs(sim.state.vx) <= 0.5  # the last good state is kept
+    halted_at, angles = sim.state, sim.wheel_angles
+    sim.tick((12.5, 12.5), TICK)
+    assert sim.state == halted_at and sim.wheel_angles == angles  # halted: nothing advances
+    assert sim.last_stats.substeps == 0
+    sim.reset(State(3.0, 0.0, 0.0))
+    assert fault_of(sim) is None and sim.state == State(3.0, 0.0, 0.0)
+    assert sim.wheel_angles == (0.0, 0.0) and sim.wheel_odometry.x == 3.0
+    sim.tick((1.0, 1.0), TICK)
+    assert sim.state.vx > 0.0
+
+
+def test_guard_refuses_non_finite_states() -> None:
+    sim = simulator()
+    sim.tick((math.nan, 1.0), TICK)
+    assert sim.fault is not None and "non-finite state" in sim.fault
+    assert sim.state == State()
+
+
+def test_speed_limit_is_twice_the_fastest_rim_speed_plus_one() -> None:
+    assert speed_limit(ModelParameters(wheel_radius=0.1), 20.0) == pytest.approx(5.0)
+    assert simulator(max_wheel_speed=20.0).speed_limit == pytest.approx(2 * 0.08 * 20 + 1)
+
+
+def test_configure_takes_new_parameters_and_keeps_the_state() -> None:
+    sim = simulator()
+    for _ in range(50):
+        sim.tick((5.0, 5.0), TICK)
+    moving = sim.state
+    sim.configure(ModelParameters(wheel_radius=0.16), NodeParameters(wheel_separation_multiplier=2))
+    assert sim.state == moving and sim.parameters.wheel_radius == 0.16
+    assert sim.odometry_track == pytest.approx(0.86)
+
+
+# -- commands: watchdog and clamp -----------------------------------------------------------
+
+
+def test_a_side_is_at_rest_before_its_first_command_and_no_watchdog_fires() -> None:
+    hold = CommandHold()
+    assert hold.wheel_speeds(100.0, 0.5) == (0.0, 0.0)
+    assert hold.expired_sides(100.0, 0.5) == ()
+
+
+def test_watchdog_zeroes_a_side_older_than_the_timeout_until_the_next_command() -> None:
+    hold = CommandHold()
+    assert hold.receive("left", 3.0, 10.0, 50.0) is CommandOutcome.ACCEPTED
+    hold.receive("right", 4.0, 10.2, 50.0)
+    assert hold.wheel_speeds(10.5, 0.5) == (3.0, 4.0)  # exactly the timeout: still held
+    assert hold.wheel_speeds(10.6, 0.5) == (0.0, 4.0)
+    assert hold.expired_sides(10.6, 0.5) == ("left",)
+    hold.receive("left", 2.0, 10.6, 50.0)
+    assert hold.wheel_speeds(10.6, 0.5) == (2.0, 4.0)
+    assert hold.wheel_speeds(1e6, 0.0) == (2.0, 4.0)  # timeout 0: held forever
+
+
+def test_commands_beyond_the_limit_are_clamped_and_non_finite_ones_refused() -> None:
+    hold = CommandHold()
+    assert hold.receive("left", 80.0, 0.0, 50.0) is CommandOutcome.CLAMPED
+    assert hold.receive("right", -80.0, 0.0, 50.0) is CommandOutcome.CLAMPED
+    assert hold.wheel_speeds(0.0, 0.5) == (50.0, -50.0)
+    for bad in (math.nan, math.inf, -math.inf):
+        assert hold.receive("left", bad, 0.1, 50.0) is CommandOutcome.REFUSED
+    assert hold.wheel_speeds(0.1, 0.5) == (50.0, -50.0)  # the last valid command stays
+    assert (hold.clamped, hold.refused) == (2, 3)
+    hold.clear()
+    assert hold.wheel_speeds(0.1, 0.5) == (0.0, 0.0)
+
+
+# -- the tick schedule, on a fake clock ------------------------------------------------------
+
+
+def schedule(rate: float = 100.0, anchor: int = 5_000 * MS) -> TickSchedule:
+    ticks = TickSchedule(period_ns(rate), catch_up_limit(rate))
+    ticks.start(anchor)
+    return ticks
+
+
+def run_due(ticks: TickSchedule, now_ns: int) -> int:
+    due = ticks.due(now_ns)
+    for _ in range(due):
+        ticks.advance()
+    return due
+
+
+def test_one_tick_per_period_and_jitter_below_half_a_period_neither_skips_nor_doubles() -> None:
+    ticks = schedule()
+    jitters = [0, 4, -4, 3, -2, 4, 0, -4, 1, 2] * 10  # ms, within +/- half the 10 ms period
+    run = [run_due(ticks, 5_000 * MS + (index + 1) * 10 * MS + jitter * MS)
+           for index, jitter in enumerate(jitters)]  # fmt: skip
+    assert run == [1] * len(jitters)
+    assert ticks.tick_time_ns() == 5_000 * MS + 100 * 10 * MS
+    assert ticks.late_callbacks == 0
+
+
+def test_a_late_callback_runs_every_tick_it_missed_and_is_counted() -> None:
+    ticks = schedule()
+    assert run_due(ticks, 5_000 * MS + 10 * MS) == 1
+    assert run_due(ticks, 5_000 * MS + 47 * MS) == 4  # ticks 2..5 (4.7 periods, rounded)
+    assert ticks.late_callbacks == 1
+    assert ticks.tick_time_ns() == 5_000 * MS + 50 * MS
+
+
+def test_catching_up_is_bounded_per_callback_and_finishes_later() -> None:
+    ticks = schedule(rate=100.0)
+    assert catch_up_limit(100.0) == 100
+    now = 5_000 * MS + 3_000 * MS  # 3 s of a stalled process
+    assert run_due(ticks, now) == 100
+    assert run_due(ticks, now) == 100
+    assert run_due(ticks, now) == 100
+    assert run_due(ticks, now) == 0
+    assert ticks.elapsed_ns() == 3_000 * MS  # no tick skipped in the end
+
+
+def test_a_clock_that_goes_back_reanchors_instead_of_running_backwards() -> None:
+    ticks = schedule()
+    run_due(ticks, 5_000 * MS + 200 * MS)
+    assert run_due(ticks, 1_000 * MS) == 0  # a restarted /clock
+    assert ticks.tick_time_ns() == 1_000 * MS and ticks.tick_index == 0
+    assert run_due(ticks, 1_010 * MS) == 1
+
+
+def test_a_rate_change_makes_the_current_tick_tick_zero_of_the_new_schedule() -> None:
+    ticks = schedule(rate=100.0)
+    run_due(ticks, 5_000 * MS + 100 * MS)
+    ticks.change_period(period_ns(50.0), catch_up_limit(50.0))
+    assert ticks.tick_time_ns() == 5_100 * MS and ticks.elapsed_ns() == 100 * MS
+    assert run_due(ticks, 5_100 * MS + 20 * MS) == 1
+    assert ticks.tick_time_ns() == 5_120 * MS
+
+
+def test_tick_zero_is_the_timers_scheduled_time_not_the_late_callback() -> None:
+    # The callback runs 3 ms late; the next call is due in 7 ms: tick 0 was scheduled 3 ms ago.
+    assert first_tick_time(1_003 * MS, 7 * MS, 10 * MS) == 1_000 * MS
+    assert first_tick_time(1_003 * MS, None, 10 * MS) == 1_003 * MS
+    with pytest.raises(RuntimeError, match="not started"):
+        TickSchedule(10 * MS).due(0)
+
+
+# -- diagnostics, assembled without ROS -------------------------------------------------------
+
+
+def report(
+    reporter: DiagnosticsReporter,
+    stamp_ns: int,
+    wall_s: float,
+    *,
+    sim: Simulator | None = None,
+    watchdog: tuple[str, ...] = (),
+    totals: EventCounts = EventCounts(),  # noqa: B008 (frozen)
+) -> Health:
+    sim = sim if sim is not None else simulator()
+    return reporter.report(
+        stamp_ns, wall_s, simulator=sim, observables=sim.observe((0.0, 0.0)),
+        watchdog_sides=watchdog, totals=totals,
+    )  # fmt: skip
+
+
+def test_diagnostics_are_due_once_per_second_of_simulated_time() -> None:
+    reporter = DiagnosticsReporter()
+    reporter.start(7 * 10**9, wall_s=0.0)
+    reported = []
+    for stamp in range(7 * 10**9, 10 * 10**9 + 1, 10 * MS):
+        if reporter.due(stamp):
+            report(reporter, stamp, 1.0)
+            reported.append(stamp)
+    assert reported == [7 * 10**9, 8 * 10**9, 9 * 10**9, 10 * 10**9]
+
+
+def test_ok_at_rest_and_the_real_time_factor_is_simulated_over_wall_time() -> None:
+    reporter = DiagnosticsReporter()
+    reporter.start(0, wall_s=100.0)
+    health = report(reporter, 10**9, 102.0)  # 1 s simulated in 2 s of wall time
+    assert health.level is Level.OK and health.message == "simulating"
+    values = dict(health.values)
+    assert values["real_time_factor"] == "0.50" and values["fault"] == "none"
+
+
+def test_events_warn_in_the_period_they_happened_in_and_totals_keep_counting() -> None:
+    reporter = DiagnosticsReporter()
+    reporter.start(0, wall_s=0.0)
+    first = report(reporter, 10**9, 1.0, totals=EventCounts(refused_commands=2, late_ticks=1))
+    assert first.level is Level.WARN
+    assert "2 non-finite command(s) refused" in first.message
+    assert "1 tick(s) ran late" in first.message
+    second = report(reporter, 2 * 10**9, 2.0, totals=EventCounts(refused_commands=2, late_ticks=1))
+    assert second.level is Level.OK
+    assert dict(second.values)["refused_commands"] == "2"
+    watchdog = report(reporter, 3 * 10**9, 3.0, watchdog=("left",))
+    assert "cmd_timeout: no recent command on left" in watchdog.message
+
+
+def test_a_fault_is_an_error_first_and_escalates_once() -> None:
+    sim = simulator()
+    sim.fault = "numerical guard at tick 3: test"
+    reporter = DiagnosticsReporter()
+    reporter.start(0, wall_s=0.0)
+    health = report(reporter, 10**9, 1.0, sim=sim, watchdog=("right",))
+    assert health.level is Level.ERROR
+    assert health.message.startswith("numerical guard at tick 3")
+    assert escalated(reporter)
+    report(reporter, 2 * 10**9, 2.0, sim=sim)
+    assert not escalated(reporter)  # still ERROR: logged once
+    sim.fault = None
+    report(reporter, 3 * 10**9, 3.0, sim=sim)
+    sim.fault = "again"
+    report(reporter, 4 * 10**9, 4.0, sim=sim)
+    assert escalated(reporter)
+
+
+def test_sliding_and_skidding_are_warnings() -> None:
+    sim = simulator()
+    for _ in range(100):
+        sim.tick((0.0, rpm(200)), TICK)  # a pivot: the driven side slides
+    health = report(DiagnosticsReporter(), 10**9, 1.0, sim=sim)
+    assert health.level is Level.WARN
+    assert "right wheels slide" in health.message

@@ -1,0 +1,145 @@
+"""Model variants are objects: registries, the parameter choices, and laws passed in."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import numpy as np
+import pytest
+
+from skidsteer_sim.model import (
+    TYRE_FORCE_LAWS,
+    VEHICLE_MODELS,
+    CommandProfile,
+    FrictionCircleTyreLaw,
+    FrictionCurve,
+    ModelParameters,
+    OperativeConstraintModel,
+    PaperTyreLaw,
+    PlanarRigidBody,
+    TyreForceLaw,
+    rpm,
+    simulate,
+    solve_steady_state,
+    vehicle_model,
+)
+from skidsteer_sim.model.tyre import Gradient
+from skidsteer_sim.parameter_spec import declared_parameters
+
+CHOICES = {item.name: item.spec.choices for item in declared_parameters(ModelParameters)}
+PARAMS = ModelParameters()
+SHIPPED_LAWS = [
+    name for name in TYRE_FORCE_LAWS.names()
+    if TYRE_FORCE_LAWS.named(name).__module__.startswith("skidsteer_sim.")
+]  # fmt: skip
+
+
+def test_every_shipped_tyre_law_is_a_choice_of_tyre_force_law() -> None:
+    assert set(SHIPPED_LAWS) == set(CHOICES["tyre_force_law"])
+    assert TYRE_FORCE_LAWS.named("paper") is PaperTyreLaw
+    assert TYRE_FORCE_LAWS.named("friction_circle") is FrictionCircleTyreLaw
+
+
+def test_every_vehicle_model_is_a_choice_of_model() -> None:
+    shipped = [
+        name for name in VEHICLE_MODELS.names()
+        if VEHICLE_MODELS.named(name).__module__.startswith("skidsteer_sim.")
+    ]  # fmt: skip
+    assert set(shipped) == set(CHOICES["model"])
+    assert isinstance(vehicle_model(ModelParameters(model="full")), PlanarRigidBody)
+    assert isinstance(vehicle_model(ModelParameters(model="reduced")), OperativeConstraintModel)
+
+
+def test_an_unknown_name_lists_the_registered_ones() -> None:
+    with pytest.raises(
+        KeyError, match="no tyre force law 'brush'; registered are: friction_circle, paper"
+    ):
+        TYRE_FORCE_LAWS.named("brush")
+
+
+def test_a_name_is_registered_once() -> None:
+    with pytest.raises(ValueError, match="tyre force law 'paper' is registered already"):
+
+        class AnotherPaperLaw(PaperTyreLaw, name="paper"):
+            pass
+
+
+def contacts(count: int, seed: int) -> list[tuple[float, float, float]]:
+    rng = random.Random(seed)
+    return [(rng.uniform(-1.5, 1.5), rng.uniform(-1.0, 1.0), rng.uniform(-0.5, 0.5))
+            for _ in range(count)]  # fmt: skip
+
+
+@pytest.mark.parametrize("name", SHIPPED_LAWS)
+def test_each_law_opposes_sliding_and_mirrors(name: str) -> None:
+    law = TYRE_FORCE_LAWS.named(name).from_parameters(PARAMS)
+    load = PARAMS.normal_load
+    for rim, slide_x, slide_y in contacts(200, seed=3):
+        fx, fy = law.force(rim, slide_x, slide_y, load)
+        assert fx * slide_x + fy * slide_y <= 0.0  # dissipative: never pushes along the slide
+        assert fx * slide_y - fy * slide_x == pytest.approx(0.0, abs=1e-9)  # anti-parallel
+        mirrored = law.force(rim, slide_x, -slide_y, load)  # y -> -y
+        assert mirrored == pytest.approx((fx, -fy), abs=1e-12)
+        reversed_ = law.force(-rim, -slide_x, -slide_y, load)  # driving backwards
+        assert reversed_ == pytest.approx((-fx, -fy), abs=1e-12)
+
+
+@pytest.mark.parametrize("name", SHIPPED_LAWS)
+def test_each_law_gradient_matches_finite_differences(name: str) -> None:
+    # alpha = 1: no falling branch, so the floored slope is the exact one.
+    law = TYRE_FORCE_LAWS.named(name).from_parameters(ModelParameters(sliding_ratio=1.0))
+    load, step = PARAMS.normal_load, 1e-7
+    for rim, slide_x, slide_y in contacts(50, seed=5):
+        base = np.array(law.force(rim, slide_x, slide_y, load))
+        d_x = (np.array(law.force(rim, slide_x + step, slide_y, load)) - base) / step
+        d_y = (np.array(law.force(rim, slide_x, slide_y + step, load)) - base) / step
+        g11, g12, g21, g22 = law.gradient(rim, slide_x, slide_y, load)
+        numeric = (d_x[0], d_y[0], d_x[1], d_y[1])
+        assert (g11, g12, g21, g22) == pytest.approx(numeric, rel=1e-4, abs=1e-3)
+
+
+def test_friction_circle_law_never_exceeds_the_peak_friction() -> None:
+    law = FrictionCircleTyreLaw.from_parameters(PARAMS)
+    load = PARAMS.normal_load
+    for rim, slide_x, slide_y in contacts(2000, seed=7):
+        resultant = math.hypot(*law.force(rim, slide_x, slide_y, load))
+        assert resultant <= PARAMS.peak_friction * load * (1 + 1e-12)
+
+
+def test_paper_law_lateral_force_is_unbounded() -> None:
+    law = PaperTyreLaw.from_parameters(PARAMS)
+    load = PARAMS.normal_load
+    fx, fy = law.force(1.0, -0.05, 0.5, load)  # little longitudinal, much lateral sliding
+    assert fy / fx == pytest.approx(0.5 / -0.05)  # P = F tan(theta): ten times F
+    assert math.hypot(fx, fy) > PARAMS.peak_friction * load
+
+
+class ViscousTyreLaw(TyreForceLaw, name="viscous_for_test"):
+    """A law written for this test: F = -N K s / D everywhere (no peak, no saturation)."""
+
+    def coefficient(
+        self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
+    ) -> float:
+        return load * self.curve.stiffness / max(abs(rim_speed), self.slip_speed_floor)
+
+    def gradient(
+        self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
+    ) -> Gradient:
+        coefficient = self.coefficient(rim_speed, sliding_x, sliding_y, load)
+        return -coefficient, 0.0, 0.0, -coefficient
+
+
+def test_a_new_law_is_one_class_passed_to_the_vehicle_model() -> None:
+    curve = FrictionCurve.from_parameters(PARAMS)
+    viscous = PlanarRigidBody(PARAMS, ViscousTyreLaw(curve, PARAMS.slip_speed_floor))
+    assert TYRE_FORCE_LAWS.named("viscous_for_test") is ViscousTyreLaw
+    forces = viscous.wheel_forces(0.4, 0.0, 0.0, 6.0, 6.0)  # rim 0.48 m/s, sliding -0.08
+    expected = PARAMS.normal_load * PARAMS.friction_stiffness * 0.08 / 0.48  # by hand
+    assert forces.longitudinal == pytest.approx((expected,) * 4)
+    # Below the peak slip the viscous and the paper's law are the same physics.
+    gentle = CommandProfile.constant(3.0, rpm(90), rpm(95))
+    ours, papers = simulate(gentle, viscous), simulate(gentle, vehicle_model(PARAMS))
+    assert ours.yaw_rate[-1] == pytest.approx(papers.yaw_rate[-1], rel=1e-6)
+    steady = solve_steady_state(rpm(90), rpm(95), viscous)
+    assert steady.yaw_rate == pytest.approx(ours.yaw_rate[-1], rel=1e-6)
