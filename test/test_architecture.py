@@ -84,10 +84,12 @@ def test_importing_a_part_loads_nothing_beyond_its_wall(part: str) -> None:
     assert not offending, offending
 
 
-def test_the_node_loads_rosbags_only_to_record() -> None:
+def test_the_node_loads_rosbags_only_to_record_and_no_solver_at_start() -> None:
     loaded = loaded_modules(["skidsteer_sim.ros"])
     assert "rclpy" in loaded
     assert not [name for name in loaded if is_under(name, "rosbags")]
+    # scipy.optimize (the steady-state solver) takes longer to import than the node to start.
+    assert "scipy.optimize" not in loaded
 
 
 @pytest.mark.parametrize("part", PARTS)
@@ -119,3 +121,17 @@ def test_no_file_points_outside_the_repository() -> None:
     ]
     mentions = [str(path) for path in sources if "DESIGN.md" in path.read_text()]
     assert not mentions, mentions
+
+
+def test_readme_model_example_runs_without_ros() -> None:
+    """The README's example of the model alone, in a fresh interpreter that has no rclpy."""
+    readme = (PACKAGE.parent / "README.md").read_text()
+    example = readme.split("need no ROS at all:", 1)[1].split("```python", 1)[1].split("```")[0]
+    guard = "import sys\nsys.modules['rclpy'] = None  # importing rclpy now fails\n"
+    result = subprocess.run(
+        [sys.executable, "-c", guard + example],
+        capture_output=True, text=True, timeout=60, check=False,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    slip, yaw_rate = (float(value) for value in result.stdout.split())
+    assert slip < 0.0 < yaw_rate  # a left turn: the inner (left) side brakes

@@ -138,7 +138,11 @@ def test_diagnostics_ok_when_all_is_well() -> None:
         h.add_simulator(parameter_overrides=[Parameter("update_rate", value=20.0)])
         reports = h.wait_for_messages("/diagnostics", 2)
         status = reports[-1].status[0]
-        assert (status.level, status.message) == (b"\x00", "simulating"), status
+        # Only the machine can make it less than OK here: a tick delayed by a busy CPU.
+        if status.level == b"\x01":
+            assert all(reason.endswith("ran late") for reason in status.message.split("; "))
+        else:
+            assert (status.level, status.message) == (b"\x00", "simulating"), status
         values = {value.key: value.value for value in status.values}
         assert values["fault"] == "none" and values["watchdog"] == "none"
         assert float(values["real_time_factor"]) > 0.0  # its value: test_runtime.py

@@ -11,7 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import root
 
 from skidsteer_sim.model.commands import CommandProfile
 from skidsteer_sim.model.observables import Observables, observe
@@ -78,6 +77,9 @@ def solve_steady_state(
 def _solve_from(
     guess: Vector3, omega_left: float, omega_right: float, model: VehicleModel
 ) -> SteadyState:
+    # scipy.optimize takes longer to import than the node takes to start: only when solving.
+    from scipy.optimize import root  # noqa: PLC0415
+
     free = list(model.free_velocities)
 
     def velocity(unknowns: npt.NDArray[np.float64]) -> Vector3:
