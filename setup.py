@@ -16,6 +16,7 @@ setup(
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", glob("config/*.yaml")),
         ("share/" + package_name + "/config/scenarios", glob("config/scenarios/*.yaml")),
+        ("share/" + package_name + "/config/robots", glob("config/robots/*.yaml")),
     ],
     python_requires=">=3.11",
     install_requires=["setuptools", "numpy", "scipy", "pyyaml", "rosbags>=0.10"],

@@ -24,13 +24,14 @@ from skidsteer_sim.model import (
     vehicle_model,
 )
 
+PAPER: dict[str, object] = {"tyre_force_law": "paper"}  # the default when recorded
 CASES: dict[str, dict[str, object]] = {
-    "paper": {},
+    "paper": PAPER,
     "friction_circle": {"tyre_force_law": "friction_circle"},
-    "reduced": {"model": "reduced"},
-    "no_rotating_terms": {"rotating_frame_terms": False},
-    "stiff": {"friction_stiffness": 50.0, "substep_tolerance": 1e-6},
-    "soft_heavy": {"friction_stiffness": 1.0, "mass": 40.0, "yaw_inertia": 3.0},
+    "reduced": {**PAPER, "model": "reduced"},
+    "no_rotating_terms": {**PAPER, "rotating_frame_terms": False},
+    "stiff": {**PAPER, "friction_stiffness": 50.0, "substep_tolerance": 1e-6},
+    "soft_heavy": {**PAPER, "friction_stiffness": 1.0, "mass": 40.0, "yaw_inertia": 3.0},
 }
 PROFILE = CommandProfile(
     (
@@ -78,7 +79,7 @@ def record() -> dict[str, object]:
                 "substeps",
             )
         }
-        final = [float(value).hex() for value in run.final_state()]
+        final = [float(value).hex() for value in run.final_state()[:6]]  # pose and twist
         steady = []
         if name in ("paper", "friction_circle", "reduced"):
             for left, right in STEADY_POINTS:

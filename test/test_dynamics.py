@@ -11,7 +11,7 @@ import pytest
 from skidsteer_sim.model import FrictionCurve, ModelParameters, observe, vehicle_model
 from skidsteer_sim.model.vehicle import global_acceleration, state_derivative
 
-PARAMS = ModelParameters()
+PARAMS = ModelParameters(tyre_force_law="paper")  # these tests are about the paper's equations
 MODEL = vehicle_model(PARAMS)
 CURVE = FrictionCurve.from_parameters(PARAMS)
 WHEEL_X = (0.14, -0.14, 0.14, -0.14)  # +/- L/2

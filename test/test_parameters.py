@@ -69,7 +69,7 @@ def test_operative_constraint_bounds_reduced_model_skid() -> None:
     assert model_parameters(model="full", reduced_model_skid=0.2).reduced_model_skid == 0.2
 
 
-SI_UNITS = {"m", "kg", "kg*m^2", "m/s", "m/s^2", "rad", "rad/s", "s", "Hz", "1"}
+SI_UNITS = {"m", "kg", "kg*m^2", "m/s", "m/s^2", "rad", "rad/s", "s", "Hz", "N*m", "1"}
 
 
 @pytest.mark.parametrize("table", [ModelParameters, NodeParameters], ids=lambda t: t.__name__)

@@ -11,17 +11,13 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import Odometry
-from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
-from rclpy.task import Future
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from ros_harness import harness, probe
+from ros_harness import harness
 from skidsteer_sim.model import rpm, simulate
 from skidsteer_sim.runtime import load_scenario
 from skidsteer_sim.testing import SimulatorProcess, play_scenario
@@ -96,56 +92,36 @@ def test_watchdog_stops_and_the_next_command_resumes() -> None:
         assert h.received["/odom"][-1].twist.twist.linear.x > 0.3
 
 
-def test_numerical_guard_reports_error_keeps_finite_state_and_recovers_on_reset(
-    tmp_path: Path, ros_domain_id: int, ros_context: Any
-) -> None:
-    # One forced 10 s substep of a stiff spin at 500 rpm: the integrator's result leaves
-    # the physical bound (found by a parameter search; the adaptive rule would not do this).
-    spin = tmp_path / "spin.yaml"
-    spin.write_text("units: rpm\nsegments:\n  - {duration: 100000, left: -500, right: 500}\n")
-    stressed = {
-        "scenario_file": str(spin), "fast_mode": True, "update_rate": 0.1, "max_substeps": 1,
-        "substep_tolerance": 1.0, "friction_stiffness": 50.0, "peak_slip": 0.05,
-        "sliding_ratio": 1.0, "max_wheel_speed": 100.0,
-    }  # fmt: skip
-    simulator = SimulatorProcess(domain_id=ros_domain_id, parameters=stressed).start()
-    odometry: list[Odometry] = []
-    error: Future = Future()
-    recovered: Future = Future()
+def test_numerical_guard_reports_error_keeps_finite_state_and_recovers_on_reset() -> None:
+    # Within the allowed ranges the integrator no longer produces a numerical fault (every
+    # tick is integrated to its tolerance), so the guard's physical bound is lowered below
+    # the robot's speed: the real guard trips, and the node must report, hold and recover.
+    with harness() as h:
+        h.listen()
+        sim = h.add_simulator(parameter_overrides=[Parameter("cmd_timeout", value=0.0)])
+        h.wait_for_messages("/odom", 1)
+        h.command(rpm(120), rpm(120))
+        h.spin_until(lambda: h.received["/odom"][-1].twist.twist.linear.x > 0.8)
+        sim.simulator.speed_limit = 0.5  # m/s: the robot drives at 1 m/s
+        statuses = h.received["/diagnostics"]
 
-    def on_diagnostics(array: DiagnosticArray) -> None:
-        if array.status[0].level == b"\x02" and not error.done():
-            error.set_result(array.status[0])
-        if error.done() and values_of(array)["fault"] == "none" and not recovered.done():
-            recovered.set_result(array.status[0])
+        def errored() -> bool:
+            return bool(statuses) and statuses[-1].status[0].level == b"\x02"
 
-    try:
-        with probe(ros_context, "guard_probe") as guard:
-            guard.node.create_subscription(Odometry, "/odom", odometry.append, 1000)
-            guard.node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 1000)
-            assert "numerical guard" in guard.wait(error, 30.0, simulator.output()).message
-            # Halted, the node keeps publishing its last good state; collect some of it (the
-            # fault can precede the discovery of the odom subscription).
-            published: Future = Future()
-            guard.node.create_timer(
-                0.01,
-                lambda: len(odometry) > 20 and not published.done() and published.set_result(True),
-            )
-            guard.wait(published, 30.0, "odom while halted")
-            limit = 2 * 0.08 * 100.0 + 1.0
-            assert all(math.isfinite(m.twist.twist.angular.z) for m in odometry)
-            assert all(
-                abs(m.twist.twist.angular.z) * math.hypot(0.43, 0.28) / 2 <= limit for m in odometry
-            )
-            sane = [Parameter("update_rate", value=100.0), Parameter("max_substeps", value=200)]
-            request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in sane])
-            results = guard.call(SetParameters, "/skidsteer_sim/set_parameters", request).results
-            assert all(result.successful for result in results)
-            answer = guard.call(Trigger, "/skidsteer_sim/reset", Trigger.Request())
-            assert answer.success and "cleared: numerical guard" in answer.message
-            assert guard.wait(recovered, 30.0, "recovery after reset").level != b"\x02"
-    finally:
-        assert simulator.stop() == 0
+        assert h.spin_until(errored, 10.0), statuses[-1]
+        assert "numerical guard" in statuses[-1].status[0].message
+        count = len(h.received["/odom"])
+        held = h.wait_for_messages("/odom", count + 20)[count:]
+        assert all(math.isfinite(m.twist.twist.linear.x) for m in held)
+        assert len({m.pose.pose.position.x for m in held}) == 1  # halted: the last good state
+        answer = h.call(Trigger, "/skidsteer_sim/reset", Trigger.Request())
+        assert answer.success and "cleared: numerical guard" in answer.message
+
+        def recovered() -> bool:
+            return values_of(statuses[-1])["fault"] == "none"
+
+        assert h.spin_until(recovered, 10.0)
+        assert statuses[-1].status[0].level != b"\x02"
 
 
 def test_reset_returns_to_the_initial_pose_at_rest() -> None:

@@ -229,7 +229,7 @@ def report(
 ) -> Health:
     sim = sim if sim is not None else simulator()
     return reporter.report(
-        stamp_ns, wall_s, simulator=sim, observables=sim.observe((0.0, 0.0)),
+        stamp_ns, wall_s, simulator=sim, observables=sim.observe(),
         watchdog_sides=watchdog, totals=totals,
     )  # fmt: skip
 
@@ -287,7 +287,7 @@ def test_a_fault_is_an_error_first_and_escalates_once() -> None:
 
 
 def test_sliding_and_skidding_are_warnings() -> None:
-    sim = simulator()
+    sim = Simulator.from_parameters(ModelParameters(tyre_force_law="paper"), NodeParameters())
     for _ in range(100):
         sim.tick((0.0, rpm(200)), TICK)  # a pivot: the driven side slides
     health = report(DiagnosticsReporter(), 10**9, 1.0, sim=sim)

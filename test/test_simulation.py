@@ -22,6 +22,7 @@ from skidsteer_sim.model import (
 )
 
 LEFT_TURN = (rpm(60), rpm(120))
+PAPER = vehicle_model(ModelParameters(tyre_force_law="paper"))  # where the paper is the subject
 
 
 def all_finite(run: Trajectory) -> bool:
@@ -49,7 +50,7 @@ def test_swapping_sides_mirrors_the_run() -> None:
 
 
 def test_paper_steady_slips_for_60_120_rpm() -> None:
-    run = simulate(CommandProfile.constant(20.0, *LEFT_TURN))
+    run = simulate(CommandProfile.constant(20.0, *LEFT_TURN), PAPER)
     assert run.slip_left[-1] == pytest.approx(-0.107, abs=0.003)
     assert run.slip_right[-1] == pytest.approx(0.107, abs=0.003)
     assert run.yaw[-1] > 0.0  # a left turn
@@ -153,7 +154,7 @@ def test_finite_through_start_stop_and_reversal() -> None:
 def test_finite_in_a_pivot_about_a_stopped_side() -> None:
     # The paper's lateral law (P = F tan theta, unbounded) lets the stopped side pin the
     # robot: it barely turns (docs/model.md).  Finite and a slow left turn all the same.
-    run = simulate(CommandProfile.constant(10.0, 0.0, rpm(120)))
+    run = simulate(CommandProfile.constant(10.0, 0.0, rpm(120)), PAPER)
     assert all_finite(run)
     assert 0.0 < run.yaw[-1] < 1.0
     assert run.slip_left[-1] < 0.0  # the stopped side is dragged: braking

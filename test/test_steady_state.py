@@ -33,7 +33,7 @@ def test_steady_state_is_a_root_of_the_dynamics() -> None:
 
 
 def test_paper_turn_matches_quasi_static_closed_form() -> None:
-    params = ModelParameters(friction_stiffness=50.0)  # stiff: inertia terms negligible
+    params = ModelParameters(friction_stiffness=50.0, tyre_force_law="paper")  # stiff
     steady = solve_steady_state(rpm(60), rpm(120), vehicle_model(params))
     expected = quasi_static_slip(0.08 * rpm(60), 0.08 * rpm(120), params)
     assert expected == pytest.approx(0.10765, abs=1e-5)
@@ -45,7 +45,7 @@ def test_skid_follows_the_centripetal_balance() -> None:
     # Fy = m vx r is carried by -2 (c_l + c_r) vy with c = N K / (r omega):
     # S = 2 vx a b / (g K (a + b)).
     for stiffness in (2.0, 6.0, 20.0):
-        params = ModelParameters(friction_stiffness=stiffness)
+        params = ModelParameters(friction_stiffness=stiffness, tyre_force_law="paper")
         steady = solve_steady_state(rpm(60), rpm(120), vehicle_model(params))
         a, b = 0.08 * rpm(60), 0.08 * rpm(120)
         expected = 2 * steady.vx * a * b / (params.gravity * stiffness * (a + b))
@@ -89,9 +89,11 @@ def test_reduced_model_steady_state_keeps_its_skid() -> None:
 
 
 def test_the_equilibrium_reached_from_rest_is_returned() -> None:
-    # Two equilibria for these wheel speeds: inner side sliding, or outer side spinning.
+    # Two equilibria for these wheel speeds under the paper's law: inner side sliding, or
+    # outer side spinning.
     left, right = 1.775, 8.225
-    run = simulate(CommandProfile.constant(15.0, left, right))
-    steady = solve_steady_state(left, right)
+    paper = vehicle_model(ModelParameters(tyre_force_law="paper"))
+    run = simulate(CommandProfile.constant(15.0, left, right), paper)
+    steady = solve_steady_state(left, right, paper)
     assert steady.yaw_rate == pytest.approx(run.yaw_rate[-1], abs=1e-6)
     assert steady.slip_right > ModelParameters().peak_slip  # the outer side spins

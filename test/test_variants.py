@@ -118,15 +118,19 @@ def test_paper_law_lateral_force_is_unbounded() -> None:
 class ViscousTyreLaw(TyreForceLaw, name="viscous_for_test"):
     """A law written for this test: F = -N K s / D everywhere (no peak, no saturation)."""
 
-    def coefficient(
-        self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
-    ) -> float:
+    def coefficient(self, rim_speed: float, load: float) -> float:
         return load * self.curve.stiffness / max(abs(rim_speed), self.slip_speed_floor)
+
+    def force(
+        self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
+    ) -> tuple[float, float]:
+        coefficient = self.coefficient(rim_speed, load)
+        return -coefficient * sliding_x, -coefficient * sliding_y
 
     def gradient(
         self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
     ) -> Gradient:
-        coefficient = self.coefficient(rim_speed, sliding_x, sliding_y, load)
+        coefficient = self.coefficient(rim_speed, load)
         return -coefficient, 0.0, 0.0, -coefficient
 
 

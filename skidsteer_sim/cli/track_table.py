@@ -21,10 +21,10 @@ import numpy as np
 import yaml
 
 from skidsteer_sim.model import (
+    Equilibria,
     ModelParameters,
-    SteadyState,
     SteadyStateError,
-    solve_steady_state,
+    stable_equilibria,
     vehicle_model,
 )
 from skidsteer_sim.parameter_spec import ParameterError, declared_parameters, from_mapping
@@ -47,59 +47,81 @@ def model_from_params_file(path: Path) -> ModelParameters:
     return from_mapping(ModelParameters, values)
 
 
+Row = tuple[float, Equilibria | None]
+
+
 def sweep(
     params: ModelParameters, *, mean_rim_speed: float, ratios: tuple[float, ...] = DEFAULT_RATIOS
-) -> list[tuple[float, SteadyState | None]]:
-    """Steady states for omega_l,r = (1 -/+ k) v / r over the differential ratios k.
+) -> list[Row]:
+    """Stable steady states for omega_l,r = (1 -/+ k) v / r over the differential ratios k.
 
     k = (omega_r - omega_l) / (omega_r + omega_l): 0 is straight, 1 a pivot about the stopped
     left side, beyond 1 the left side turns backwards, and a spin in place has k -> infinity.
+    Each row holds the equilibrium reached from rest and any other stable one.
     """
     mean = mean_rim_speed / params.wheel_radius
     model = vehicle_model(params)
-    rows: list[tuple[float, SteadyState | None]] = []
+    rows: list[Row] = []
     for ratio in ratios:
         try:
-            rows.append((ratio, solve_steady_state(mean * (1 - ratio), mean * (1 + ratio), model)))
+            rows.append((ratio, stable_equilibria(mean * (1 - ratio), mean * (1 + ratio), model)))
         except SteadyStateError:
             rows.append((ratio, None))
     return rows
 
 
-def format_table(
-    params: ModelParameters, rows: list[tuple[float, SteadyState | None]], speed: float
-) -> str:
+def format_table(params: ModelParameters, rows: list[Row], speed: float) -> str:
     """The sweep as a text table."""
     geometric = 1.0 + params.wheelbase**2 / params.track_width**2
     lines = [
         f"Effective track multiplier, W = {params.track_width:g} m, L = {params.wheelbase:g} m, "
         f"K = {params.friction_stiffness:g}, peak slip {params.peak_slip:g}, "
         f"law '{params.tyre_force_law}', mean rim speed {speed:g} m/s",
-        f"gentle-turn limit 1 + L^2/W^2 = {geometric:.3f}",
+        f"gentle-turn limit 1 + L^2/W^2 = {geometric:.3f}"
+        + (
+            f"; with lateral_stiffness_ratio k = {params.lateral_stiffness_ratio:g}: "
+            f"1 + k L^2/W^2 = {1 + params.lateral_stiffness_ratio * (geometric - 1):.3f}"
+            if params.lateral_stiffness_ratio != 1.0
+            else ""
+        ),
         f"{'k':>5} {'omega_l':>8} {'omega_r':>8} {'slip_l':>8} {'slip_r':>8} {'S [mm]':>8} "
         f"{'radius':>8} {'multiplier':>10}",
     ]
     mean = speed / params.wheel_radius
-    for ratio, steady in rows:
+    several = []
+    for ratio, equilibria in rows:
         left, right = mean * (1 - ratio), mean * (1 + ratio)
-        if steady is None:
+        if equilibria is None:
             lines.append(f"{ratio:>5.2f} {left:>8.3f} {right:>8.3f}  (no steady state found)")
             continue
+        steady = equilibria.reached
         slips = f"{steady.slip_left:>8.4f} {steady.slip_right:>8.4f}"
         geometry = f"{steady.skid * 1000:>8.2f} {steady.turn_radius:>8.3f}"
         multiplier = f"{steady.effective_track_multiplier:>10.3f}"
-        lines.append(f"{ratio:>5.2f} {left:>8.3f} {right:>8.3f} {slips} {geometry} {multiplier}")
+        mark = " *" if equilibria.several else ""
+        lines.append(
+            f"{ratio:>5.2f} {left:>8.3f} {right:>8.3f} {slips} {geometry} {multiplier}{mark}"
+        )
+        if equilibria.several:
+            others = ", ".join(f"{other.yaw_rate:.4f}" for other in equilibria.others)
+            several.append(f"  k = {ratio:.2f}: also stable at yaw rate {others} rad/s")
+    if several:
+        lines.append(
+            "* several stable equilibria for these wheel speeds (history decides); the row is "
+            "the one reached from rest:"
+        )
+        lines.extend(several)
     return "\n".join(lines)
 
 
-def plot(params: ModelParameters, rows: list[tuple[float, SteadyState | None]], path: Path) -> Path:
+def plot(params: ModelParameters, rows: list[Row], path: Path) -> Path:
     """Multiplier and slips against the differential ratio k."""
     import matplotlib  # noqa: PLC0415
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
-    valid = [(ratio, steady) for ratio, steady in rows if steady is not None]
+    valid = [(ratio, found.reached) for ratio, found in rows if found is not None]
     ratios = np.array([ratio for ratio, _ in valid])
     figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
     left.plot(ratios, [s.effective_track_multiplier for _, s in valid], "o-")

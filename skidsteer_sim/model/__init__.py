@@ -4,18 +4,33 @@ numpy and scipy only: nothing here imports ROS, bags, plots or another part of s
 but the parameter-spec engine (a test enforces it).  The parts:
 
 - :class:`ModelParameters`: the model's parameter table;
-- :class:`TyreForceLaw` (``paper``, ``friction_circle``) and :class:`VehicleModel`
-  (``full``, ``reduced``): the variants, chosen by name once, by :func:`vehicle_model`;
+- :class:`TyreForceLaw` (``paper``, ``friction_circle``), :class:`VehicleModel`
+  (``full``, ``reduced``) and :class:`Powertrain` (``ideal``, ``motor``): the variants,
+  chosen by name once, by :func:`vehicle_model`;
 - :class:`Integrator`: the L-stable Rosenbrock stepper, given a vehicle model;
 - :func:`simulate` and :func:`solve_steady_state`: batch runs and steady motion.
 """
 
 from skidsteer_sim.model.commands import RAD_PER_S_PER_RPM, CommandProfile, Segment, rpm
 from skidsteer_sim.model.friction import FrictionCurve, longitudinal_slip, sliding_slip
-from skidsteer_sim.model.integrator import Integrator, State, TickStats
+from skidsteer_sim.model.integrator import Integrator
 from skidsteer_sim.model.observables import Observables, observe
 from skidsteer_sim.model.parameters import ModelParameters, model_parameters
-from skidsteer_sim.model.steady_state import SteadyState, SteadyStateError, solve_steady_state
+from skidsteer_sim.model.powertrain import (
+    POWERTRAINS,
+    CommandDelay,
+    IdealPowertrain,
+    MotorPowertrain,
+    Powertrain,
+)
+from skidsteer_sim.model.state import State, TickStats
+from skidsteer_sim.model.steady_state import (
+    Equilibria,
+    SteadyState,
+    SteadyStateError,
+    solve_steady_state,
+    stable_equilibria,
+)
 from skidsteer_sim.model.trajectory import Trajectory, simulate
 from skidsteer_sim.model.tyre import (
     TYRE_FORCE_LAWS,
@@ -38,18 +53,24 @@ from skidsteer_sim.model.wheel_odometry import (
 )
 
 __all__ = [
+    "POWERTRAINS",
     "RAD_PER_S_PER_RPM",
     "TYRE_FORCE_LAWS",
     "VEHICLE_MODELS",
+    "CommandDelay",
     "CommandProfile",
+    "Equilibria",
     "FrictionCircleTyreLaw",
     "FrictionCurve",
+    "IdealPowertrain",
     "Integrator",
     "ModelParameters",
+    "MotorPowertrain",
     "Observables",
     "OperativeConstraintModel",
     "PaperTyreLaw",
     "PlanarRigidBody",
+    "Powertrain",
     "Segment",
     "State",
     "SteadyState",
@@ -67,6 +88,7 @@ __all__ = [
     "simulate",
     "sliding_slip",
     "solve_steady_state",
+    "stable_equilibria",
     "twist_for_wheel_speeds",
     "vehicle_model",
     "wheel_speeds_for_twist",

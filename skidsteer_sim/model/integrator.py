@@ -14,37 +14,19 @@ and imports none.  See docs/model.md, "Integration".
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING
 
-from skidsteer_sim.model.vehicle import Matrix3, Vector3, VehicleModel
+from skidsteer_sim.model.state import State, TickStats
+
+if TYPE_CHECKING:
+    from skidsteer_sim.model.powertrain import MotorPowertrain
+    from skidsteer_sim.model.vehicle import Matrix3, Vector3, VehicleModel
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 _SAFETY = 0.9
 _MIN_FACTOR = 0.2
 _MAX_FACTOR = 4.0
-
-
-class State(NamedTuple):
-    """Global pose (x, y, yaw) and body-frame twist (vx, vy, yaw_rate), SI units."""
-
-    x: float = 0.0
-    y: float = 0.0
-    yaw: float = 0.0
-    vx: float = 0.0
-    vy: float = 0.0
-    yaw_rate: float = 0.0
-
-    def is_finite(self) -> bool:
-        """True when no component is NaN or infinite."""
-        return all(math.isfinite(value) for value in self)
-
-
-class TickStats(NamedTuple):
-    """Work done for one tick: accepted and rejected substeps; truncated = max_substeps hit."""
-
-    substeps: int
-    rejected: int
-    truncated: bool
+_SHORTEST = 1e-9  # of a tick: a substep this short is accepted whatever its error estimate
 
 
 def _inverse3(matrix: Matrix3) -> Matrix3:
@@ -134,7 +116,71 @@ def rosenbrock_substep(
         0.5 * (yaw_rate + new_velocity[2]),
     )
     pose = advance_pose(state, mean_twist, duration)
-    return State(*pose, *new_velocity), error
+    return State(*pose, *new_velocity, omega_left, omega_right), error
+
+
+def driven_substep(
+    state: State,
+    commands: tuple[float, float],
+    duration: float,
+    model: VehicleModel,
+    powertrain: MotorPowertrain,
+) -> tuple[State, float]:
+    """One ROS2 substep of the velocities and the two wheel speeds (a powertrain with state).
+
+    The Jacobian has blocks [[A, B], [C, D]] (velocities, wheels) with D diagonal, so
+    (I - gamma h J) k = b is solved by eliminating the wheels: a 3x3 Schur complement
+    (docs/model.md, "Integration with a powertrain").  The error counts a wheel-speed error
+    as its rim-speed error.
+    """
+    vx, vy, yaw_rate, left, right = (state.vx, state.vy, state.yaw_rate, state.omega_left,
+                                     state.omega_right)  # fmt: skip
+    blocks = model.driven_jacobian(vx, vy, yaw_rate, left, right, commands, powertrain)
+    (a_rows, b_columns, c_rows, d_diagonal) = blocks
+    scale = GAMMA * duration
+    wheel_factors = (1.0 / (1.0 - scale * d_diagonal[0]), 1.0 / (1.0 - scale * d_diagonal[1]))
+    schur = [[(1.0 if row == column else 0.0) - scale * a_rows[row][column]
+              for column in range(3)] for row in range(3)]  # fmt: skip
+    for side in (0, 1):
+        weight = scale * scale * wheel_factors[side]
+        for row in range(3):
+            for column in range(3):
+                schur[row][column] -= weight * b_columns[side][row] * c_rows[side][column]
+    solver = _inverse3((tuple(schur[0]), tuple(schur[1]), tuple(schur[2])))  # type: ignore[arg-type]
+
+    def solve(rhs_v: Vector3, rhs_w: tuple[float, float]) -> tuple[Vector3, tuple[float, float]]:
+        reduced = [rhs_v[row] + scale * sum(b_columns[side][row] * wheel_factors[side]
+                                            * rhs_w[side] for side in (0, 1))
+                   for row in range(3)]  # fmt: skip
+        k_v = _apply(solver, (reduced[0], reduced[1], reduced[2]))
+        k_w = tuple(
+            wheel_factors[side] * (rhs_w[side] + scale * sum(c_rows[side][i] * k_v[i]
+                                                              for i in range(3)))
+            for side in (0, 1)
+        )  # fmt: skip
+        return k_v, (k_w[0], k_w[1])
+
+    rates_v, rates_w = model.driven_rates(vx, vy, yaw_rate, left, right, commands, powertrain)
+    k1_v, k1_w = solve(rates_v, rates_w)
+    f1_v, f1_w = model.driven_rates(
+        vx + duration * k1_v[0], vy + duration * k1_v[1], yaw_rate + duration * k1_v[2],
+        left + duration * k1_w[0], right + duration * k1_w[1], commands, powertrain,
+    )  # fmt: skip
+    k2_v, k2_w = solve(
+        (f1_v[0] - 2.0 * k1_v[0], f1_v[1] - 2.0 * k1_v[1], f1_v[2] - 2.0 * k1_v[2]),
+        (f1_w[0] - 2.0 * k1_w[0], f1_w[1] - 2.0 * k1_w[1]),
+    )
+    start = (vx, vy, yaw_rate, left, right)
+    k1, k2 = (*k1_v, *k1_w), (*k2_v, *k2_w)
+    new = [start[i] + duration * (1.5 * k1[i] + 0.5 * k2[i]) for i in range(5)]
+    params = model.parameters
+    lever = 0.5 * math.hypot(params.track_width, params.wheelbase)
+    weights = (1.0, 1.0, lever, params.wheel_radius, params.wheel_radius)
+    half = 0.5 * duration
+    error = max(weights[i] * abs(half * (k1[i] + k2[i])) for i in range(5))
+    mean_twist = (0.5 * (vx + new[0]), 0.5 * (vy + new[1]), 0.5 * (yaw_rate + new[2]))
+    pose = advance_pose(state, mean_twist, duration)
+    return State(*pose, *new), error
 
 
 def _next_length(length: float, proposal: float, ratio: float, finite: bool) -> float:
@@ -147,12 +193,15 @@ def _next_length(length: float, proposal: float, ratio: float, finite: bool) -> 
 
 
 class Integrator:
-    """Advances a :class:`State` of a given vehicle model by one tick at constant wheel speeds.
+    """Advances a :class:`State` of a given vehicle model by one tick at constant commands.
 
-    Its only memory is the substep length proposed at the end of the last tick, so
-    consecutive ticks in steady motion take one substep each.  Deterministic: the same
-    inputs give bit-identical results.  ``fixed_substeps`` replaces the adaptive rule by
-    that many equal substeps (for convergence studies).
+    Every substep is accepted only within ``substep_tolerance``: a tick is never truncated.
+    A tick that needs more than ``max_substeps`` is reported (``TickStats.over_budget``), not
+    cut short.  The only memory is the substep length proposed at the end of the last tick,
+    so consecutive ticks in steady motion take one substep each.  Deterministic: the same
+    inputs give bit-identical results.  ``fixed_substeps`` replaces the adaptive rule by that
+    many equal substeps (for convergence studies).  The vehicle model's powertrain chooses the
+    substep (:func:`rosenbrock_substep` or :func:`driven_substep`).
     """
 
     def __init__(self, *, fixed_substeps: int | None = None) -> None:
@@ -169,37 +218,37 @@ class Integrator:
     def step(
         self,
         state: State,
-        wheel_speeds: tuple[float, float],
+        commands: tuple[float, float],
         duration: float,
         model: VehicleModel,
     ) -> tuple[State, TickStats]:
-        """The state ``duration`` seconds later, and the work it took."""
+        """The state ``duration`` seconds later under the wheel commands, and the work it took."""
+        substep = model.powertrain.substep
         if self._fixed_substeps is not None:
             length = duration / self._fixed_substeps
             for _ in range(self._fixed_substeps):
-                state, _error = rosenbrock_substep(state, wheel_speeds, length, model)
+                state, _error = substep(state, commands, length, model)
             return state, TickStats(self._fixed_substeps, 0, False)
         params = model.parameters
         tolerance = params.substep_tolerance
+        shortest = _SHORTEST * duration
         remaining = duration
         proposal = duration if self._proposed is None else self._proposed
         accepted = rejected = 0
-        truncated = False
         while remaining > 0.0:
             length = min(proposal, remaining)
             if remaining - length <= 1e-9 * duration:
                 length = remaining
-            last_attempt = accepted + rejected + 1 >= params.max_substeps
-            if last_attempt:
-                length, truncated = remaining, True
-            candidate, error = rosenbrock_substep(state, wheel_speeds, length, model)
+            candidate, error = substep(state, commands, length, model)
             ratio = error / tolerance
             finite = candidate.is_finite()
-            if (ratio <= 1.0 and finite) or last_attempt:
+            if (ratio <= 1.0 and finite) or length <= shortest:
                 state, remaining, accepted = candidate, remaining - length, accepted + 1
+                if not finite:  # beyond repair by shorter substeps: the guard decides
+                    break
             else:
                 rejected += 1
-            if not last_attempt:
-                proposal = _next_length(length, proposal, ratio, finite)
+            proposal = max(shortest, _next_length(length, proposal, ratio, finite))
         self._proposed = min(proposal, duration)
-        return state, TickStats(accepted, rejected, truncated)
+        over_budget = accepted + rejected > params.max_substeps
+        return state, TickStats(accepted, rejected, over_budget)

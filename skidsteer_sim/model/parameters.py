@@ -140,14 +140,115 @@ class ModelParameters:
         ),
     )
     tyre_force_law: str = declare(
-        "paper",
+        "friction_circle",
         ParameterSpec(
             "",
-            "Magnitude of each contact force: 'paper' = mu(longitudinal slip) with the lateral "
-            "force P = F tan(theta) (eqs. 10-13; unbounded laterally, so a stopped side can pin "
-            "the robot); 'friction_circle' = mu(|sliding velocity| / D) along the sliding "
-            "direction, never above mu_p*N. Identical below the peak slip.",
+            "Magnitude of each contact force: 'friction_circle' = mu(|sliding velocity| / D) "
+            "along the sliding direction, never above mu_p*N (the default: real tyres pivot); "
+            "'paper' = mu(longitudinal slip) with the lateral force P = F tan(theta) "
+            "(eqs. 10-13; unbounded laterally, so a stopped side pins the robot). Identical "
+            "below the peak slip.",
             choices=("paper", "friction_circle"),  # one per TyreForceLaw subclass
+        ),
+    )
+    lateral_stiffness_ratio: float = declare(
+        1.0,
+        ParameterSpec(
+            "1",
+            "Lateral over longitudinal friction stiffness of the 'friction_circle' law: below "
+            "the peak the lateral force is ratio*K*N*u_y/D, and the resultant never exceeds "
+            "mu_p*N. 1 = isotropic, as the paper. Sets the turning resistance: the gentle-turn "
+            "track multiplier is 1 + ratio*L^2/W^2. The 'paper' law ignores it.",
+            minimum=0.0,
+            maximum=20.0,
+            minimum_exclusive=True,
+        ),
+    )
+    rolling_resistance: float = declare(
+        0.0,
+        ParameterSpec(
+            "1",
+            "Rolling resistance coefficient c_rr: each contact is held back by c_rr*N along "
+            "its rolling direction (regularised below slip_speed_floor), so driving straight "
+            "costs traction slip and power. 0 = none, as the paper.",
+            minimum=0.0,
+            maximum=0.5,
+        ),
+    )
+    com_offset_x: float = declare(
+        0.0,
+        ParameterSpec(
+            "m",
+            "Mass centre ahead (+) or behind (-) the centre of the wheel rectangle. Sets the "
+            "per-axle normal loads (front m*g/4*(1 + 2x/L)) and the wheel positions about the "
+            "mass centre, where base_link is. 0 = the paper's uniform loads. "
+            "|value| < wheelbase/2.",
+            minimum=-5.0,
+            maximum=5.0,
+        ),
+    )
+    powertrain: str = declare(
+        "ideal",
+        ParameterSpec(
+            "",
+            "How the wheels follow the commands: 'ideal' = perfect speed sources (the paper: "
+            "the wheel speed is the command); 'motor' = a speed loop per side with time "
+            "constant, torque and speed limits, driving the side's inertia against the "
+            "ground's reaction, so the wheel speed is a state (joint_states report it).",
+            choices=("ideal", "motor"),  # one per Powertrain subclass
+        ),
+    )
+    motor_time_constant: float = declare(
+        0.05,
+        ParameterSpec(
+            "s",
+            "'motor': time constant of the speed loop's first-order response while the "
+            "torque is within its limit.",
+            minimum=0.0,
+            maximum=10.0,
+            minimum_exclusive=True,
+        ),
+    )
+    motor_max_torque: float = declare(
+        1000.0,
+        ParameterSpec(
+            "N*m",
+            "'motor': largest torque the drive of one side delivers at its wheels (both "
+            "wheels together). Beyond it the side accelerates at (T_max - r*F)/J.",
+            minimum=0.0,
+            maximum=1e6,
+            minimum_exclusive=True,
+        ),
+    )
+    motor_max_speed: float = declare(
+        1000.0,
+        ParameterSpec(
+            "rad/s",
+            "'motor': top wheel speed of the drive: commands beyond it are followed at this speed.",
+            minimum=0.0,
+            maximum=1e4,
+            minimum_exclusive=True,
+        ),
+    )
+    drive_inertia: float = declare(
+        0.01,
+        ParameterSpec(
+            "kg*m^2",
+            "'motor': rotational inertia of one side's drive at the wheels: both wheels and "
+            "the motor's rotor and gears reflected through the reduction.",
+            minimum=0.0,
+            maximum=1e4,
+            minimum_exclusive=True,
+        ),
+    )
+    command_dead_time: float = declare(
+        0.0,
+        ParameterSpec(
+            "s",
+            "Delay between a wheel speed command and the powertrain acting on it "
+            "(communication and controller latency), rounded to whole ticks. 0 = none.",
+            minimum=0.0,
+            maximum=1.0,
         ),
     )
     model: str = declare(
@@ -196,9 +297,9 @@ class ModelParameters:
         200,
         ParameterSpec(
             "1",
-            "Upper bound on substeps per tick, which bounds the cost of a tick. If reached, "
-            "the last substep is taken regardless of the error (the method stays stable) and "
-            "the tick is counted as truncated.",
+            "Substep budget of a tick: a tick that needs more is still integrated to "
+            "substep_tolerance (never truncated) but counted and reported on /diagnostics, "
+            "since in real time it costs more than its period.",
             minimum=1,
             maximum=100000,
         ),
@@ -207,6 +308,12 @@ class ModelParameters:
     def __post_init__(self) -> None:
         validate_fields(self)
         limit = self.wheelbase / 2.0
+        if not abs(self.com_offset_x) < limit:
+            message = (
+                f"parameter 'com_offset_x' = {self.com_offset_x!r} m is invalid: the mass centre "
+                f"must lie between the axles, |value| < wheelbase/2 = {limit:g} m"
+            )
+            raise ParameterError(message)
         if self.model == "reduced" and not self.reduced_model_skid < limit:
             message = (
                 f"parameter 'reduced_model_skid' = {self.reduced_model_skid!r} m is invalid: "
@@ -216,8 +323,16 @@ class ModelParameters:
 
     @property
     def normal_load(self) -> float:
-        """Normal force per wheel N = m*g/4 (assumption 6), N."""
+        """Mean normal force per wheel N = m*g/4 (the paper's assumption 6), N."""
         return self.mass * self.gravity / 4.0
+
+    @property
+    def axle_loads(self) -> tuple[float, float]:
+        """Normal force on each front and each rear wheel, N (static moments about the CoM)."""
+        if not self.com_offset_x:
+            return self.normal_load, self.normal_load
+        shift = 2.0 * self.com_offset_x / self.wheelbase
+        return self.normal_load * (1.0 + shift), self.normal_load * (1.0 - shift)
 
     @property
     def sliding_friction(self) -> float:

@@ -15,6 +15,7 @@ import numpy.typing as npt
 from skidsteer_sim.model.commands import CommandProfile
 from skidsteer_sim.model.observables import Observables, observe
 from skidsteer_sim.model.parameters import ModelParameters
+from skidsteer_sim.model.state import State
 from skidsteer_sim.model.trajectory import simulate
 from skidsteer_sim.model.vehicle import Vector3, VehicleModel, vehicle_model
 
@@ -28,12 +29,14 @@ class SteadyStateError(RuntimeError):
 
 @dataclass(frozen=True, slots=True)
 class SteadyState(Observables):
-    """Steady motion for constant wheel speeds: its slips and ICRs, twist, radius, multiplier.
+    """Steady motion for constant wheel commands: its slips and ICRs, twist, radius, multiplier.
 
-    Body frame, SI units.  ``turn_radius`` is the signed radius of the mass centre's circle
-    (+ = left turn), infinite for straight motion.  ``effective_track_multiplier`` is the
-    factor on the track width that no-slip diff-drive odometry needs: r (omega_r - omega_l)
-    / W over the actual yaw rate; NaN where the yaw rate is zero.
+    Body frame, SI units.  ``omega_left`` / ``omega_right`` are the steady wheel speeds (the
+    commands, with the ideal powertrain).  ``turn_radius`` is the signed radius of the mass
+    centre's circle (+ = left turn), infinite for straight motion.
+    ``effective_track_multiplier`` is the factor on the track width that no-slip diff-drive
+    odometry needs: r (omega_r - omega_l) / W over the actual yaw rate; NaN where the yaw
+    rate is zero.
     """
 
     vx: float
@@ -41,6 +44,21 @@ class SteadyState(Observables):
     yaw_rate: float
     turn_radius: float
     effective_track_multiplier: float
+    omega_left: float = math.nan
+    omega_right: float = math.nan
+
+
+@dataclass(frozen=True)
+class Equilibria:
+    """The stable steady states for one pair of commands; ``reached`` is the one from rest."""
+
+    reached: SteadyState
+    others: tuple[SteadyState, ...]
+
+    @property
+    def several(self) -> bool:
+        """Whether the history decides the motion: more than one stable equilibrium."""
+        return bool(self.others)
 
 
 def kinematic_guess(
@@ -55,60 +73,141 @@ def kinematic_guess(
 def solve_steady_state(
     omega_left: float, omega_right: float, model: VehicleModel | None = None
 ) -> SteadyState:
-    """Solve d(vx, vy, yaw_rate)/dt = 0 (scipy.optimize.root) and derive the diagnostics.
+    """Solve d(state)/dt = 0 (scipy.optimize.root) and derive the diagnostics.
 
-    Beyond the peak slip the friction law can have several equilibria for the same wheel
-    speeds (e.g. 1.8/8.2 rad/s: the inner side sliding, or the outer side spinning); the one
-    returned is the one the robot reaches from rest: the root search starts from the state
-    after :data:`SETTLE_FROM_REST` s from rest, and from the kinematic guess only if that fails.
+    The unknowns are the model's free velocities and, with a powertrain that has state, the
+    two wheel speeds.  Beyond the peak slip the friction law can have several equilibria for
+    the same commands (e.g. 1.8/8.2 rad/s: the inner side sliding, or the outer side
+    spinning); the one returned is the one the robot reaches from rest: the root search
+    starts from the state after :data:`SETTLE_FROM_REST` s from rest, and from the kinematic
+    guess only if that fails.  :func:`stable_equilibria` finds the others.
     """
     vehicle = model if model is not None else vehicle_model()
+    commands = (omega_left, omega_right)
     profile = CommandProfile.constant(SETTLE_FROM_REST, omega_left, omega_right)
     settled = simulate(profile, vehicle).final_state()
     try:
-        return _solve_from(
-            (settled.vx, settled.vy, settled.yaw_rate), omega_left, omega_right, vehicle
-        )
+        return _solve_from(settled, commands, vehicle)
     except SteadyStateError:
         vx_guess, yaw_rate_guess = kinematic_guess(omega_left, omega_right, vehicle.parameters)
-        return _solve_from((vx_guess, 0.0, yaw_rate_guess), omega_left, omega_right, vehicle)
+        guess = State(vx=vx_guess, yaw_rate=yaw_rate_guess, omega_left=omega_left,
+                      omega_right=omega_right)  # fmt: skip
+        return _solve_from(guess, commands, vehicle)
 
 
-def _solve_from(
-    guess: Vector3, omega_left: float, omega_right: float, model: VehicleModel
-) -> SteadyState:
+def stable_equilibria(
+    omega_left: float, omega_right: float, model: VehicleModel | None = None
+) -> Equilibria:
+    """Every stable steady state found for these commands, the one reached from rest first.
+
+    Root searches start from a spread of yaw rates (0 to the no-slip rate) and forward speeds
+    (each side's rim speed and their mean); a root is kept if the Jacobian of the exact
+    dynamics (finite differences) has only eigenvalues with negative real parts.
+    """
+    vehicle = model if model is not None else vehicle_model()
+    commands = (omega_left, omega_right)
+    reached = solve_steady_state(omega_left, omega_right, vehicle)
+    params = vehicle.parameters
+    rim_left, rim_right = params.wheel_radius * omega_left, params.wheel_radius * omega_right
+    no_slip_rate = (rim_right - rim_left) / params.track_width
+    found: list[SteadyState] = [reached]
+    for fraction in (0.02, 0.2, 0.4, 0.6, 0.8, 1.0):
+        for speed in (rim_left, 0.5 * (rim_left + rim_right), rim_right):
+            guess = State(vx=speed, yaw_rate=fraction * no_slip_rate, omega_left=omega_left,
+                          omega_right=omega_right)  # fmt: skip
+            try:
+                candidate = _solve_from(guess, commands, vehicle)
+            except SteadyStateError:
+                continue
+            known = any(_same(candidate, other) for other in found)
+            if not known and _stable(candidate, commands, vehicle):
+                found.append(candidate)
+    return Equilibria(reached, tuple(found[1:]))
+
+
+def _same(first: SteadyState, second: SteadyState) -> bool:
+    scale = 1e-6 * (1.0 + abs(first.vx) + abs(first.yaw_rate))
+    return (abs(first.vx - second.vx) < scale and abs(first.vy - second.vy) < scale
+            and abs(first.yaw_rate - second.yaw_rate) < scale)  # fmt: skip
+
+
+class _SteadyProblem:
+    """The steady residual of one model and pair of commands, over its unknowns.
+
+    The unknowns are the free velocities, then the wheel speeds if the powertrain has them;
+    the constrained velocities come from the model, the others from ``template``.
+    """
+
+    def __init__(self, template: State, commands: tuple[float, float], model: VehicleModel):
+        self.template, self.commands, self.model = template, commands, model
+        self.free = list(model.free_velocities)
+        self.wheels = model.powertrain.state_size > 0
+
+    def unknowns(self, state: State) -> npt.NDArray[np.float64]:
+        """The unknowns of ``state``."""
+        velocity = (state.vx, state.vy, state.yaw_rate)
+        values = [velocity[index] for index in self.free]
+        if self.wheels:
+            values += [state.omega_left, state.omega_right]
+        return np.array(values)
+
+    def state_of(self, unknowns: npt.NDArray[np.float64]) -> tuple[Vector3, tuple[float, float]]:
+        """(velocity, wheel speeds) of ``unknowns``."""
+        template = self.template
+        full = [template.vx, template.vy, template.yaw_rate]
+        for index, value in zip(self.free, unknowns, strict=False):
+            full[index] = float(value)
+        omegas = (float(unknowns[-2]), float(unknowns[-1])) if self.wheels else self.commands
+        return self.model.constrained(full[0], full[1], full[2]), omegas
+
+    def residual(self, unknowns: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """The free accelerations (and wheel accelerations) at ``unknowns``."""
+        velocity, omegas = self.state_of(unknowns)
+        model = self.model
+        rates, wheel_rates = model.driven_rates(*velocity, *omegas, self.commands, model.powertrain)
+        values = [rates[index] for index in self.free]
+        return np.array([*values, *wheel_rates] if self.wheels else values)
+
+
+def _solve_from(guess: State, commands: tuple[float, float], model: VehicleModel) -> SteadyState:
     # scipy.optimize takes longer to import than the node takes to start: only when solving.
     from scipy.optimize import root  # noqa: PLC0415
 
-    free = list(model.free_velocities)
-
-    def velocity(unknowns: npt.NDArray[np.float64]) -> Vector3:
-        full = list(guess)
-        for index, value in zip(free, unknowns, strict=True):
-            full[index] = float(value)
-        return model.constrained(full[0], full[1], full[2])
-
-    def residual(unknowns: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        rates = model.velocity_derivative(*velocity(unknowns), omega_left, omega_right)
-        return np.array([rates[index] for index in free])
-
-    start = np.array([guess[index] for index in free])
-    solution = root(residual, start, method="hybr", options={"xtol": 1e-13})
-    final = np.abs(residual(solution.x)).max()
+    problem = _SteadyProblem(guess, commands, model)
+    solution = root(problem.residual, problem.unknowns(guess), method="hybr",
+                    options={"xtol": 1e-13})  # fmt: skip
+    final = np.abs(problem.residual(solution.x)).max()
     params = model.parameters
     if not final < _RESIDUAL_TOLERANCE * max(1.0, params.gravity * params.friction_stiffness):
         message = (
-            f"no steady state found for omega_left = {omega_left!r} rad/s, omega_right = "
-            f"{omega_right!r} rad/s (residual {final:.3g}): {solution.message}"
+            f"no steady state found for omega_left = {commands[0]!r} rad/s, omega_right = "
+            f"{commands[1]!r} rad/s (residual {final:.3g}): {solution.message}"
         )
         raise SteadyStateError(message)
-    return _describe(velocity(solution.x), (omega_left, omega_right), params)
+    velocity, omegas = problem.state_of(solution.x)
+    return _describe(velocity, omegas, params)
+
+
+def _stable(steady: SteadyState, commands: tuple[float, float], model: VehicleModel) -> bool:
+    """All eigenvalues of the exact dynamics' Jacobian (central differences) decay."""
+    state = State(vx=steady.vx, vy=steady.vy, yaw_rate=steady.yaw_rate,
+                  omega_left=steady.omega_left, omega_right=steady.omega_right)  # fmt: skip
+    problem = _SteadyProblem(state, commands, model)
+    point = problem.unknowns(state)
+    step = 1e-7 * (1.0 + np.abs(point))
+    columns = [
+        (problem.residual(point + step[i] * unit) - problem.residual(point - step[i] * unit))
+        / (2 * step[i])
+        for i, unit in enumerate(np.eye(len(point)))
+    ]
+    eigenvalues = np.linalg.eigvals(np.array(columns).T)
+    return bool(np.all(eigenvalues.real < 0.0))
 
 
 def _describe(
     velocity: Vector3, wheel_speeds: tuple[float, float], params: ModelParameters
 ) -> SteadyState:
-    """The steady state's slips, ICRs, radius and track multiplier."""
+    """The steady state's slips, ICRs, radius and track multiplier at its wheel speeds."""
     vx, vy, yaw_rate = velocity
     omega_left, omega_right = wheel_speeds
     seen = observe(vx, vy, yaw_rate, omega_left, omega_right, params)
@@ -121,5 +220,5 @@ def _describe(
         multiplier = kinematic / yaw_rate
     return SteadyState(
         *seen.values(), vx=vx, vy=vy, yaw_rate=yaw_rate, turn_radius=turn_radius,
-        effective_track_multiplier=multiplier,
+        effective_track_multiplier=multiplier, omega_left=omega_left, omega_right=omega_right,
     )  # fmt: skip

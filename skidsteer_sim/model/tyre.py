@@ -36,10 +36,10 @@ class TyreForceLaw(Registered, ABC):
         return cls(FrictionCurve.from_parameters(params), params.slip_speed_floor)
 
     @abstractmethod
-    def coefficient(
+    def force(
         self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
-    ) -> float:
-        """C >= 0, force per unit sliding speed, N/(m/s): the force is -C (s_x, s_y)."""
+    ) -> tuple[float, float]:
+        """(F, P): longitudinal and lateral force of the contact on the robot, N."""
 
     @abstractmethod
     def gradient(
@@ -47,28 +47,22 @@ class TyreForceLaw(Registered, ABC):
     ) -> Gradient:
         """d(F, P)/d(s_x, s_y) as (g11, g12, g21, g22), N/(m/s), for the integrator."""
 
-    def force(
-        self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
-    ) -> tuple[float, float]:
-        """(F, P): longitudinal and lateral force of the contact, N."""
-        coefficient = self.coefficient(rim_speed, sliding_x, sliding_y, load)
-        return -coefficient * sliding_x, -coefficient * sliding_y
-
 
 class PaperTyreLaw(TyreForceLaw, name="paper"):
-    """Eqs. 10-13 and 15: F = N mu(lambda), P = F tan(theta), in secant form.
+    """Eqs. 10-13 and 15: F = N mu(lambda), P = F tan(theta), in secant form -C (s_x, s_y).
 
     C depends on the longitudinal sliding slip only, so the lateral force is not bounded by
     the friction circle (docs/model.md, correction 10).
     """
 
-    def coefficient(
+    def force(
         self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
-    ) -> float:
-        """N mu(kappa)/kappa / D with kappa the longitudinal sliding slip."""
+    ) -> tuple[float, float]:
+        """-C (s_x, s_y) with C = N mu(kappa)/kappa / D, kappa the longitudinal sliding slip."""
         denominator = slip_denominator(rim_speed, self.slip_speed_floor)
         kappa = sliding_x / denominator
-        return load * self.curve.secant(kappa) / denominator
+        coefficient = load * self.curve.secant(kappa) / denominator
+        return -coefficient * sliding_x, -coefficient * sliding_y
 
     def gradient(
         self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
@@ -84,35 +78,58 @@ class PaperTyreLaw(TyreForceLaw, name="paper"):
 
 
 class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
-    """mu(|s| / D) along the sliding direction: the resultant never exceeds mu_p N.
+    """Combined slip normalised by the stiffnesses: the resultant never exceeds mu_p N.
 
-    Identical to the paper's law below the peak slip (both are then N K / D times s).
+    With e = (s_x, k s_y) (k = ``lateral_stiffness_ratio``) and kappa = |e| / D, the force is
+    -N mu(kappa)/kappa e / D: stiffness K along the wheel and k K across it below the peak,
+    |force| = N mu(kappa) <= N mu_p everywhere, and force . s <= 0 (it never drives the
+    sliding).  For k = 1 it lies along the sliding velocity and equals the paper's law below
+    the peak slip (docs/model.md, "Bounded contact law").
     """
 
-    def coefficient(
+    def __init__(
+        self, curve: FrictionCurve, slip_speed_floor: float, lateral_stiffness_ratio: float = 1.0
+    ) -> None:
+        super().__init__(curve, slip_speed_floor)
+        self.lateral_stiffness_ratio = lateral_stiffness_ratio
+
+    @classmethod
+    def from_parameters(cls, params: ModelParameters) -> TyreForceLaw:
+        """The law with ``lateral_stiffness_ratio`` besides the curve and slip floor."""
+        curve = FrictionCurve.from_parameters(params)
+        return cls(curve, params.slip_speed_floor, params.lateral_stiffness_ratio)
+
+    def force(
         self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
-    ) -> float:
-        """N mu(kappa)/kappa / D with kappa = |s| / D."""
+    ) -> tuple[float, float]:
+        """-C (s_x, k s_y) with C = N mu(kappa)/kappa / D and kappa = |(s_x, k s_y)| / D."""
         denominator = slip_denominator(rim_speed, self.slip_speed_floor)
-        kappa = math.hypot(sliding_x, sliding_y) / denominator
-        return load * self.curve.secant(kappa) / denominator
+        lateral = self.lateral_stiffness_ratio * sliding_y
+        kappa = math.hypot(sliding_x, lateral) / denominator
+        coefficient = load * self.curve.secant(kappa) / denominator
+        return -coefficient * sliding_x, -coefficient * lateral
 
     def gradient(
         self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
     ) -> Gradient:
-        """C I below the peak; beyond it the tangent slope (floored at 0) along s."""
+        """-C A below the peak; beyond it -C A - (T - C) u (A u)^T, u = e / |e|, A = diag(1, k).
+
+        T is the tangent slope N mu'(kappa) / D, floored at 0.
+        """
+        ratio = self.lateral_stiffness_ratio
         denominator = slip_denominator(rim_speed, self.slip_speed_floor)
-        speed = math.hypot(sliding_x, sliding_y)
+        lateral = ratio * sliding_y
+        speed = math.hypot(sliding_x, lateral)
         kappa = speed / denominator
         coefficient = load * self.curve.secant(kappa) / denominator
         if kappa <= self.curve.peak_slip:
-            return -coefficient, 0.0, 0.0, -coefficient
+            return -coefficient, 0.0, 0.0, -coefficient * ratio
         tangent = load * self.curve.slope(kappa) / denominator
-        unit_x, unit_y = sliding_x / speed, sliding_y / speed
-        excess = tangent - coefficient  # along the sliding direction
+        unit_x, unit_y = sliding_x / speed, lateral / speed
+        excess = tangent - coefficient  # along the normalised sliding direction
         return (
             -coefficient - excess * unit_x * unit_x,
+            -excess * unit_x * (ratio * unit_y),
             -excess * unit_x * unit_y,
-            -excess * unit_x * unit_y,
-            -coefficient - excess * unit_y * unit_y,
+            -coefficient * ratio - excess * unit_y * (ratio * unit_y),
         )

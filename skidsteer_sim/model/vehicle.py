@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from skidsteer_sim.model.parameters import ModelParameters
+from skidsteer_sim.model.powertrain import POWERTRAINS, IdealPowertrain, MotorPowertrain, Powertrain
 from skidsteer_sim.model.registry import Registered, Registry
 from skidsteer_sim.model.tyre import TYRE_FORCE_LAWS, TyreForceLaw
 
@@ -39,14 +40,14 @@ class WheelForces(NamedTuple):
 
 
 def wheel_positions(params: ModelParameters) -> tuple[tuple[float, float], ...]:
-    """Contact points (x_i, y_i) of wheels 1-4 in the body frame (docs/model.md, frames)."""
+    """Contact points (x_i, y_i) of wheels 1-4 about the mass centre (docs/model.md, frames).
+
+    The wheels sit at (+/-L/2, +/-W/2) about the centre of the wheel rectangle; the mass
+    centre is ``com_offset_x`` ahead of it.
+    """
     half_base, half_track = 0.5 * params.wheelbase, 0.5 * params.track_width
-    return (
-        (half_base, half_track),
-        (-half_base, half_track),
-        (half_base, -half_track),
-        (-half_base, -half_track),
-    )
+    front, rear = half_base - params.com_offset_x, -half_base - params.com_offset_x
+    return ((front, half_track), (rear, half_track), (front, -half_track), (rear, -half_track))
 
 
 def contact_speeds_x(vx: float, yaw_rate: float, params: ModelParameters) -> tuple[float, float]:
@@ -55,49 +56,100 @@ def contact_speeds_x(vx: float, yaw_rate: float, params: ModelParameters) -> tup
     return vx - half_track * yaw_rate, vx + half_track * yaw_rate
 
 
+class DriveLinearisation(NamedTuple):
+    """How the contact forces depend on the wheel speeds, for a powertrain with state.
+
+    ``side_forces``: traction (F1 + F2, F3 + F4) of each side, N; ``resultant_by_omega``:
+    d(Fx, Fy, Mz)/d(omega_left, omega_right) as two columns; ``side_by_velocity``:
+    d(side force)/d(vx, vy, yaw_rate) per side; ``side_by_omega``: d(side force)/d(own omega).
+    """
+
+    side_forces: tuple[float, float]
+    resultant_by_omega: tuple[Vector3, Vector3]
+    side_by_velocity: tuple[Vector3, Vector3]
+    side_by_omega: tuple[float, float]
+
+
 class SkidSteerContacts:
     """The four contacts of a skid-steer: their forces, resultant and its Jacobian.
 
-    Equal loads N = m g / 4 (paper assumption 6); each contact's force is the tyre law's.
+    Each contact's force is the tyre law's under its axle's normal load (equal loads, the
+    paper's assumption 6, when the mass centre is centred), plus rolling resistance.
     """
 
     def __init__(self, params: ModelParameters, tyre_law: TyreForceLaw) -> None:
         self.tyre_law = tyre_law
-        self.load = params.normal_load
+        front_load, rear_load = params.axle_loads
+        self.loads = (front_load, rear_load, front_load, rear_load)
         self.wheel_radius = params.wheel_radius
         self.half_track = 0.5 * params.track_width
-        self.half_base = 0.5 * params.wheelbase
         self.positions = wheel_positions(params)
+        self.front_x, self.rear_x = self.positions[0][0], self.positions[1][0]
+        self.half_base = 0.5 * params.wheelbase
+        self.com_offset = params.com_offset_x
+        self.rolling_resistance = params.rolling_resistance
+        self.rolling_floor = params.slip_speed_floor
 
-    def wheel_forces(
+    def tyre_forces(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> WheelForces:
-        """Longitudinal F_i (eq. 15) and lateral P_i (eqs. 10-13, corrected labels), wheels 1-4.
+        """The tyre laws' forces, F_i (eq. 15) and P_i (eqs. 10-13, corrected labels).
 
-        Each contact force is anti-parallel to the contact's sliding velocity
-        (u_x - r*omega, u_y), for either wheel direction.
+        Each opposes the contact's sliding velocity (u_x - r*omega, u_y), for either wheel
+        direction.
         """
         rim_left, rim_right = self.wheel_radius * omega_left, self.wheel_radius * omega_right
         half_track = self.half_track
         slide_left = vx - half_track * yaw_rate - rim_left
         slide_right = vx + half_track * yaw_rate - rim_right
-        slide_front, slide_rear = vy + self.half_base * yaw_rate, vy - self.half_base * yaw_rate
-        law, load = self.tyre_law, self.load
-        c1 = law.coefficient(rim_left, slide_left, slide_front, load)
-        c2 = law.coefficient(rim_left, slide_left, slide_rear, load)
-        c3 = law.coefficient(rim_right, slide_right, slide_front, load)
-        c4 = law.coefficient(rim_right, slide_right, slide_rear, load)
-        return WheelForces(
-            (-c1 * slide_left, -c2 * slide_left, -c3 * slide_right, -c4 * slide_right),
-            (-c1 * slide_front, -c2 * slide_rear, -c3 * slide_front, -c4 * slide_rear),
-        )
+        slide_front, slide_rear = vy + self.front_x * yaw_rate, vy + self.rear_x * yaw_rate
+        law, (load_1, load_2, load_3, load_4) = self.tyre_law, self.loads
+        f1, p1 = law.force(rim_left, slide_left, slide_front, load_1)
+        f2, p2 = law.force(rim_left, slide_left, slide_rear, load_2)
+        f3, p3 = law.force(rim_right, slide_right, slide_front, load_3)
+        f4, p4 = law.force(rim_right, slide_right, slide_rear, load_4)
+        return WheelForces((f1, f2, f3, f4), (p1, p2, p3, p4))
+
+    def with_rolling_resistance(self, tyre: WheelForces, vx: float, yaw_rate: float) -> WheelForces:
+        """The contact forces: tyre forces plus rolling resistance along each rolling speed."""
+        if not self.rolling_resistance:
+            return tyre
+        half_track = self.half_track
+        left = self._rolling(vx - half_track * yaw_rate)
+        right = self._rolling(vx + half_track * yaw_rate)
+        load_1, load_2, load_3, load_4 = self.loads
+        f1, f2, f3, f4 = tyre.longitudinal
+        longitudinal = (f1 + left * load_1, f2 + left * load_2, f3 + right * load_3,
+                        f4 + right * load_4)  # fmt: skip
+        return WheelForces(longitudinal, tyre.lateral)
+
+    def wheel_forces(
+        self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
+    ) -> WheelForces:
+        """Contact forces on the robot of wheels 1-4 in the body frame: tyre and rolling."""
+        tyre = self.tyre_forces(vx, vy, yaw_rate, omega_left, omega_right)
+        return self.with_rolling_resistance(tyre, vx, yaw_rate)
+
+    def _rolling(self, rolling_speed: float) -> float:
+        """Rolling resistance per newton of load: -c_rr u / max(|u|, floor)."""
+        denominator = max(abs(rolling_speed), self.rolling_floor)
+        return -self.rolling_resistance * rolling_speed / denominator
+
+    def _rolling_slope(self, rolling_speed: float) -> float:
+        """d(rolling resistance per newton)/du: -c_rr / floor below the floor, 0 above."""
+        if abs(rolling_speed) >= self.rolling_floor:
+            return 0.0
+        return -self.rolling_resistance / self.rolling_floor
 
     def generalized_force(self, forces: WheelForces) -> Vector3:
         """(sum F_i, sum P_i, yaw moment) about the mass centre: right-hand sides of eq. 14."""
         f1, f2, f3, f4 = forces.longitudinal
         p1, p2, p3, p4 = forces.lateral
+        lateral = p1 + p2 + p3 + p4
         moment = self.half_track * (-f1 - f2 + f3 + f4) + self.half_base * (p1 - p2 + p3 - p4)
-        return f1 + f2 + f3 + f4, p1 + p2 + p3 + p4, moment
+        if self.com_offset:  # sum x_i P_i with x_i = +/-L/2 - offset
+            moment -= self.com_offset * lateral
+        return f1 + f2 + f3 + f4, lateral, moment
 
     def resultant(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
@@ -110,14 +162,62 @@ class SkidSteerContacts:
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> Matrix3:
         """d(Fx, Fy, Mz)/d(vx, vy, yaw_rate) = sum_i B_i^T G_i B_i, B_i = d(sliding_i)/d(v)."""
-        radius, law, load = self.wheel_radius, self.tyre_law, self.load
+        return self._linearise(vx, vy, yaw_rate, omega_left, omega_right, None)
+
+    def drive_linearisation(
+        self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
+    ) -> tuple[Matrix3, DriveLinearisation]:
+        """The resultant's Jacobian, and how the forces depend on the wheel speeds.
+
+        The tyre law's dependence on the rim speed through its denominator D is left out
+        (a W-method needs only an approximate Jacobian; docs/model.md).
+        """
+        sides = [[0.0] * 8, [0.0] * 8]
+        jacobian = self._linearise(vx, vy, yaw_rate, omega_left, omega_right, sides)
+        left, right = sides
+        return jacobian, DriveLinearisation(
+            side_forces=(left[0], right[0]),
+            resultant_by_omega=((left[1], left[2], left[3]), (right[1], right[2], right[3])),
+            side_by_velocity=((left[4], left[5], left[6]), (right[4], right[5], right[6])),
+            side_by_omega=(left[7], right[7]),
+        )
+
+    def _linearise(
+        self,
+        vx: float,
+        vy: float,
+        yaw_rate: float,
+        omega_left: float,
+        omega_right: float,
+        sides: list[list[float]] | None,
+    ) -> Matrix3:
+        """The resultant's Jacobian; with ``sides``, also the drive terms, accumulated there.
+
+        Per side: traction, d(Fx, Fy, Mz)/d(omega), d(traction)/d(vx, vy, yaw_rate),
+        d(traction)/d(omega).
+        """
+        radius, law = self.wheel_radius, self.tyre_law
         rims = (radius * omega_left, radius * omega_left, radius * omega_right,
                 radius * omega_right)  # fmt: skip
         a11 = a12 = a13 = a21 = a22 = a23 = a31 = a32 = a33 = 0.0
-        for rim_speed, (x_wheel, y_wheel) in zip(rims, self.positions, strict=True):
+        for index, (rim_speed, (x_wheel, y_wheel), load) in enumerate(
+            zip(rims, self.positions, self.loads, strict=True)
+        ):
             sliding_x = vx - yaw_rate * y_wheel - rim_speed
             sliding_y = vy + yaw_rate * x_wheel
             g11, g12, g21, g22 = law.gradient(rim_speed, sliding_x, sliding_y, load)
+            if sides is not None:
+                terms = sides[index // 2]
+                terms[0] += law.force(rim_speed, sliding_x, sliding_y, load)[0]
+                terms[1] -= radius * g11
+                terms[2] -= radius * g21
+                terms[3] -= radius * (x_wheel * g21 - y_wheel * g11)
+                terms[4] += g11
+                terms[5] += g12
+                terms[6] += x_wheel * g12 - y_wheel * g11
+                terms[7] -= radius * g11
+            if self.rolling_resistance:
+                g11 += load * self._rolling_slope(sliding_x + rim_speed)
             g13, g23 = x_wheel * g12 - y_wheel * g11, x_wheel * g22 - y_wheel * g21
             a11 += g11
             a12 += g12
@@ -131,19 +231,33 @@ class SkidSteerContacts:
         return (a11, a12, a13), (a21, a22, a23), (a31, a32, a33)
 
 
+DrivenJacobian = tuple[
+    Matrix3, tuple[Vector3, Vector3], tuple[Vector3, Vector3], tuple[float, float]
+]
+
+
 class VehicleModel(Registered, ABC):
     """d(vx, vy, yaw_rate)/dt of a skid-steer and its Jacobian; chosen by name (``model``).
 
-    ``free_velocities`` are the indices of (vx, vy, yaw_rate) that are states of the model
-    (the others follow from :meth:`constrained`); the steady-state solver solves for them.
+    A model maps the contacts' resultant to accelerations (:meth:`acceleration`, its
+    Jacobian, and its linear part :meth:`force_to_acceleration`); ``free_velocities`` are the
+    indices of (vx, vy, yaw_rate) that are states of the model (the others follow from
+    :meth:`constrained`).  It carries its powertrain, which adds the wheel speeds as states
+    when it has any.
     """
 
     registry = VEHICLE_MODELS
     free_velocities: ClassVar[tuple[int, ...]]
 
-    def __init__(self, params: ModelParameters, tyre_law: TyreForceLaw) -> None:
+    def __init__(
+        self,
+        params: ModelParameters,
+        tyre_law: TyreForceLaw,
+        powertrain: Powertrain | None = None,
+    ) -> None:
         self.parameters = params
         self.contacts = SkidSteerContacts(params, tyre_law)
+        self.powertrain = powertrain if powertrain is not None else IdealPowertrain()
         self.mass = params.mass
         self.rotating = 1.0 if params.rotating_frame_terms else 0.0
 
@@ -158,16 +272,81 @@ class VehicleModel(Registered, ABC):
         return vx, vy, yaw_rate
 
     @abstractmethod
+    def acceleration(self, resultant: Vector3, vx: float, vy: float, yaw_rate: float) -> Vector3:
+        """d(vx, vy, yaw_rate)/dt under the contacts' resultant (Fx, Fy, Mz)."""
+
+    @abstractmethod
+    def acceleration_jacobian(
+        self, resultant_jacobian: Matrix3, vx: float, vy: float, yaw_rate: float
+    ) -> Matrix3:
+        """d(acceleration)/d(vx, vy, yaw_rate) given d(resultant)/d(vx, vy, yaw_rate)."""
+
+    @abstractmethod
+    def force_to_acceleration(self, change: Vector3) -> Vector3:
+        """The acceleration change of a resultant change (the map's linear part)."""
+
     def velocity_derivative(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> Vector3:
-        """d(vx, vy, yaw_rate)/dt."""
+        """d(vx, vy, yaw_rate)/dt at these wheel speeds."""
+        vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
+        resultant = self.contacts.resultant(vx, vy, yaw_rate, omega_left, omega_right)
+        return self.acceleration(resultant, vx, vy, yaw_rate)
 
-    @abstractmethod
     def velocity_jacobian(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> Matrix3:
         """d(velocity_derivative)/d(vx, vy, yaw_rate), for the integrator (docs/model.md)."""
+        vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
+        jacobian = self.contacts.resultant_jacobian(vx, vy, yaw_rate, omega_left, omega_right)
+        return self.acceleration_jacobian(jacobian, vx, vy, yaw_rate)
+
+    def driven_rates(
+        self,
+        vx: float,
+        vy: float,
+        yaw_rate: float,
+        omega_left: float,
+        omega_right: float,
+        commands: tuple[float, float],
+        powertrain: Powertrain,
+    ) -> tuple[Vector3, tuple[float, float]]:
+        """(d(vx, vy, yaw_rate)/dt, d(omega_left, omega_right)/dt) with a powertrain's wheels.
+
+        The wheels feel the traction of their contacts only (rolling resistance is the
+        tyre's own loss, not a torque the drive must overcome; docs/model.md).
+        """
+        vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
+        contacts = self.contacts
+        tyre = contacts.tyre_forces(vx, vy, yaw_rate, omega_left, omega_right)
+        forces = contacts.with_rolling_resistance(tyre, vx, yaw_rate)
+        accelerations = self.acceleration(contacts.generalized_force(forces), vx, vy, yaw_rate)
+        f1, f2, f3, f4 = tyre.longitudinal
+        wheels = powertrain.wheel_rates(commands, (omega_left, omega_right), (f1 + f2, f3 + f4))
+        return accelerations, wheels
+
+    def driven_jacobian(
+        self,
+        vx: float,
+        vy: float,
+        yaw_rate: float,
+        omega_left: float,
+        omega_right: float,
+        commands: tuple[float, float],
+        powertrain: MotorPowertrain,
+    ) -> DrivenJacobian:
+        """Blocks (A, B columns, C rows, D diagonal) of d(velocities, wheels)/d(the same)."""
+        vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
+        jacobian, drive = self.contacts.drive_linearisation(
+            vx, vy, yaw_rate, omega_left, omega_right
+        )
+        a_block = self.acceleration_jacobian(jacobian, vx, vy, yaw_rate)
+        left, right = drive.resultant_by_omega
+        b_columns = (self.force_to_acceleration(left), self.force_to_acceleration(right))
+        c_rows, d_diagonal = powertrain.wheel_rate_jacobian(
+            commands, (omega_left, omega_right), drive
+        )
+        return a_block, b_columns, c_rows, d_diagonal
 
 
 class PlanarRigidBody(VehicleModel, name="full"):
@@ -179,17 +358,18 @@ class PlanarRigidBody(VehicleModel, name="full"):
 
     free_velocities = (0, 1, 2)
 
-    def __init__(self, params: ModelParameters, tyre_law: TyreForceLaw) -> None:
-        super().__init__(params, tyre_law)
+    def __init__(
+        self,
+        params: ModelParameters,
+        tyre_law: TyreForceLaw,
+        powertrain: Powertrain | None = None,
+    ) -> None:
+        super().__init__(params, tyre_law, powertrain)
         self.inertia = params.yaw_inertia
 
-    def velocity_derivative(
-        self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
-    ) -> Vector3:
+    def acceleration(self, resultant: Vector3, vx: float, vy: float, yaw_rate: float) -> Vector3:
         """Eq. 14 solved for the accelerations."""
-        force_x, force_y, moment = self.contacts.resultant(
-            vx, vy, yaw_rate, omega_left, omega_right
-        )
+        force_x, force_y, moment = resultant
         mass, rotating = self.mass, self.rotating
         return (
             force_x / mass + rotating * vy * yaw_rate,
@@ -197,19 +377,21 @@ class PlanarRigidBody(VehicleModel, name="full"):
             moment / self.inertia,
         )
 
-    def velocity_jacobian(
-        self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
+    def acceleration_jacobian(
+        self, resultant_jacobian: Matrix3, vx: float, vy: float, yaw_rate: float
     ) -> Matrix3:
         """The resultant's Jacobian over the mass matrix, plus the rotating-frame terms."""
-        (fx_vx, fx_vy, fx_r), (fy_vx, fy_vy, fy_r), (m_vx, m_vy, m_r) = (
-            self.contacts.resultant_jacobian(vx, vy, yaw_rate, omega_left, omega_right)
-        )
+        (fx_vx, fx_vy, fx_r), (fy_vx, fy_vy, fy_r), (m_vx, m_vy, m_r) = resultant_jacobian
         mass, rotating, inertia = self.mass, self.rotating, self.inertia
         return (
             (fx_vx / mass, fx_vy / mass + rotating * yaw_rate, fx_r / mass + rotating * vy),
             (fy_vx / mass - rotating * yaw_rate, fy_vy / mass, fy_r / mass - rotating * vx),
             (m_vx / inertia, m_vy / inertia, m_r / inertia),
         )
+
+    def force_to_acceleration(self, change: Vector3) -> Vector3:
+        """(dFx/m, dFy/m, dMz/I)."""
+        return change[0] / self.mass, change[1] / self.mass, change[2] / self.inertia
 
 
 class OperativeConstraintModel(VehicleModel, name="reduced"):
@@ -220,8 +402,13 @@ class OperativeConstraintModel(VehicleModel, name="reduced"):
 
     free_velocities = (0, 2)
 
-    def __init__(self, params: ModelParameters, tyre_law: TyreForceLaw) -> None:
-        super().__init__(params, tyre_law)
+    def __init__(
+        self,
+        params: ModelParameters,
+        tyre_law: TyreForceLaw,
+        powertrain: Powertrain | None = None,
+    ) -> None:
+        super().__init__(params, tyre_law, powertrain)
         self.skid = params.reduced_model_skid
         self.inertia = params.yaw_inertia + params.mass * self.skid * self.skid
 
@@ -229,32 +416,22 @@ class OperativeConstraintModel(VehicleModel, name="reduced"):
         """(vx, -S r, r): the operative constraint of eq. 18."""
         return vx, -self.skid * yaw_rate, yaw_rate
 
-    def velocity_derivative(
-        self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
-    ) -> Vector3:
+    def acceleration(self, resultant: Vector3, vx: float, vy: float, yaw_rate: float) -> Vector3:
         """Eq. 21 with the rotating-frame terms (docs/model.md, reduced model)."""
-        skid = self.skid
-        vy = -skid * yaw_rate
-        force_x, force_y, moment = self.contacts.resultant(
-            vx, vy, yaw_rate, omega_left, omega_right
-        )
-        mass, rotating = self.mass, self.rotating
+        force_x, force_y, moment = resultant
+        skid, mass, rotating = self.skid, self.mass, self.rotating
         yaw_acceleration = (moment - skid * force_y + rotating * mass * skid * vx * yaw_rate) / (
             self.parameters.yaw_inertia + mass * skid * skid
         )
         dvx = force_x / mass - rotating * skid * yaw_rate * yaw_rate
         return dvx, -skid * yaw_acceleration, yaw_acceleration
 
-    def velocity_jacobian(
-        self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
+    def acceleration_jacobian(
+        self, resultant_jacobian: Matrix3, vx: float, vy: float, yaw_rate: float
     ) -> Matrix3:
         """Vy = -S r is substituted: d/dr picks up -S d/dvy."""
-        skid = self.skid
-        vy = -skid * yaw_rate
-        (fx_vx, fx_vy, fx_r), (fy_vx, fy_vy, fy_r), (m_vx, m_vy, m_r) = (
-            self.contacts.resultant_jacobian(vx, vy, yaw_rate, omega_left, omega_right)
-        )
-        mass, rotating, inertia = self.mass, self.rotating, self.inertia
+        (fx_vx, fx_vy, fx_r), (fy_vx, fy_vy, fy_r), (m_vx, m_vy, m_r) = resultant_jacobian
+        skid, mass, rotating, inertia = self.skid, self.mass, self.rotating, self.inertia
         row_r = (
             (m_vx - skid * fy_vx + rotating * mass * skid * yaw_rate) / inertia,
             0.0,
@@ -268,12 +445,18 @@ class OperativeConstraintModel(VehicleModel, name="reduced"):
         )
         return row_vx, (-skid * row_r[0], 0.0, -skid * row_r[2]), row_r
 
+    def force_to_acceleration(self, change: Vector3) -> Vector3:
+        """(dFx/m, -S dr, dr) with dr = (dMz - S dFy) / (I + m S^2)."""
+        yaw = (change[2] - self.skid * change[1]) / self.inertia
+        return change[0] / self.mass, -self.skid * yaw, yaw
+
 
 def vehicle_model(params: ModelParameters | None = None) -> VehicleModel:
-    """The vehicle model and tyre law that ``params`` choose (defaults: the paper's robot)."""
+    """The vehicle model, tyre law and powertrain ``params`` choose (default robot: paper's)."""
     chosen = params if params is not None else ModelParameters()
     tyre_law = TYRE_FORCE_LAWS.named(chosen.tyre_force_law).from_parameters(chosen)
-    return VEHICLE_MODELS.named(chosen.model)(chosen, tyre_law)
+    powertrain = POWERTRAINS.named(chosen.powertrain).from_parameters(chosen)
+    return VEHICLE_MODELS.named(chosen.model)(chosen, tyre_law, powertrain)
 
 
 def pose_derivative(yaw: float, vx: float, vy: float, yaw_rate: float) -> Vector3:

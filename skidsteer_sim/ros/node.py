@@ -78,7 +78,6 @@ class SkidSteerSimNode(Node):
         self._schedule = TickSchedule(period_ns(rate), catch_up_limit(rate))
         self._diagnostics = DiagnosticsReporter()
         self._wall_start = time.monotonic()
-        self._wheel_speeds = (0.0, 0.0)
         self._recorded_command: tuple[float, float] | None = None
         self.finished = False  # the scenario ended and shutdown_after_scenario is set
         self._shutdown_at_ns: float = float("inf")  # elapsed simulated time to finish at
@@ -105,6 +104,11 @@ class SkidSteerSimNode(Node):
         self.create_service(Trigger, "~/reset", self._reset)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+
+    @property
+    def simulator(self) -> Simulator:
+        """The simulator this node runs (for inspection in tests and tools)."""
+        return self._simulator
 
     @property
     def fast_mode(self) -> bool:
@@ -283,8 +287,8 @@ class SkidSteerSimNode(Node):
         if self.finished:
             return
         tick_start_ns = self._schedule.tick_time_ns()
-        self._wheel_speeds = self._command_at(tick_start_ns)
-        self._simulator.tick(self._wheel_speeds, self._schedule.period_ns / NS_PER_S)
+        commands = self._command_at(tick_start_ns)
+        self._simulator.tick(commands, self._schedule.period_ns / NS_PER_S)
         self._schedule.advance()
         self._publish_tick()
         if self._schedule.elapsed_ns() >= self._shutdown_at_ns:
@@ -306,8 +310,8 @@ class SkidSteerSimNode(Node):
 
     def _publish_tick(self) -> None:
         stamp_ns = self._schedule.tick_time_ns()
-        seen = self._simulator.observe(self._wheel_speeds)
-        self._outputs.publish_tick(stamp_ns, self._simulator, self._wheel_speeds, seen)
+        seen = self._simulator.observe()
+        self._outputs.publish_tick(stamp_ns, self._simulator, seen)
         if not self._diagnostics.due(stamp_ns):
             return
         commands = self._commands
@@ -323,7 +327,7 @@ class SkidSteerSimNode(Node):
                 commands.refused,
                 commands.clamped,
                 self._schedule.late_callbacks,
-                self._simulator.truncated_ticks,
+                self._simulator.over_budget_ticks,
             ),
         )
         if self._diagnostics.escalated:

@@ -104,13 +104,7 @@ class TickPublishers:
         )  # fmt: skip
         return self._odom_encoder.encode(*divmod(stamp_ns, NS_PER_S), values)
 
-    def publish_tick(
-        self,
-        stamp_ns: int,
-        simulator: Simulator,
-        wheel_speeds: tuple[float, float],
-        seen: Observables,
-    ) -> None:
+    def publish_tick(self, stamp_ns: int, simulator: Simulator, seen: Observables) -> None:
         """Publish odom, slips, skid, the ICRs, the wheels (and /clock) at simulated time."""
         sec, nanosec = divmod(stamp_ns, NS_PER_S)
         if self._clock is not None:
@@ -129,16 +123,17 @@ class TickPublishers:
         ):
             point = self._icr_encoder.encode(sec, nanosec, (seen.skid, icr_y, 0.0))
             self._publish(publisher, point, stamp_ns)
-        self._publish_wheels(stamp_ns, simulator, wheel_speeds)
+        self._publish_wheels(stamp_ns, simulator)
 
-    def _publish_wheels(
-        self, stamp_ns: int, simulator: Simulator, wheel_speeds: tuple[float, float]
-    ) -> None:
-        """joint_states (angle, speed, torque F_i r of wheels 1-4) and encoder odom/wheel."""
-        forces = simulator.wheel_forces(wheel_speeds)
+    def _publish_wheels(self, stamp_ns: int, simulator: Simulator) -> None:
+        """joint_states (angle, speed, torque F_i r of wheels 1-4) and encoder odom/wheel.
+
+        The speeds are the wheels' own (what encoders measure), not the commands.
+        """
+        forces = simulator.wheel_forces()
         radius = simulator.parameters.wheel_radius
         left_angle, right_angle = simulator.wheel_angles
-        left_speed, right_speed = wheel_speeds
+        left_speed, right_speed = simulator.wheel_speeds()
         joints = self._joint_encoder.encode(
             *divmod(stamp_ns, NS_PER_S),
             (left_angle, left_angle, right_angle, right_angle),

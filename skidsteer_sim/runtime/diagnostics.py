@@ -36,14 +36,14 @@ class EventCounts:
     refused_commands: int = 0
     clamped_commands: int = 0
     late_ticks: int = 0
-    truncated_ticks: int = 0
+    over_budget_ticks: int = 0
 
     def __sub__(self, other: EventCounts) -> EventCounts:
         return EventCounts(
             self.refused_commands - other.refused_commands,
             self.clamped_commands - other.clamped_commands,
             self.late_ticks - other.late_ticks,
-            self.truncated_ticks - other.truncated_ticks,
+            self.over_budget_ticks - other.over_budget_ticks,
         )
 
 
@@ -72,8 +72,10 @@ def _reasons(
         reasons.append(
             f"{since_last_report.clamped_commands} command(s) clamped to max_wheel_speed"
         )
-    if since_last_report.truncated_ticks:
-        reasons.append(f"{since_last_report.truncated_ticks} tick(s) hit max_substeps")
+    if since_last_report.over_budget_ticks:
+        reasons.append(
+            f"{since_last_report.over_budget_ticks} tick(s) needed more than max_substeps substeps"
+        )
     if since_last_report.late_ticks:
         reasons.append(f"{since_last_report.late_ticks} tick(s) ran late")
     return reasons
@@ -97,7 +99,7 @@ def assess(
         ("yaw_rate", f"{simulator.state.yaw_rate:.6f}"),
         ("ticks", str(simulator.ticks)),
         ("substeps_last_tick", str(simulator.last_stats.substeps)),
-        ("truncated_ticks", str(totals.truncated_ticks)),
+        ("over_budget_ticks", str(totals.over_budget_ticks)),
         ("late_ticks", str(totals.late_ticks)),
         ("refused_commands", str(totals.refused_commands)),
         ("clamped_commands", str(totals.clamped_commands)),

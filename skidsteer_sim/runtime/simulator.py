@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 from skidsteer_sim.model import (
+    CommandDelay,
     Integrator,
     ModelParameters,
     Observables,
@@ -57,10 +58,11 @@ def violation(state: State, model_params: ModelParameters, limit: float) -> str 
 class Simulator:
     """Integrates a vehicle model tick by tick, with a numerical guard, and the wheel encoders.
 
-    A tick whose result is non-finite or beyond :func:`speed_limit` is discarded: the last
-    good state is kept (and published), ``fault`` says why, and the simulation stays halted
-    until :meth:`reset`.  The encoders (wheel angles and the dead-reckoned ``wheel_odometry``
-    on the track ``odometry_track``) advance with every accepted tick.
+    The commands reach the powertrain after the model's ``command_dead_time``.  A tick whose
+    result is non-finite or beyond :func:`speed_limit` is discarded: the last good state is
+    kept (and published), ``fault`` says why, and the simulation stays halted until
+    :meth:`reset`.  The encoders (wheel angles and the dead-reckoned ``wheel_odometry`` on the
+    track ``odometry_track``) follow the wheel speeds the powertrain reaches, tick by tick.
     """
 
     model: VehicleModel
@@ -69,14 +71,17 @@ class Simulator:
     odometry_track: float = 1.0
     integrator: Integrator = field(default_factory=Integrator)
     ticks: int = 0
-    truncated_ticks: int = 0
+    over_budget_ticks: int = 0
     fault: str | None = None
     last_stats: TickStats = field(default_factory=lambda: TickStats(0, 0, False))
     wheel_angles: tuple[float, float] = (0.0, 0.0)  # left, right, rad
     wheel_odometry: WheelOdometry = field(default_factory=WheelOdometry)
+    commands: tuple[float, float] = (0.0, 0.0)  # in force at the powertrain, after the delay
+    delay: CommandDelay = field(default_factory=lambda: CommandDelay(0.0))
 
     def __post_init__(self) -> None:
         self.wheel_odometry.reset(self.state.x, self.state.y, self.state.yaw)
+        self.delay = CommandDelay(self.parameters.command_dead_time)
 
     @classmethod
     def from_parameters(
@@ -95,25 +100,31 @@ class Simulator:
     def configure(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
         """The model and what derives from both tables (at start, and on a parameter change)."""
         self.model = vehicle_model(model_params)
+        if self.delay.dead_time != model_params.command_dead_time:
+            self.delay = CommandDelay(model_params.command_dead_time)
         self.speed_limit = speed_limit(model_params, node_params.max_wheel_speed)
         self.odometry_track = model_params.track_width * node_params.wheel_separation_multiplier
 
-    def tick(self, wheel_speeds: tuple[float, float], duration: float) -> TickStats:
-        """Advance by ``duration`` seconds under constant ``wheel_speeds`` (unless halted)."""
+    def tick(self, commands: tuple[float, float], duration: float) -> TickStats:
+        """Advance by ``duration`` seconds under constant wheel ``commands`` (unless halted)."""
         self.ticks += 1
+        self.commands = self.delay(commands, duration)
         if self.fault is not None:
             self.last_stats = TickStats(0, 0, False)
             return self.last_stats
+        powertrain = self.model.powertrain
+        start = powertrain.wheel_speeds(self.state, self.commands)
         candidate, self.last_stats = self.integrator.step(
-            self.state, wheel_speeds, duration, self.model
+            self.state, self.commands, duration, self.model
         )
-        self.truncated_ticks += int(self.last_stats.truncated)
+        self.over_budget_ticks += int(self.last_stats.over_budget)
         problem = violation(candidate, self.parameters, self.speed_limit)
         if problem is not None:
             self.fault = f"numerical guard at tick {self.ticks}: {problem}; halted until reset"
             return self.last_stats
         self.state = candidate
-        left, right = wheel_speeds
+        end = powertrain.wheel_speeds(candidate, self.commands)
+        left, right = 0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])  # mean over the tick
         self.wheel_angles = (
             self.wheel_angles[0] + left * duration,
             self.wheel_angles[1] + right * duration,
@@ -124,20 +135,26 @@ class Simulator:
         )  # fmt: skip
         return self.last_stats
 
+    def wheel_speeds(self) -> tuple[float, float]:
+        """The wheel speeds now: what the encoders measure (the commands, if ideal), rad/s."""
+        return self.model.powertrain.wheel_speeds(self.state, self.commands)
+
     def reset(self, state: State) -> None:
         """Back to ``state`` (the initial pose at rest), integrator memory and fault cleared."""
         self.state = state
         self.integrator.reset()
+        self.delay.reset()
+        self.commands = (0.0, 0.0)
         self.fault = None
         self.wheel_angles = (0.0, 0.0)
         self.wheel_odometry.reset(state.x, state.y, state.yaw)
 
-    def observe(self, wheel_speeds: tuple[float, float]) -> Observables:
-        """Slips, S and ICRs of the current state under ``wheel_speeds``."""
+    def observe(self) -> Observables:
+        """Slips, S and ICRs of the current state at the current wheel speeds."""
         state = self.state
-        return observe(state.vx, state.vy, state.yaw_rate, *wheel_speeds, self.parameters)
+        return observe(state.vx, state.vy, state.yaw_rate, *self.wheel_speeds(), self.parameters)
 
-    def wheel_forces(self, wheel_speeds: tuple[float, float]) -> WheelForces:
-        """The four contact forces of the current state under ``wheel_speeds``."""
+    def wheel_forces(self) -> WheelForces:
+        """The four contact forces of the current state at the current wheel speeds."""
         state = self.state
-        return self.model.wheel_forces(state.vx, state.vy, state.yaw_rate, *wheel_speeds)
+        return self.model.wheel_forces(state.vx, state.vy, state.yaw_rate, *self.wheel_speeds())

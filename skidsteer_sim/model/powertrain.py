@@ -1,0 +1,201 @@
+"""Powertrains: how the wheels of each side follow their speed commands.
+
+A powertrain is a :class:`Powertrain` subclass registered under the name the parameter
+``powertrain`` chooses.  ``ideal`` makes the wheels perfect speed sources (the paper);
+``motor`` gives each side a speed loop with a time constant, a torque limit and a top speed,
+driving the side's inertia against the ground's reaction torque, so the wheel speeds become
+states.  Each powertrain names the integrator substep that fits it.  Equations in
+docs/model.md, "Powertrain".
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections import deque
+from typing import TYPE_CHECKING, ClassVar
+
+from skidsteer_sim.model.integrator import driven_substep, rosenbrock_substep
+from skidsteer_sim.model.parameters import ModelParameters
+from skidsteer_sim.model.registry import Registered, Registry
+from skidsteer_sim.model.state import State
+
+if TYPE_CHECKING:
+    from skidsteer_sim.model.vehicle import DriveLinearisation, Vector3, VehicleModel
+
+WheelPair = tuple[float, float]
+POWERTRAINS: Registry[Powertrain] = Registry("powertrain")
+
+
+class Powertrain(Registered, ABC):
+    """From wheel speed commands to wheel speeds; chosen by name (``powertrain``).
+
+    ``state_size`` is the number of wheel states it adds to the velocity state (0 or 2).
+    """
+
+    registry = POWERTRAINS
+    state_size: ClassVar[int]
+
+    @classmethod
+    @abstractmethod
+    def from_parameters(cls, params: ModelParameters) -> Powertrain:
+        """The powertrain that ``params`` describe."""
+
+    @abstractmethod
+    def wheel_speeds(self, state: State, commands: WheelPair) -> WheelPair:
+        """The wheel speeds in force in ``state`` while ``commands`` are held, rad/s."""
+
+    @abstractmethod
+    def substep(
+        self, state: State, commands: WheelPair, duration: float, model: VehicleModel
+    ) -> tuple[State, float]:
+        """One integrator substep of ``model`` with this powertrain, and its error (m/s)."""
+
+    def wheel_rates(
+        self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
+    ) -> WheelPair:
+        """d(omega_left, omega_right)/dt (none for a powertrain without state)."""
+        del commands, omegas, side_forces
+        return 0.0, 0.0
+
+
+class IdealPowertrain(Powertrain, name="ideal"):
+    """Perfect speed sources: the wheel speed is the command, whatever the load."""
+
+    state_size = 0
+
+    @classmethod
+    def from_parameters(cls, params: ModelParameters) -> Powertrain:
+        """No parameters."""
+        del params
+        return cls()
+
+    def wheel_speeds(self, state: State, commands: WheelPair) -> WheelPair:
+        """The commands."""
+        return commands
+
+    def substep(
+        self, state: State, commands: WheelPair, duration: float, model: VehicleModel
+    ) -> tuple[State, float]:
+        """The velocity-only substep at the commanded wheel speeds."""
+        return rosenbrock_substep(state, commands, duration, model)
+
+
+class MotorPowertrain(Powertrain, name="motor"):
+    """A speed loop per side: first-order response with time constant tau, within limits.
+
+    The drive asks for T = J (omega_ref - omega)/tau + r F (the loop with its load
+    compensation, as a well-tuned PI loop behaves), limited to |T| <= T_max, and
+    J d(omega)/dt = T - r F, where F is the traction of the side's two contacts and
+    omega_ref the command limited to the top speed.  So the step response has time constant
+    tau while the torque suffices, and accelerates at (T_max - r F)/J when it does not.
+    """
+
+    state_size = 2
+
+    def __init__(
+        self,
+        *,
+        time_constant: float,
+        max_torque: float,
+        max_speed: float,
+        inertia: float,
+        wheel_radius: float,
+    ) -> None:
+        self.time_constant = time_constant
+        self.max_torque = max_torque
+        self.max_speed = max_speed
+        self.inertia = inertia
+        self.wheel_radius = wheel_radius
+
+    @classmethod
+    def from_parameters(cls, params: ModelParameters) -> Powertrain:
+        """The motor parameters and the wheel radius of ``params``."""
+        return cls(
+            time_constant=params.motor_time_constant,
+            max_torque=params.motor_max_torque,
+            max_speed=params.motor_max_speed,
+            inertia=params.drive_inertia,
+            wheel_radius=params.wheel_radius,
+        )
+
+    def wheel_speeds(self, state: State, commands: WheelPair) -> WheelPair:
+        """The wheel speeds of the state."""
+        return state.omega_left, state.omega_right
+
+    def substep(
+        self, state: State, commands: WheelPair, duration: float, model: VehicleModel
+    ) -> tuple[State, float]:
+        """The substep of velocities and wheel speeds together."""
+        return driven_substep(state, commands, duration, model, self)
+
+    def reference(self, command: float) -> float:
+        """The speed the loop tracks: the command within the top speed."""
+        return max(-self.max_speed, min(self.max_speed, command))
+
+    def torque(self, command: float, omega: float, side_force: float) -> tuple[float, bool]:
+        """The torque the drive delivers, and whether it is at its limit."""
+        wanted = self.inertia * (self.reference(command) - omega) / self.time_constant
+        wanted += self.wheel_radius * side_force
+        limited = max(-self.max_torque, min(self.max_torque, wanted))
+        return limited, limited != wanted
+
+    def wheel_rates(
+        self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
+    ) -> WheelPair:
+        """(T - r F)/J for each side."""
+        left, right = (
+            (self.torque(commands[side], omegas[side], side_forces[side])[0]
+             - self.wheel_radius * side_forces[side]) / self.inertia
+            for side in (0, 1)
+        )  # fmt: skip
+        return left, right
+
+    def wheel_rate_jacobian(
+        self, commands: WheelPair, omegas: WheelPair, drive: DriveLinearisation
+    ) -> tuple[tuple[Vector3, Vector3], WheelPair]:
+        """d(wheel rates)/d(vx, vy, yaw_rate) per side, and d(own rate)/d(own omega).
+
+        Within the torque limit the rate is (omega_ref - omega)/tau: -1/tau, no coupling.  At
+        the limit it is (+/-T_max - r F)/J: the ground's dependence on the state, times -r/J.
+        """
+        rows: list[Vector3] = []
+        diagonal: list[float] = []
+        gain = -self.wheel_radius / self.inertia
+        for side in (0, 1):
+            _torque, saturated = self.torque(commands[side], omegas[side], drive.side_forces[side])
+            if saturated:
+                by_velocity = drive.side_by_velocity[side]
+                rows.append((gain * by_velocity[0], gain * by_velocity[1], gain * by_velocity[2]))
+                diagonal.append(gain * drive.side_by_omega[side])
+            else:
+                rows.append((0.0, 0.0, 0.0))
+                diagonal.append(-1.0 / self.time_constant)
+        return (rows[0], rows[1]), (diagonal[0], diagonal[1])
+
+
+class CommandDelay:
+    """Commands delayed by a dead time, sampled at the ticks: the command of ``n`` ticks ago.
+
+    ``n`` = round(dead time / tick); before the first ``n`` ticks the wheels are at rest.
+    """
+
+    def __init__(self, dead_time: float) -> None:
+        self.dead_time = dead_time
+        self._queue: deque[WheelPair] = deque()
+        self._ticks = -1
+
+    def reset(self) -> None:
+        """Forget every command."""
+        self._queue.clear()
+
+    def __call__(self, commands: WheelPair, tick: float) -> WheelPair:
+        """The command in force now, for a new ``commands`` of a tick of ``tick`` s."""
+        if not self.dead_time:
+            return commands
+        ticks = round(self.dead_time / tick) if math.isfinite(tick) and tick > 0 else 0
+        if ticks != self._ticks:
+            self._ticks = ticks
+            self._queue = deque(self._queue, maxlen=ticks + 1)
+        self._queue.append(commands)
+        return self._queue[0] if len(self._queue) > ticks else (0.0, 0.0)
