@@ -189,7 +189,7 @@ if __name__ == "__main__":
 
 def rk4_substep(state: State, duration: float, params: ModelParameters) -> State:
     """Baseline: one classical RK4 step of the same right-hand side (explicit, not stiff-safe)."""
-    x0 = np.array(state)
+    x0 = np.array(state[:6])  # pose and twist (the wheel speeds are the commands)
     model = vehicle_model(params)
 
     def rate(values: FloatArray) -> FloatArray:
@@ -228,8 +228,11 @@ def summary_rows(repeat: int = 3) -> list[tuple[str, float, str, str, float, str
     error = position_error(run_ours(params), reference)
     _rtol, _error, lsoda = tuned_scipy(params, reference, "LSODA", repeat)
     _rtol, _error, per_tick = tuned_scipy(params, reference, "LSODA", 1, run_scipy_per_tick)
+    motor = dataclasses.replace(params, powertrain="motor")
+    driven_time = median_time(partial(run_ours, motor), repeat)
     return [
         ("dynamics: one substep (Rosenbrock)", ours * 1e6, "us", "pure-Python RK4 step, same rhs", rk4 * 1e6, ""),
         (f"simulate 60 s, K=5 ({error * 1e3:.2f} mm): RTF", DURATION / simulate_time, "x", "solve_ivp LSODA, whole run, <= 1 mm", DURATION / lsoda, ">= 200x"),
         ("simulate 60 s, K=5: RTF", DURATION / simulate_time, "x", "solve_ivp LSODA restarted per tick", DURATION / per_tick, ""),
+        ("simulate 60 s, K=5, motor powertrain: RTF", DURATION / driven_time, "x", "the same, ideal powertrain", DURATION / simulate_time, ">= 0.67 (<= 1.5x slower)"),
     ]  # fmt: skip

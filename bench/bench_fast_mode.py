@@ -17,14 +17,17 @@ from pathlib import Path
 
 from skidsteer_sim.testing import play_scenario
 
-SCENARIO = Path(__file__).resolve().parent.parent / "config" / "scenarios" / "paper_left_turn.yaml"
+CONFIG = Path(__file__).resolve().parent.parent / "config"
+SCENARIO = CONFIG / "scenarios" / "paper_left_turn.yaml"
+HUSKY = CONFIG / "robots" / "husky.yaml"
 SIMULATED = 20.0
 TICKS = 2000
 
 
-def one_run(bag: Path | None) -> float:
-    """Real-time factor of one fast-mode run of the scenario."""
-    result = play_scenario(SCENARIO, bag=bag)
+def one_run(bag: Path | None, params_file: Path | None = None) -> float:
+    """Real-time factor of one fast-mode run of the scenario (on a preset, if given)."""
+    arguments = ("--params-file", str(params_file)) if params_file else ()
+    result = play_scenario(SCENARIO, bag=bag, arguments=arguments)
     result.check_returncode()
     match = re.search(r"real-time factor ([0-9.]+)", result.stdout + result.stderr)
     if match is None:
@@ -39,12 +42,14 @@ def measure(repeat: int) -> dict[str, list[float]]:
         "without recording": [],
         "with recording (MCAP)": [],
         "with recording (sqlite3)": [],
+        "Husky preset, no recording": [],
     }
     with tempfile.TemporaryDirectory() as directory:
         for index in range(repeat):
             factors["without recording"].append(one_run(None))
             factors["with recording (MCAP)"].append(one_run(Path(directory) / f"mcap_{index}"))
             factors["with recording (sqlite3)"].append(one_run(Path(directory) / f"sqlite_{index}"))
+            factors["Husky preset, no recording"].append(one_run(None, HUSKY))
     return factors
 
 
@@ -77,4 +82,5 @@ def summary_rows(repeat: int = 3) -> list[tuple[str, float, str, str, float, str
     return [
         ("fast mode RTF, recording (MCAP)", statistics.median(factors["with recording (MCAP)"]), "x", "fast mode, no recording", baseline, ">= 25x"),
         ("fast mode RTF, recording (sqlite3)", statistics.median(factors["with recording (sqlite3)"]), "x", "fast mode, no recording", baseline, ""),
+        ("fast mode RTF, Husky preset (motor)", statistics.median(factors["Husky preset, no recording"]), "x", "fast mode, paper robot (ideal)", baseline, ""),
     ]  # fmt: skip

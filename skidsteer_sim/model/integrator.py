@@ -135,34 +135,45 @@ def driven_substep(
     """
     vx, vy, yaw_rate, left, right = (state.vx, state.vy, state.yaw_rate, state.omega_left,
                                      state.omega_right)  # fmt: skip
-    blocks = model.driven_jacobian(vx, vy, yaw_rate, left, right, commands, powertrain)
-    (a_rows, b_columns, c_rows, d_diagonal) = blocks
+    rates_v, rates_w, sides = model.driven_rates(
+        vx, vy, yaw_rate, left, right, commands, powertrain
+    )
+    blocks = model.driven_jacobian(vx, vy, yaw_rate, left, right, commands, powertrain, sides)
+    (a_rows, (b_left, b_right), (c_left, c_right), (d_left, d_right)) = blocks
     scale = GAMMA * duration
-    wheel_factors = (1.0 / (1.0 - scale * d_diagonal[0]), 1.0 / (1.0 - scale * d_diagonal[1]))
-    schur = [[(1.0 if row == column else 0.0) - scale * a_rows[row][column]
-              for column in range(3)] for row in range(3)]  # fmt: skip
-    for side in (0, 1):
-        weight = scale * scale * wheel_factors[side]
-        for row in range(3):
-            for column in range(3):
-                schur[row][column] -= weight * b_columns[side][row] * c_rows[side][column]
-    solver = _inverse3((tuple(schur[0]), tuple(schur[1]), tuple(schur[2])))  # type: ignore[arg-type]
+    w_left, w_right = 1.0 / (1.0 - scale * d_left), 1.0 / (1.0 - scale * d_right)
+    # Written out: this runs once per substep, and loops cost more than the algebra.
+    squared = scale * scale
+    bl0, bl1, bl2 = b_left[0] * w_left, b_left[1] * w_left, b_left[2] * w_left
+    br0, br1, br2 = b_right[0] * w_right, b_right[1] * w_right, b_right[2] * w_right
+    cl0, cl1, cl2 = c_left
+    cr0, cr1, cr2 = c_right
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a_rows
+    solver = _inverse3(
+        (
+            (1.0 - scale * a00 - squared * (bl0 * cl0 + br0 * cr0),
+             -scale * a01 - squared * (bl0 * cl1 + br0 * cr1),
+             -scale * a02 - squared * (bl0 * cl2 + br0 * cr2)),
+            (-scale * a10 - squared * (bl1 * cl0 + br1 * cr0),
+             1.0 - scale * a11 - squared * (bl1 * cl1 + br1 * cr1),
+             -scale * a12 - squared * (bl1 * cl2 + br1 * cr2)),
+            (-scale * a20 - squared * (bl2 * cl0 + br2 * cr0),
+             -scale * a21 - squared * (bl2 * cl1 + br2 * cr1),
+             1.0 - scale * a22 - squared * (bl2 * cl2 + br2 * cr2)),
+        )
+    )  # fmt: skip
 
     def solve(rhs_v: Vector3, rhs_w: tuple[float, float]) -> tuple[Vector3, tuple[float, float]]:
-        reduced = [rhs_v[row] + scale * sum(b_columns[side][row] * wheel_factors[side]
-                                            * rhs_w[side] for side in (0, 1))
-                   for row in range(3)]  # fmt: skip
-        k_v = _apply(solver, (reduced[0], reduced[1], reduced[2]))
-        k_w = tuple(
-            wheel_factors[side] * (rhs_w[side] + scale * sum(c_rows[side][i] * k_v[i]
-                                                              for i in range(3)))
-            for side in (0, 1)
-        )  # fmt: skip
-        return k_v, (k_w[0], k_w[1])
+        wl, wr = scale * rhs_w[0], scale * rhs_w[1]
+        k_v = _apply(solver, (rhs_v[0] + bl0 * wl + br0 * wr, rhs_v[1] + bl1 * wl + br1 * wr,
+                              rhs_v[2] + bl2 * wl + br2 * wr))  # fmt: skip
+        k0, k1, k2 = k_v
+        k_left = w_left * (rhs_w[0] + scale * (cl0 * k0 + cl1 * k1 + cl2 * k2))
+        k_right = w_right * (rhs_w[1] + scale * (cr0 * k0 + cr1 * k1 + cr2 * k2))
+        return k_v, (k_left, k_right)
 
-    rates_v, rates_w = model.driven_rates(vx, vy, yaw_rate, left, right, commands, powertrain)
     k1_v, k1_w = solve(rates_v, rates_w)
-    f1_v, f1_w = model.driven_rates(
+    f1_v, f1_w, _sides = model.driven_rates(
         vx + duration * k1_v[0], vy + duration * k1_v[1], yaw_rate + duration * k1_v[2],
         left + duration * k1_w[0], right + duration * k1_w[1], commands, powertrain,
     )  # fmt: skip
@@ -170,17 +181,24 @@ def driven_substep(
         (f1_v[0] - 2.0 * k1_v[0], f1_v[1] - 2.0 * k1_v[1], f1_v[2] - 2.0 * k1_v[2]),
         (f1_w[0] - 2.0 * k1_w[0], f1_w[1] - 2.0 * k1_w[1]),
     )
-    start = (vx, vy, yaw_rate, left, right)
-    k1, k2 = (*k1_v, *k1_w), (*k2_v, *k2_w)
-    new = [start[i] + duration * (1.5 * k1[i] + 0.5 * k2[i]) for i in range(5)]
+    new_vx = vx + duration * (1.5 * k1_v[0] + 0.5 * k2_v[0])
+    new_vy = vy + duration * (1.5 * k1_v[1] + 0.5 * k2_v[1])
+    new_rate = yaw_rate + duration * (1.5 * k1_v[2] + 0.5 * k2_v[2])
+    new_left = left + duration * (1.5 * k1_w[0] + 0.5 * k2_w[0])
+    new_right = right + duration * (1.5 * k1_w[1] + 0.5 * k2_w[1])
     params = model.parameters
     lever = 0.5 * math.hypot(params.track_width, params.wheelbase)
-    weights = (1.0, 1.0, lever, params.wheel_radius, params.wheel_radius)
-    half = 0.5 * duration
-    error = max(weights[i] * abs(half * (k1[i] + k2[i])) for i in range(5))
-    mean_twist = (0.5 * (vx + new[0]), 0.5 * (vy + new[1]), 0.5 * (yaw_rate + new[2]))
+    radius, half = params.wheel_radius, 0.5 * duration
+    error = max(
+        abs(half * (k1_v[0] + k2_v[0])),
+        abs(half * (k1_v[1] + k2_v[1])),
+        lever * abs(half * (k1_v[2] + k2_v[2])),
+        radius * abs(half * (k1_w[0] + k2_w[0])),
+        radius * abs(half * (k1_w[1] + k2_w[1])),
+    )
+    mean_twist = (0.5 * (vx + new_vx), 0.5 * (vy + new_vy), 0.5 * (yaw_rate + new_rate))
     pose = advance_pose(state, mean_twist, duration)
-    return State(*pose, *new), error
+    return State(*pose, new_vx, new_vy, new_rate, new_left, new_right), error
 
 
 def _next_length(length: float, proposal: float, ratio: float, finite: bool) -> float:

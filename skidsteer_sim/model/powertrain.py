@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from skidsteer_sim.model.vehicle import DriveLinearisation, Vector3, VehicleModel
 
 WheelPair = tuple[float, float]
+_NO_COUPLING = (0.0, 0.0, 0.0)
 POWERTRAINS: Registry[Powertrain] = Registry("powertrain")
 
 
@@ -143,13 +144,21 @@ class MotorPowertrain(Powertrain, name="motor"):
     def wheel_rates(
         self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
     ) -> WheelPair:
-        """(T - r F)/J for each side."""
-        left, right = (
-            (self.torque(commands[side], omegas[side], side_forces[side])[0]
-             - self.wheel_radius * side_forces[side]) / self.inertia
-            for side in (0, 1)
-        )  # fmt: skip
-        return left, right
+        """(T - r F)/J for each side (:meth:`torque`, written out: it runs twice a substep)."""
+        radius, gain = self.wheel_radius, self.inertia / self.time_constant
+        top, limit = self.max_speed, self.max_torque
+        load_left, load_right = radius * side_forces[0], radius * side_forces[1]
+        left = gain * (max(-top, min(top, commands[0])) - omegas[0]) + load_left
+        right = gain * (max(-top, min(top, commands[1])) - omegas[1]) + load_right
+        return (
+            (max(-limit, min(limit, left)) - load_left) / self.inertia,
+            (max(-limit, min(limit, right)) - load_right) / self.inertia,
+        )
+
+    def any_saturated(self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair) -> bool:
+        """Whether either drive is at its torque limit."""
+        return (self.torque(commands[0], omegas[0], side_forces[0])[1]
+                or self.torque(commands[1], omegas[1], side_forces[1])[1])  # fmt: skip
 
     def wheel_rate_jacobian(
         self, commands: WheelPair, omegas: WheelPair, drive: DriveLinearisation
@@ -159,19 +168,19 @@ class MotorPowertrain(Powertrain, name="motor"):
         Within the torque limit the rate is (omega_ref - omega)/tau: -1/tau, no coupling.  At
         the limit it is (+/-T_max - r F)/J: the ground's dependence on the state, times -r/J.
         """
-        rows: list[Vector3] = []
-        diagonal: list[float] = []
+        left = self._side_jacobian(commands[0], omegas[0], drive, 0)
+        right = self._side_jacobian(commands[1], omegas[1], drive, 1)
+        return (left[0], right[0]), (left[1], right[1])
+
+    def _side_jacobian(
+        self, command: float, omega: float, drive: DriveLinearisation, side: int
+    ) -> tuple[Vector3, float]:
+        if not self.torque(command, omega, drive.side_forces[side])[1]:
+            return _NO_COUPLING, -1.0 / self.time_constant
         gain = -self.wheel_radius / self.inertia
-        for side in (0, 1):
-            _torque, saturated = self.torque(commands[side], omegas[side], drive.side_forces[side])
-            if saturated:
-                by_velocity = drive.side_by_velocity[side]
-                rows.append((gain * by_velocity[0], gain * by_velocity[1], gain * by_velocity[2]))
-                diagonal.append(gain * drive.side_by_omega[side])
-            else:
-                rows.append((0.0, 0.0, 0.0))
-                diagonal.append(-1.0 / self.time_constant)
-        return (rows[0], rows[1]), (diagonal[0], diagonal[1])
+        by_velocity = drive.side_by_velocity[side]
+        row = (gain * by_velocity[0], gain * by_velocity[1], gain * by_velocity[2])
+        return row, gain * drive.side_by_omega[side]
 
 
 class CommandDelay:

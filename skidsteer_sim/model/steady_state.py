@@ -164,7 +164,9 @@ class _SteadyProblem:
         """The free accelerations (and wheel accelerations) at ``unknowns``."""
         velocity, omegas = self.state_of(unknowns)
         model = self.model
-        rates, wheel_rates = model.driven_rates(*velocity, *omegas, self.commands, model.powertrain)
+        rates, wheel_rates, _sides = model.driven_rates(
+            *velocity, *omegas, self.commands, model.powertrain
+        )
         values = [rates[index] for index in self.free]
         return np.array([*values, *wheel_rates] if self.wheels else values)
 

@@ -27,6 +27,7 @@ from skidsteer_sim.model.tyre import TYRE_FORCE_LAWS, TyreForceLaw
 Vector3 = tuple[float, float, float]
 Matrix3 = tuple[Vector3, Vector3, Vector3]
 VEHICLE_MODELS: Registry[VehicleModel] = Registry("vehicle model")
+_ZERO = (0.0, 0.0, 0.0)
 
 
 class WheelForces(NamedTuple):
@@ -165,18 +166,25 @@ class SkidSteerContacts:
         return self._linearise(vx, vy, yaw_rate, omega_left, omega_right, None)
 
     def drive_linearisation(
-        self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
+        self,
+        vx: float,
+        vy: float,
+        yaw_rate: float,
+        omega_left: float,
+        omega_right: float,
+        side_forces: tuple[float, float],
     ) -> tuple[Matrix3, DriveLinearisation]:
         """The resultant's Jacobian, and how the forces depend on the wheel speeds.
 
-        The tyre law's dependence on the rim speed through its denominator D is left out
-        (a W-method needs only an approximate Jacobian; docs/model.md).
+        ``side_forces`` is the traction of each side in this state (the caller has it).  The
+        tyre law's dependence on the rim speed through its denominator D is left out (a
+        W-method needs only an approximate Jacobian; docs/model.md).
         """
         sides = [[0.0] * 8, [0.0] * 8]
         jacobian = self._linearise(vx, vy, yaw_rate, omega_left, omega_right, sides)
         left, right = sides
         return jacobian, DriveLinearisation(
-            side_forces=(left[0], right[0]),
+            side_forces=side_forces,
             resultant_by_omega=((left[1], left[2], left[3]), (right[1], right[2], right[3])),
             side_by_velocity=((left[4], left[5], left[6]), (right[4], right[5], right[6])),
             side_by_omega=(left[7], right[7]),
@@ -193,7 +201,7 @@ class SkidSteerContacts:
     ) -> Matrix3:
         """The resultant's Jacobian; with ``sides``, also the drive terms, accumulated there.
 
-        Per side: traction, d(Fx, Fy, Mz)/d(omega), d(traction)/d(vx, vy, yaw_rate),
+        Per side (from index 1): d(Fx, Fy, Mz)/d(omega), d(traction)/d(vx, vy, yaw_rate),
         d(traction)/d(omega).
         """
         radius, law = self.wheel_radius, self.tyre_law
@@ -208,7 +216,6 @@ class SkidSteerContacts:
             g11, g12, g21, g22 = law.gradient(rim_speed, sliding_x, sliding_y, load)
             if sides is not None:
                 terms = sides[index // 2]
-                terms[0] += law.force(rim_speed, sliding_x, sliding_y, load)[0]
                 terms[1] -= radius * g11
                 terms[2] -= radius * g21
                 terms[3] -= radius * (x_wheel * g21 - y_wheel * g11)
@@ -310,8 +317,8 @@ class VehicleModel(Registered, ABC):
         omega_right: float,
         commands: tuple[float, float],
         powertrain: Powertrain,
-    ) -> tuple[Vector3, tuple[float, float]]:
-        """(d(vx, vy, yaw_rate)/dt, d(omega_left, omega_right)/dt) with a powertrain's wheels.
+    ) -> tuple[Vector3, tuple[float, float], tuple[float, float]]:
+        """d(vx, vy, yaw_rate)/dt, d(omega_left, omega_right)/dt, and each side's traction.
 
         The wheels feel the traction of their contacts only (rolling resistance is the
         tyre's own loss, not a torque the drive must overcome; docs/model.md).
@@ -322,8 +329,9 @@ class VehicleModel(Registered, ABC):
         forces = contacts.with_rolling_resistance(tyre, vx, yaw_rate)
         accelerations = self.acceleration(contacts.generalized_force(forces), vx, vy, yaw_rate)
         f1, f2, f3, f4 = tyre.longitudinal
-        wheels = powertrain.wheel_rates(commands, (omega_left, omega_right), (f1 + f2, f3 + f4))
-        return accelerations, wheels
+        sides = (f1 + f2, f3 + f4)
+        wheels = powertrain.wheel_rates(commands, (omega_left, omega_right), sides)
+        return accelerations, wheels, sides
 
     def driven_jacobian(
         self,
@@ -334,18 +342,28 @@ class VehicleModel(Registered, ABC):
         omega_right: float,
         commands: tuple[float, float],
         powertrain: MotorPowertrain,
+        side_forces: tuple[float, float],
     ) -> DrivenJacobian:
-        """Blocks (A, B columns, C rows, D diagonal) of d(velocities, wheels)/d(the same)."""
+        """Blocks (A, B columns, C rows, D diagonal) of d(velocities, wheels)/d(the same).
+
+        ``side_forces``: each side's traction in this state (from :meth:`driven_rates`).
+        While neither drive is at its torque limit the wheels follow their own first-order
+        law (C = 0, D = -1/tau): the coupling is one-way, and B is left out of the W-method's
+        matrix (docs/model.md, "Integration with a powertrain").
+        """
+        omegas = (omega_left, omega_right)
+        if not powertrain.any_saturated(commands, omegas, side_forces):
+            a_block = self.velocity_jacobian(vx, vy, yaw_rate, omega_left, omega_right)
+            free = -1.0 / powertrain.time_constant
+            return a_block, (_ZERO, _ZERO), (_ZERO, _ZERO), (free, free)
         vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
         jacobian, drive = self.contacts.drive_linearisation(
-            vx, vy, yaw_rate, omega_left, omega_right
+            vx, vy, yaw_rate, omega_left, omega_right, side_forces
         )
         a_block = self.acceleration_jacobian(jacobian, vx, vy, yaw_rate)
         left, right = drive.resultant_by_omega
         b_columns = (self.force_to_acceleration(left), self.force_to_acceleration(right))
-        c_rows, d_diagonal = powertrain.wheel_rate_jacobian(
-            commands, (omega_left, omega_right), drive
-        )
+        c_rows, d_diagonal = powertrain.wheel_rate_jacobian(commands, omegas, drive)
         return a_block, b_columns, c_rows, d_diagonal
 
 
