@@ -15,16 +15,16 @@
     slip_speed_floor: 0.01  # [m/s] 1e-05 <= value <= 1
     icr_yaw_rate_floor: 0.001  # [rad/s] 1e-09 <= value <= 1
     tyre_force_law: "friction_circle"  # one of 'paper', 'friction_circle'
+    model: "full"  # one of 'full', 'reduced'
+    powertrain: "ideal"  # one of 'ideal', 'motor'
     lateral_stiffness_ratio: 1.0  # [1] 0 < value <= 20
     rolling_resistance: 0.0  # [1] 0 <= value <= 0.5
     com_offset_x: 0.0  # [m] -5 <= value <= 5
-    powertrain: "ideal"  # one of 'ideal', 'motor'
     motor_time_constant: 0.05  # [s] 0 < value <= 10
     motor_max_torque: 1000.0  # [N*m] 0 < value <= 1e+06
     motor_max_speed: 1000.0  # [rad/s] 0 < value <= 10000
     drive_inertia: 0.01  # [kg*m^2] 0 < value <= 10000
     command_dead_time: 0.0  # [s] 0 <= value <= 1
-    model: "full"  # one of 'full', 'reduced'
     reduced_model_skid: 0.01  # [m] 0 < value <= 5
     rotating_frame_terms: true  # true or false
     substep_tolerance: 0.0001  # [m/s] 1e-09 <= value <= 1

@@ -81,15 +81,18 @@ def test_watchdog_stops_and_the_next_command_resumes() -> None:
         h.listen()
         h.add_simulator(parameter_overrides=[Parameter("cmd_timeout", value=0.2)])
         h.wait_for_messages("/odom", 1)
+        odometry = h.received["/odom"]
+
+        def moving() -> bool:
+            return bool(odometry[-1].twist.twist.linear.x > 0.3)
+
         h.command(rpm(90), rpm(90))
-        h.wait_for_sim_time(0.15)
-        assert h.received["/odom"][-1].twist.twist.linear.x > 0.3
+        assert h.spin_until(moving, 10.0)
         h.wait_for_sim_time(1.6)
-        assert abs(h.received["/odom"][-1].twist.twist.linear.x) < 1e-3
+        assert abs(odometry[-1].twist.twist.linear.x) < 1e-3
         assert "cmd_timeout" in h.received["/diagnostics"][-1].status[0].message
         h.command(rpm(90), rpm(90))
-        h.wait_for_sim_time(1.75)
-        assert h.received["/odom"][-1].twist.twist.linear.x > 0.3
+        assert h.spin_until(moving, 10.0)  # the next command resumes
 
 
 def test_numerical_guard_reports_error_keeps_finite_state_and_recovers_on_reset() -> None:

@@ -135,10 +135,9 @@ def driven_substep(
     """
     vx, vy, yaw_rate, left, right = (state.vx, state.vy, state.yaw_rate, state.omega_left,
                                      state.omega_right)  # fmt: skip
-    rates_v, rates_w, sides = model.driven_rates(
-        vx, vy, yaw_rate, left, right, commands, powertrain
-    )
-    blocks = model.driven_jacobian(vx, vy, yaw_rate, left, right, commands, powertrain, sides)
+    velocity, omegas = (vx, vy, yaw_rate), (left, right)
+    rates_v, rates_w, sides = model.driven_rates(velocity, omegas, commands, powertrain)
+    blocks = model.driven_jacobian(velocity, omegas, commands, powertrain, sides)
     (a_rows, (b_left, b_right), (c_left, c_right), (d_left, d_right)) = blocks
     scale = GAMMA * duration
     w_left, w_right = 1.0 / (1.0 - scale * d_left), 1.0 / (1.0 - scale * d_right)
@@ -174,8 +173,8 @@ def driven_substep(
 
     k1_v, k1_w = solve(rates_v, rates_w)
     f1_v, f1_w, _sides = model.driven_rates(
-        vx + duration * k1_v[0], vy + duration * k1_v[1], yaw_rate + duration * k1_v[2],
-        left + duration * k1_w[0], right + duration * k1_w[1], commands, powertrain,
+        (vx + duration * k1_v[0], vy + duration * k1_v[1], yaw_rate + duration * k1_v[2]),
+        (left + duration * k1_w[0], right + duration * k1_w[1]), commands, powertrain,
     )  # fmt: skip
     k2_v, k2_w = solve(
         (f1_v[0] - 2.0 * k1_v[0], f1_v[1] - 2.0 * k1_v[1], f1_v[2] - 2.0 * k1_v[2]),

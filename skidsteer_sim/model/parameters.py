@@ -14,8 +14,35 @@ from skidsteer_sim.parameter_spec import (
 )
 
 
+def _choice(description: str, choices: tuple[str, ...]) -> ParameterSpec:
+    """A string parameter naming a registered variant (its choices: every registered name)."""
+    return ParameterSpec("", description, choices=choices)
+
+
 def _length(minimum: float = 0.0, maximum: float = 10.0) -> dict[str, Any]:
     return {"minimum": minimum, "maximum": maximum, "minimum_exclusive": True}
+
+
+_TYRE_FORCE_LAWS = (  # the choices: one per registered class
+    "Magnitude of each contact force: 'friction_circle' = mu(|sliding velocity| / D) "
+    "along the sliding direction, never above mu_p*N (the default: real tyres pivot); "
+    "'paper' = mu(longitudinal slip) with the lateral force P = F tan(theta) "
+    "(eqs. 10-13; unbounded laterally, so a stopped side pins the robot). Identical "
+    "below the peak slip."
+)
+
+_VEHICLE_MODELS = (  # the choices: one per registered class
+    "Dynamics: 'full' = 3-DOF Newton-Euler (eqs. 14-17, corrected); 'reduced' = the "
+    "paper's reduced model under the operative constraint vy + S*yaw_rate = 0 "
+    "(eqs. 19-21)."
+)
+
+_POWERTRAINS = (  # the choices: one per registered class
+    "How the wheels follow the commands: 'ideal' = perfect speed sources (the paper: "
+    "the wheel speed is the command); 'motor' = a speed loop per side with time "
+    "constant, torque and speed limits, driving the side's inertia against the "
+    "ground's reaction, so the wheel speed is a state (joint_states report it)."
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,17 +167,10 @@ class ModelParameters:
         ),
     )
     tyre_force_law: str = declare(
-        "friction_circle",
-        ParameterSpec(
-            "",
-            "Magnitude of each contact force: 'friction_circle' = mu(|sliding velocity| / D) "
-            "along the sliding direction, never above mu_p*N (the default: real tyres pivot); "
-            "'paper' = mu(longitudinal slip) with the lateral force P = F tan(theta) "
-            "(eqs. 10-13; unbounded laterally, so a stopped side pins the robot). Identical "
-            "below the peak slip.",
-            choices=("paper", "friction_circle"),  # one per TyreForceLaw subclass
-        ),
+        "friction_circle", _choice(_TYRE_FORCE_LAWS, ("paper", "friction_circle"))
     )
+    model: str = declare("full", _choice(_VEHICLE_MODELS, ("full", "reduced")))
+    powertrain: str = declare("ideal", _choice(_POWERTRAINS, ("ideal", "motor")))
     lateral_stiffness_ratio: float = declare(
         1.0,
         ParameterSpec(
@@ -185,17 +205,6 @@ class ModelParameters:
             "|value| < wheelbase/2.",
             minimum=-5.0,
             maximum=5.0,
-        ),
-    )
-    powertrain: str = declare(
-        "ideal",
-        ParameterSpec(
-            "",
-            "How the wheels follow the commands: 'ideal' = perfect speed sources (the paper: "
-            "the wheel speed is the command); 'motor' = a speed loop per side with time "
-            "constant, torque and speed limits, driving the side's inertia against the "
-            "ground's reaction, so the wheel speed is a state (joint_states report it).",
-            choices=("ideal", "motor"),  # one per Powertrain subclass
         ),
     )
     motor_time_constant: float = declare(
@@ -249,16 +258,6 @@ class ModelParameters:
             "(communication and controller latency), rounded to whole ticks. 0 = none.",
             minimum=0.0,
             maximum=1.0,
-        ),
-    )
-    model: str = declare(
-        "full",
-        ParameterSpec(
-            "",
-            "Dynamics: 'full' = 3-DOF Newton-Euler (eqs. 14-17, corrected); 'reduced' = the "
-            "paper's reduced model under the operative constraint vy + S*yaw_rate = 0 "
-            "(eqs. 19-21).",
-            choices=("full", "reduced"),  # one per VehicleModel subclass
         ),
     )
     reduced_model_skid: float = declare(

@@ -165,7 +165,7 @@ class _SteadyProblem:
         velocity, omegas = self.state_of(unknowns)
         model = self.model
         rates, wheel_rates, _sides = model.driven_rates(
-            *velocity, *omegas, self.commands, model.powertrain
+            velocity, omegas, self.commands, model.powertrain
         )
         values = [rates[index] for index in self.free]
         return np.array([*values, *wheel_rates] if self.wheels else values)

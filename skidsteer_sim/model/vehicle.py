@@ -26,6 +26,7 @@ from skidsteer_sim.model.tyre import TYRE_FORCE_LAWS, TyreForceLaw
 
 Vector3 = tuple[float, float, float]
 Matrix3 = tuple[Vector3, Vector3, Vector3]
+WheelPair = tuple[float, float]
 VEHICLE_MODELS: Registry[VehicleModel] = Registry("vehicle model")
 _ZERO = (0.0, 0.0, 0.0)
 
@@ -166,13 +167,7 @@ class SkidSteerContacts:
         return self._linearise(vx, vy, yaw_rate, omega_left, omega_right, None)
 
     def drive_linearisation(
-        self,
-        vx: float,
-        vy: float,
-        yaw_rate: float,
-        omega_left: float,
-        omega_right: float,
-        side_forces: tuple[float, float],
+        self, velocity: Vector3, omegas: WheelPair, side_forces: WheelPair
     ) -> tuple[Matrix3, DriveLinearisation]:
         """The resultant's Jacobian, and how the forces depend on the wheel speeds.
 
@@ -181,7 +176,7 @@ class SkidSteerContacts:
         W-method needs only an approximate Jacobian; docs/model.md).
         """
         sides = [[0.0] * 8, [0.0] * 8]
-        jacobian = self._linearise(vx, vy, yaw_rate, omega_left, omega_right, sides)
+        jacobian = self._linearise(*velocity, *omegas, sides)
         left, right = sides
         return jacobian, DriveLinearisation(
             side_forces=side_forces,
@@ -267,6 +262,11 @@ class VehicleModel(Registered, ABC):
         self.powertrain = powertrain if powertrain is not None else IdealPowertrain()
         self.mass = params.mass
         self.rotating = 1.0 if params.rotating_frame_terms else 0.0
+        self.derive(params)
+
+    @abstractmethod
+    def derive(self, params: ModelParameters) -> None:
+        """The model's own constants from ``params`` (called once, at construction)."""
 
     def wheel_forces(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
@@ -297,52 +297,43 @@ class VehicleModel(Registered, ABC):
     ) -> Vector3:
         """d(vx, vy, yaw_rate)/dt at these wheel speeds."""
         vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
-        resultant = self.contacts.resultant(vx, vy, yaw_rate, omega_left, omega_right)
-        return self.acceleration(resultant, vx, vy, yaw_rate)
+        return self.acceleration(
+            self.contacts.resultant(vx, vy, yaw_rate, omega_left, omega_right), vx, vy, yaw_rate
+        )
 
     def velocity_jacobian(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> Matrix3:
         """d(velocity_derivative)/d(vx, vy, yaw_rate), for the integrator (docs/model.md)."""
-        vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
-        jacobian = self.contacts.resultant_jacobian(vx, vy, yaw_rate, omega_left, omega_right)
-        return self.acceleration_jacobian(jacobian, vx, vy, yaw_rate)
+        constrained = self.constrained(vx, vy, yaw_rate)
+        jacobian = self.contacts.resultant_jacobian(*constrained, omega_left, omega_right)
+        return self.acceleration_jacobian(jacobian, *constrained)
 
     def driven_rates(
-        self,
-        vx: float,
-        vy: float,
-        yaw_rate: float,
-        omega_left: float,
-        omega_right: float,
-        commands: tuple[float, float],
-        powertrain: Powertrain,
-    ) -> tuple[Vector3, tuple[float, float], tuple[float, float]]:
+        self, velocity: Vector3, omegas: WheelPair, commands: WheelPair, powertrain: Powertrain
+    ) -> tuple[Vector3, WheelPair, WheelPair]:
         """d(vx, vy, yaw_rate)/dt, d(omega_left, omega_right)/dt, and each side's traction.
 
         The wheels feel the traction of their contacts only (rolling resistance is the
         tyre's own loss, not a torque the drive must overcome; docs/model.md).
         """
-        vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
+        vx, vy, yaw_rate = self.constrained(*velocity)
         contacts = self.contacts
-        tyre = contacts.tyre_forces(vx, vy, yaw_rate, omega_left, omega_right)
+        tyre = contacts.tyre_forces(vx, vy, yaw_rate, *omegas)
         forces = contacts.with_rolling_resistance(tyre, vx, yaw_rate)
         accelerations = self.acceleration(contacts.generalized_force(forces), vx, vy, yaw_rate)
         f1, f2, f3, f4 = tyre.longitudinal
         sides = (f1 + f2, f3 + f4)
-        wheels = powertrain.wheel_rates(commands, (omega_left, omega_right), sides)
+        wheels = powertrain.wheel_rates(commands, omegas, sides)
         return accelerations, wheels, sides
 
     def driven_jacobian(
         self,
-        vx: float,
-        vy: float,
-        yaw_rate: float,
-        omega_left: float,
-        omega_right: float,
-        commands: tuple[float, float],
+        velocity: Vector3,
+        omegas: WheelPair,
+        commands: WheelPair,
         powertrain: MotorPowertrain,
-        side_forces: tuple[float, float],
+        side_forces: WheelPair,
     ) -> DrivenJacobian:
         """Blocks (A, B columns, C rows, D diagonal) of d(velocities, wheels)/d(the same).
 
@@ -351,15 +342,12 @@ class VehicleModel(Registered, ABC):
         law (C = 0, D = -1/tau): the coupling is one-way, and B is left out of the W-method's
         matrix (docs/model.md, "Integration with a powertrain").
         """
-        omegas = (omega_left, omega_right)
         if not powertrain.any_saturated(commands, omegas, side_forces):
-            a_block = self.velocity_jacobian(vx, vy, yaw_rate, omega_left, omega_right)
+            a_block = self.velocity_jacobian(*velocity, *omegas)
             free = -1.0 / powertrain.time_constant
             return a_block, (_ZERO, _ZERO), (_ZERO, _ZERO), (free, free)
-        vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
-        jacobian, drive = self.contacts.drive_linearisation(
-            vx, vy, yaw_rate, omega_left, omega_right, side_forces
-        )
+        vx, vy, yaw_rate = self.constrained(*velocity)
+        jacobian, drive = self.contacts.drive_linearisation((vx, vy, yaw_rate), omegas, side_forces)
         a_block = self.acceleration_jacobian(jacobian, vx, vy, yaw_rate)
         left, right = drive.resultant_by_omega
         b_columns = (self.force_to_acceleration(left), self.force_to_acceleration(right))
@@ -376,13 +364,8 @@ class PlanarRigidBody(VehicleModel, name="full"):
 
     free_velocities = (0, 1, 2)
 
-    def __init__(
-        self,
-        params: ModelParameters,
-        tyre_law: TyreForceLaw,
-        powertrain: Powertrain | None = None,
-    ) -> None:
-        super().__init__(params, tyre_law, powertrain)
+    def derive(self, params: ModelParameters) -> None:
+        """The yaw inertia I."""
         self.inertia = params.yaw_inertia
 
     def acceleration(self, resultant: Vector3, vx: float, vy: float, yaw_rate: float) -> Vector3:
@@ -420,13 +403,8 @@ class OperativeConstraintModel(VehicleModel, name="reduced"):
 
     free_velocities = (0, 2)
 
-    def __init__(
-        self,
-        params: ModelParameters,
-        tyre_law: TyreForceLaw,
-        powertrain: Powertrain | None = None,
-    ) -> None:
-        super().__init__(params, tyre_law, powertrain)
+    def derive(self, params: ModelParameters) -> None:
+        """S and the yaw inertia about the constrained ICR axis, I + m S^2."""
         self.skid = params.reduced_model_skid
         self.inertia = params.yaw_inertia + params.mass * self.skid * self.skid
 
