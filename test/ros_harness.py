@@ -136,10 +136,10 @@ class Harness(Probe):
             publishers[topic].publish(Float64(data=float(value)))
         self._command_publishers = publishers
 
-    def drive(self, left: float, right: float, namespace: str = "", rate: float = 20.0) -> None:
-        """Publish the command at ``rate`` Hz from now on (as a controller would)."""
+    def drive(self, left: float, right: float, namespace: str = "", rate: float = 20.0) -> Any:
+        """Publish the command at ``rate`` Hz from now on (as a controller would); its timer."""
         self.command(left, right, namespace)
-        self.node.create_timer(1.0 / rate, lambda: self.command(left, right, namespace))
+        return self.node.create_timer(1.0 / rate, lambda: self.command(left, right, namespace))
 
     def spin_until(self, condition: Callable[[], bool], timeout: float = 20.0) -> bool:
         """Spin the executor until ``condition()`` holds (checked after every callback)."""

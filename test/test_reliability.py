@@ -136,17 +136,24 @@ def test_reset_returns_to_the_initial_pose_at_rest() -> None:
                 Parameter("initial_yaw", value=1.0),
             ]
         )
-        h.wait_for_messages("/odom", 1)
-        h.drive(rpm(60), rpm(120))
+        odometry = h.wait_for_messages("/odom", 1)
+        driver = h.drive(rpm(60), rpm(120))
         h.wait_for_sim_time(1.0)
-        assert h.received["/odom"][-1].pose.pose.position.x != pytest.approx(2.0, abs=0.05)
+        assert odometry[-1].pose.pose.position.x != pytest.approx(2.0, abs=0.05)
+        driver.cancel()  # the reset forgets the commands; none may follow it
         assert h.call(Trigger, "/skidsteer_sim/reset", Trigger.Request()).success
-        first = len(h.received["/odom"])
-        after = h.wait_for_messages("/odom", first + 1)[first]
-        assert after.pose.pose.position.x == pytest.approx(2.0, abs=0.02)
-        assert 2.0 * math.atan2(
-            after.pose.pose.orientation.z, after.pose.pose.orientation.w
-        ) == pytest.approx(1.0, abs=0.02)
+
+        def at_rest_at_the_initial_pose() -> bool:
+            pose, twist = odometry[-1].pose.pose, odometry[-1].twist.twist
+            yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
+            return (pose.position.x, pose.position.y, twist.linear.x) == (2.0, 0.0, 0.0) and (
+                yaw == pytest.approx(1.0, abs=1e-12)
+            )
+
+        assert h.spin_until(at_rest_at_the_initial_pose, 10.0), odometry[-1]
+        count = len(odometry)
+        h.wait_for_messages("/odom", count + 10)
+        assert at_rest_at_the_initial_pose()  # and it stays there: the commands are forgotten
 
 
 def read_bag(bag: Path) -> list[tuple[str, int, bytes]]:
