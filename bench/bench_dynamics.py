@@ -26,7 +26,15 @@ import numpy as np
 import numpy.typing as npt
 from scipy.integrate import solve_ivp
 
-from skidsteer_sim.model import CommandProfile, ModelParameters, State, rpm, simulate, vehicle_model
+from skidsteer_sim.model import (
+    CommandProfile,
+    ModelParameters,
+    State,
+    rpm,
+    simulate,
+    simulate_batch,
+    vehicle_model,
+)
 from skidsteer_sim.model.integrator import rosenbrock_substep
 from skidsteer_sim.model.vehicle import state_derivative
 
@@ -80,6 +88,14 @@ def run_scipy_per_tick(params: ModelParameters, method: str, rtol: float) -> Flo
 
 def run_ours(params: ModelParameters) -> FloatArray:
     run = simulate(CommandProfile.constant(DURATION, *WHEELS), vehicle_model(params), tick=TICK)
+    return np.vstack([run.x, run.y])
+
+
+def run_batch(params: ModelParameters) -> FloatArray:
+    """simulate_batch with 1 Hz output: the states every second, steps not tied to the tick."""
+    run = simulate_batch(
+        CommandProfile.constant(DURATION, *WHEELS), vehicle_model(params), output_interval=1.0
+    )
     return np.vstack([run.x, run.y])
 
 
@@ -230,9 +246,12 @@ def summary_rows(repeat: int = 3) -> list[tuple[str, float, str, str, float, str
     _rtol, _error, per_tick = tuned_scipy(params, reference, "LSODA", 1, run_scipy_per_tick)
     motor = dataclasses.replace(params, powertrain="motor")
     driven_time = median_time(partial(run_ours, motor), repeat)
+    batch_time = median_time(partial(run_batch, params), repeat)
+    batch_error = position_error(run_batch(params), reference[:, ::100])
     return [
         ("dynamics: one substep (Rosenbrock)", ours * 1e6, "us", "pure-Python RK4 step, same rhs", rk4 * 1e6, ""),
         (f"simulate 60 s, K=5 ({error * 1e3:.2f} mm): RTF", DURATION / simulate_time, "x", "solve_ivp LSODA, whole run, <= 1 mm", DURATION / lsoda, ">= 200x"),
         ("simulate 60 s, K=5: RTF", DURATION / simulate_time, "x", "solve_ivp LSODA restarted per tick", DURATION / per_tick, ""),
         ("simulate 60 s, K=5, motor powertrain: RTF", DURATION / driven_time, "x", "the same, ideal powertrain", DURATION / simulate_time, ">= 0.67 (<= 1.5x slower)"),
+        (f"simulate_batch 60 s, 1 Hz out ({batch_error * 1e3:.2f} mm): RTF", DURATION / batch_time, "x", "solve_ivp LSODA, whole run, <= 1 mm", DURATION / lsoda, ">= 0.5"),
     ]  # fmt: skip

@@ -12,10 +12,21 @@ from __future__ import annotations
 import argparse
 import re
 import statistics
+import subprocess
 import tempfile
+import threading
+import time
 from pathlib import Path
 
-from skidsteer_sim.testing import play_scenario
+import rclpy
+from nav_msgs.msg import Odometry
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+
+from skidsteer_sim.model import simulate
+from skidsteer_sim.runtime import load_scenario
+from skidsteer_sim.testing import next_domain_id, play_scenario
 
 CONFIG = Path(__file__).resolve().parent.parent / "config"
 SCENARIO = CONFIG / "scenarios" / "paper_left_turn.yaml"
@@ -27,7 +38,11 @@ TICKS = 2000
 def one_run(bag: Path | None, params_file: Path | None = None) -> float:
     """Real-time factor of one fast-mode run of the scenario (on a preset, if given)."""
     arguments = ("--params-file", str(params_file)) if params_file else ()
-    result = play_scenario(SCENARIO, bag=bag, arguments=arguments)
+    return _factor(play_scenario(SCENARIO, bag=bag, arguments=arguments))
+
+
+def _factor(result: subprocess.CompletedProcess[str]) -> float:
+    """The real-time factor the node logged at exit."""
     result.check_returncode()
     match = re.search(r"real-time factor ([0-9.]+)", result.stdout + result.stderr)
     if match is None:
@@ -37,12 +52,43 @@ def one_run(bag: Path | None, params_file: Path | None = None) -> float:
     return float(match.group(1))
 
 
+def one_watched_run(bag: Path | None) -> float:
+    """Real-time factor with one subscriber on odom (spun in a thread of this process)."""
+    domain_id = next_domain_id()
+    context = Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    executor = SingleThreadedExecutor(context=context)
+    node = Node("bench_odom_listener", context=context)
+    node.create_subscription(Odometry, "/odom", lambda _message: None, 100)
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    try:
+        result = play_scenario(SCENARIO, bag=bag, domain_id=domain_id)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        spinner.join(timeout=5.0)
+    return _factor(result)
+
+
+def simulate_factor() -> float:
+    """Real-time factor of the same scenario through simulate (no ROS), the physics alone."""
+    profile = load_scenario(SCENARIO).profile
+    started = time.perf_counter()
+    simulate(profile)
+    return SIMULATED / (time.perf_counter() - started)
+
+
 def measure(repeat: int) -> dict[str, list[float]]:
     factors: dict[str, list[float]] = {
         "without recording": [],
         "with recording (MCAP)": [],
         "with recording (sqlite3)": [],
         "Husky preset, no recording": [],
+        "recording, one odom subscriber": [],
+        "simulate (no ROS)": [],
     }
     with tempfile.TemporaryDirectory() as directory:
         for index in range(repeat):
@@ -50,6 +96,10 @@ def measure(repeat: int) -> dict[str, list[float]]:
             factors["with recording (MCAP)"].append(one_run(Path(directory) / f"mcap_{index}"))
             factors["with recording (sqlite3)"].append(one_run(Path(directory) / f"sqlite_{index}"))
             factors["Husky preset, no recording"].append(one_run(None, HUSKY))
+            factors["recording, one odom subscriber"].append(
+                one_watched_run(Path(directory) / f"watched_{index}")
+            )
+            factors["simulate (no ROS)"].append(simulate_factor())
     return factors
 
 
@@ -79,8 +129,11 @@ def summary_rows(repeat: int = 3) -> list[tuple[str, float, str, str, float, str
     """(figure, value, unit, baseline, baseline value, target) for `make bench`."""
     factors = measure(repeat)
     baseline = statistics.median(factors["without recording"])
+    physics = statistics.median(factors["simulate (no ROS)"])
     return [
         ("fast mode RTF, recording (MCAP)", statistics.median(factors["with recording (MCAP)"]), "x", "fast mode, no recording", baseline, ">= 25x"),
         ("fast mode RTF, recording (sqlite3)", statistics.median(factors["with recording (sqlite3)"]), "x", "fast mode, no recording", baseline, ""),
         ("fast mode RTF, Husky preset (motor)", statistics.median(factors["Husky preset, no recording"]), "x", "fast mode, paper robot (ideal)", baseline, ""),
+        ("fast mode RTF, recording, no subscriber", statistics.median(factors["with recording (MCAP)"]), "x", "simulate, same scenario", physics, ">= 0.5"),
+        ("fast mode RTF, recording, odom subscriber", statistics.median(factors["recording, one odom subscriber"]), "x", "simulate, same scenario", physics, ">= 0.3"),
     ]  # fmt: skip

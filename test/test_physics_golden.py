@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+
 from physics_golden import CASES, record
 
 GOLDEN = json.loads((Path(__file__).parent / "resources" / "physics_golden.json").read_text())

@@ -17,6 +17,7 @@ from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
+from bag_helpers import canonical_messages
 from ros_harness import harness
 from skidsteer_sim.model import rpm, simulate
 from skidsteer_sim.runtime import load_scenario
@@ -232,35 +233,15 @@ def _record_fast(bag: Path, scenario: str) -> None:
     assert result.returncode == 0, result.stderr
 
 
-def _canonical(bag: Path) -> list[tuple[str, int, bytes]]:
-    """Every message decoded and re-encoded by rosbags, which zeroes CDR padding.
-
-    The one wall-clock value, diagnostics' real_time_factor, is blanked.  rclpy's serializer
-    leaves alignment padding uninitialised (seen here: two bytes after a frame_id differ
-    between runs), so raw bytes can differ where no field does.
-    """
-    canonical = []
-    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
-        for connection, timestamp, raw in reader.messages():
-            message: Any = reader.deserialize(raw, connection.msgtype)
-            if connection.topic == "/diagnostics":
-                for value in message.status[0].values:
-                    if value.key == "real_time_factor":
-                        value.value = ""
-            data = bytes(TYPESTORE.serialize_cdr(message, connection.msgtype))
-            canonical.append((connection.topic, timestamp, data))
-    return canonical
-
-
 def test_same_scenario_twice_gives_bit_identical_odometry_and_bags(tmp_path: Path) -> None:
     first, second = tmp_path / "first", tmp_path / "second"
     _record_fast(first, "accelerate_brake")
     _record_fast(second, "accelerate_brake")
-    one = _canonical(first)
+    one = canonical_messages(first)
     # Ten topics of 801 ticks, 9 diagnostics, and both command inputs at each change: the
     # 200 ticks of the ramp, the cruise and the brake.
     assert len(one) == 10 * 801 + 9 + 2 * 202
-    assert one == _canonical(second)  # every field of every message, bit for bit
+    assert one == canonical_messages(second)  # every field of every message, bit for bit
     batch = simulate(load_scenario(SCENARIOS / "accelerate_brake.yaml").profile)
     recorded = odom_states(read_bag(first))
     assert [m.pose.pose.position.x for _t, m in recorded] == list(batch.x)

@@ -8,7 +8,8 @@ but the parameter-spec engine (a test enforces it).  The parts:
   (``full``, ``reduced``) and :class:`Powertrain` (``ideal``, ``motor``): the variants,
   chosen by name once, by :func:`vehicle_model`;
 - :class:`Integrator`: the L-stable Rosenbrock stepper, given a vehicle model;
-- :func:`simulate` and :func:`solve_steady_state`: batch runs and steady motion.
+- :func:`simulate` (tick by tick, as the node), :func:`simulate_batch` (outputs at a rate of
+  your choice, steps not tied to the tick) and :func:`solve_steady_state`.
 """
 
 from skidsteer_sim.model.commands import RAD_PER_S_PER_RPM, CommandProfile, Segment, rpm
@@ -31,7 +32,7 @@ from skidsteer_sim.model.steady_state import (
     solve_steady_state,
     stable_equilibria,
 )
-from skidsteer_sim.model.trajectory import Trajectory, simulate
+from skidsteer_sim.model.trajectory import Trajectory, simulate, simulate_batch
 from skidsteer_sim.model.tyre import (
     TYRE_FORCE_LAWS,
     FrictionCircleTyreLaw,
@@ -86,6 +87,7 @@ __all__ = [
     "observe",
     "rpm",
     "simulate",
+    "simulate_batch",
     "sliding_slip",
     "solve_steady_state",
     "stable_equilibria",

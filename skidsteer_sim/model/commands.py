@@ -81,6 +81,13 @@ class CommandProfile:
             start_right + fraction * (segment.omega_right - start_right),
         )
 
+    def held_until(self, time: float) -> float | None:
+        """When the commands in force at ``time`` next change (inf: never); None in a ramp."""
+        index = bisect.bisect_right(self._ends, time)
+        if index >= len(self.segments):
+            return math.inf
+        return None if self.segments[index].ramp else self._ends[index]
+
     def _end_speeds(self, index: int) -> tuple[float, float]:
         if index < 0:
             return self.initial

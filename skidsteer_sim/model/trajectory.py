@@ -97,6 +97,94 @@ def simulate(
             state, stats = stepper.step(state, commands, tick, vehicle)
             substeps.append(stats.substeps)
     substeps.append(0)
+    return _trajectory(rows, substeps)
+
+
+def simulate_batch(
+    profile: CommandProfile,
+    model: VehicleModel | None = None,
+    *,
+    output_interval: float | None = None,
+    tick: float = 0.01,
+    initial_state: State | None = None,
+    integrator: Integrator | None = None,
+) -> Trajectory:
+    """Run ``profile`` for its end state, with outputs only every ``output_interval`` s.
+
+    The commands are those the node would see (sampled at each ``tick``), but while they
+    stay constant the integrator is not stopped at every tick: one step spans the whole
+    stretch up to the next output or command change, and its substeps grow as far as
+    ``substep_tolerance`` allows (seconds, once the motion is settled).  Same method, same
+    accuracy control: where outputs coincide, the states agree with :func:`simulate` to the
+    tolerance.  Ramps are followed tick by tick, as the node does.  ``output_interval`` is
+    rounded to whole ticks; None gives the initial and the final state only.  With a
+    ``command_dead_time`` every tick is a step (the delay is counted in ticks).
+    """
+    if not (math.isfinite(tick) and tick > 0.0):
+        raise ValueError(f"tick = {tick!r} s is invalid: allowed is > 0")
+    if output_interval is not None and not (
+        math.isfinite(output_interval) and output_interval > 0.0
+    ):
+        raise ValueError(f"output_interval = {output_interval!r} s is invalid: allowed is > 0")
+    vehicle = model if model is not None else vehicle_model()
+    if vehicle.parameters.command_dead_time:
+        full = simulate(profile, vehicle, tick=tick, initial_state=initial_state,
+                        integrator=integrator)  # fmt: skip
+        return full if output_interval is None else _every(full, output_interval, tick)
+    stepper = integrator if integrator is not None else Integrator()
+    state = initial_state if initial_state is not None else State()
+    ticks = max(1, round(profile.duration / tick))
+    tick_ns = round(tick * 1e9)
+    every = ticks if output_interval is None else max(1, round(output_interval / tick))
+    first = profile.wheel_speeds_at(0.0)
+    rows = [_sample(0.0, state, first, vehicle) + first]
+    substeps: list[int] = []
+    done, work = 0, 0
+    while done < ticks:
+        time = done * tick_ns / 1e9
+        commands = profile.wheel_speeds_at(time)
+        change = profile.held_until(time)
+        next_output = min(ticks, (done // every + 1) * every)
+        if change is None:  # a ramp: tick by tick, as the node samples it
+            end = done + 1
+        else:
+            end = min(next_output, _first_tick_at(change, tick_ns, done))
+        state, stats = stepper.step(state, commands, (end - done) * tick_ns / 1e9, vehicle)
+        work += stats.substeps
+        done = end
+        if done == next_output:
+            now = done * tick_ns / 1e9
+            given = profile.wheel_speeds_at(now)
+            rows.append(_sample(now, state, given, vehicle) + given)
+            substeps.append(work)
+            work = 0
+    substeps.append(0)
+    return _trajectory(rows, substeps)
+
+
+def _first_tick_at(time: float, tick_ns: int, after: int) -> int:
+    """The first tick index whose time (as the node computes it) is at or past ``time``."""
+    if math.isinf(time):
+        return 2**62
+    index = max(after + 1, math.ceil(time * 1e9 / tick_ns))
+    while index - 1 > after and (index - 1) * tick_ns / 1e9 >= time:
+        index -= 1
+    while index * tick_ns / 1e9 < time:
+        index += 1
+    return index
+
+
+def _every(run: Trajectory, output_interval: float, tick: float) -> Trajectory:
+    """The rows of ``run`` every ``output_interval`` (whole ticks), and its last one."""
+    step = max(1, round(output_interval / tick))
+    rows = sorted({*range(0, len(run.time), step), len(run.time) - 1})
+    return Trajectory(**{
+        name: value[rows] for name, value in vars(run).items() if name != "substeps"
+    }, substeps=np.add.reduceat(run.substeps, rows))  # fmt: skip
+
+
+def _trajectory(rows: Sequence[Sequence[float]], substeps: list[int]) -> Trajectory:
+    """A Trajectory of sampled rows (see :func:`_sample`) and the substeps after each."""
     table = np.array(rows, dtype=float)
     names = (
         "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "omega_left", "omega_right",

@@ -59,6 +59,7 @@ if TYPE_CHECKING:
 
 NODE_NAME = "skidsteer_sim"
 SPIN_TIMEOUT = 0.1  # s: how long a stop request may wait for the executor
+SCENARIO_POLL_PERIOD = 0.1  # s of simulated time between executor polls of a fast scenario
 
 
 class SkidSteerSimNode(Node):
@@ -109,6 +110,23 @@ class SkidSteerSimNode(Node):
     def simulator(self) -> Simulator:
         """The simulator this node runs (for inspection in tests and tools)."""
         return self._simulator
+
+    @property
+    def fast_poll_ticks(self) -> int:
+        """Fast mode: ticks between executor polls.
+
+        Every tick while the node listens to command topics (a command must take effect on
+        the next tick); a scenario has no inputs but parameter and reset requests, which can
+        wait :data:`SCENARIO_POLL_PERIOD` of simulated time, and a poll costs as much as a tick.
+        """
+        if self._scenario is None:
+            return 1
+        return max(1, round(SCENARIO_POLL_PERIOD * self._node_params.update_rate))
+
+    @property
+    def published(self) -> dict[str, int]:
+        """Messages handed to DDS per topic (a topic nobody listens to is not published)."""
+        return dict(self._outputs.published)
 
     @property
     def fast_mode(self) -> bool:
@@ -365,11 +383,17 @@ def _spin(node: SkidSteerSimNode, executor: Executor, stop: threading.Event) -> 
     # collector from walking it every few hundred ticks, which showed as tick jitter.
     gc.collect()
     gc.freeze()
-    timeout = 0.0 if node.fast_mode else SPIN_TIMEOUT
+    if not node.fast_mode:
+        while not stop.is_set() and not node.finished and rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT)  # the timer runs the ticks
+        return
+    every = node.fast_poll_ticks
+    ticks = 0
     while not stop.is_set() and not node.finished and rclpy.ok():
-        executor.spin_once(timeout_sec=timeout)  # commands arrive between ticks
-        if node.fast_mode:
-            node.fast_tick()
+        if ticks % every == 0:
+            executor.spin_once(timeout_sec=0.0)  # commands and requests arrive between ticks
+        node.fast_tick()
+        ticks += 1
 
 
 def main(args: list[str] | None = None) -> int:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from functools import partial
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -40,9 +41,9 @@ def type_name(message_type: Any) -> str:
 class TickPublishers:
     """Publishers of odom, slips, skid, ICRs, joint_states, odom/wheel, /diagnostics (/clock).
 
-    Each message is serialised once; the same bytes go to DDS and, when ``record`` is set,
-    to the bag.  Frames, covariances and joint names come from the node's parameters
-    (:meth:`configure` on a change).
+    Each message is serialised once; the same bytes go to DDS (if it has a subscriber, or is
+    /diagnostics or /clock) and, when ``record`` is set, to the bag.  Frames, covariances and
+    joint names come from the node's parameters (:meth:`configure` on a change).
     """
 
     def __init__(self, node: Node, node_params: NodeParameters) -> None:
@@ -61,6 +62,7 @@ class TickPublishers:
         publishers = (self._odom, self._wheel_odom, self._joints, *self._slips, self._skid,
                       *self._icrs, self._diagnostics, self._clock)  # fmt: skip
         self._names = {publisher: publisher.topic_name for publisher in publishers if publisher}
+        self.published = dict.fromkeys(self._names.values(), 0)  # messages handed to DDS
         self.configure(node_params)
 
     def _create(self, message_type: Any, topic: str) -> Any:
@@ -88,10 +90,25 @@ class TickPublishers:
         """Absolute topic name -> message type of every publication (for the bag)."""
         return {name: type_name(publisher.msg_type) for publisher, name in self._names.items()}
 
-    def _publish(self, publisher: Any, data: bytes, stamp_ns: int) -> None:
-        publisher.publish(data)
+    def _emit(
+        self, publisher: Any, encode: Callable[[], bytes], stamp_ns: int, *, always: bool = False
+    ) -> None:
+        """Publish to DDS if someone listens (or ``always``), record if recording.
+
+        A topic nobody subscribes to is neither serialised nor published: rclpy's publish
+        costs more than the physics of a tick even with no subscriber.  The bag still gets
+        every message of every topic.
+        """
+        listened = always or publisher.get_subscription_count() > 0
+        if not listened and self.record is None:
+            return
+        data = encode()
+        name = self._names[publisher]
+        if listened:
+            publisher.publish(data)
+            self.published[name] += 1
         if self.record is not None:
-            self.record(self._names[publisher], stamp_ns, data)
+            self.record(name, stamp_ns, data)
 
     def _odometry(
         self, stamp_ns: int, pose: tuple[float, float, float], twist: tuple[float, float, float]
@@ -105,28 +122,37 @@ class TickPublishers:
         return self._odom_encoder.encode(*divmod(stamp_ns, NS_PER_S), values)
 
     def publish_tick(self, stamp_ns: int, simulator: Simulator, seen: Observables) -> None:
-        """Publish odom, slips, skid, the ICRs, the wheels (and /clock) at simulated time."""
+        """Odom, slips, skid, the ICRs, the wheels (and /clock, always) at simulated time."""
         sec, nanosec = divmod(stamp_ns, NS_PER_S)
         if self._clock is not None:
-            self._publish(self._clock, cdr.clock(sec, nanosec), stamp_ns)
+            self._emit(self._clock, lambda: cdr.clock(sec, nanosec), stamp_ns, always=True)
         state = simulator.state
-        odom = self._odometry(
+        self._emit(self._odom, lambda: self._odometry(
             stamp_ns, (state.x, state.y, state.yaw), (state.vx, state.vy, state.yaw_rate)
-        )
-        self._publish(self._odom, odom, stamp_ns)
+        ), stamp_ns)  # fmt: skip
         left_slip, right_slip = self._slips
-        self._publish(left_slip, cdr.float64(seen.slip_left), stamp_ns)
-        self._publish(right_slip, cdr.float64(seen.slip_right), stamp_ns)
-        self._publish(self._skid, cdr.float64(seen.skid), stamp_ns)
+        self._emit(left_slip, lambda: cdr.float64(seen.slip_left), stamp_ns)
+        self._emit(right_slip, lambda: cdr.float64(seen.slip_right), stamp_ns)
+        self._emit(self._skid, lambda: cdr.float64(seen.skid), stamp_ns)
         for publisher, icr_y in zip(
             self._icrs, (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y), strict=True
         ):
-            point = self._icr_encoder.encode(sec, nanosec, (seen.skid, icr_y, 0.0))
-            self._publish(publisher, point, stamp_ns)
-        self._publish_wheels(stamp_ns, simulator)
+            self._emit(
+                publisher, partial(self._icr, sec, nanosec, (seen.skid, icr_y, 0.0)), stamp_ns
+            )
+        self._emit(self._joints, lambda: self._joint_state(stamp_ns, simulator), stamp_ns)
+        odometry = simulator.wheel_odometry
+        self._emit(self._wheel_odom, lambda: self._odometry(
+            stamp_ns, (odometry.x, odometry.y, odometry.yaw),
+            (odometry.linear, 0.0, odometry.angular),
+        ), stamp_ns)  # fmt: skip
 
-    def _publish_wheels(self, stamp_ns: int, simulator: Simulator) -> None:
-        """joint_states (angle, speed, torque F_i r of wheels 1-4) and encoder odom/wheel.
+    def _icr(self, sec: int, nanosec: int, point: tuple[float, float, float]) -> bytes:
+        """An ICR as a PointStamped in the base frame."""
+        return self._icr_encoder.encode(sec, nanosec, point)
+
+    def _joint_state(self, stamp_ns: int, simulator: Simulator) -> bytes:
+        """joint_states: angle, speed and torque F_i r of wheels 1-4.
 
         The speeds are the wheels' own (what encoders measure), not the commands.
         """
@@ -134,18 +160,12 @@ class TickPublishers:
         radius = simulator.parameters.wheel_radius
         left_angle, right_angle = simulator.wheel_angles
         left_speed, right_speed = simulator.wheel_speeds()
-        joints = self._joint_encoder.encode(
+        return self._joint_encoder.encode(
             *divmod(stamp_ns, NS_PER_S),
             (left_angle, left_angle, right_angle, right_angle),
             (left_speed, left_speed, right_speed, right_speed),
             [force * radius for force in forces.longitudinal],
         )
-        self._publish(self._joints, joints, stamp_ns)
-        encoder = simulator.wheel_odometry
-        wheel = self._odometry(
-            stamp_ns, (encoder.x, encoder.y, encoder.yaw), (encoder.linear, 0.0, encoder.angular)
-        )
-        self._publish(self._wheel_odom, wheel, stamp_ns)
 
     def publish_diagnostics(self, stamp_ns: int, health: Health) -> None:
         """/diagnostics: one status named after the node."""
@@ -158,4 +178,4 @@ class TickPublishers:
         )
         array = DiagnosticArray(status=[status])
         array.header.stamp.sec, array.header.stamp.nanosec = divmod(stamp_ns, NS_PER_S)
-        self._publish(self._diagnostics, serialize_message(array), stamp_ns)
+        self._emit(self._diagnostics, lambda: serialize_message(array), stamp_ns, always=True)
