@@ -98,9 +98,10 @@ def test_equal_speeds_drive_a_straight_line() -> None:
         h.drive(rpm(90), rpm(90))
         last = h.wait_for_sim_time(0.4)
         assert last.pose.pose.position.x > 0.1
-        # The first left and right commands may land one tick apart (two topics): a hair
-        # of turn, after which both sides are equal and the yaw rate is zero.
-        assert abs(last.pose.pose.position.y) < 5e-3 and abs(yaw_of(last)) < 5e-3
+        # The first left and right commands may land one tick apart (two topics): under the
+        # bounded tyre law one side alone pivots the robot for that tick (up to ~0.015 rad at
+        # 100 Hz); after that both sides are equal and the yaw rate is zero.
+        assert abs(last.pose.pose.position.y) < 0.01 and abs(yaw_of(last)) < 0.02
         assert last.twist.twist.angular.z == pytest.approx(0.0, abs=1e-6)
         assert abs(h.received["/slip/left"][-1].data) < 1e-6
         assert h.received["/icr/body"][-1].point.y > 100.0  # far away, finite
