@@ -79,9 +79,10 @@ def test_fixture_with_namespace_and_parameters(
     assert skidsteer_sim.topic("odom") == "/robot1/odom"
     odometry = drive_and_collect(ros_context, skidsteer_sim, rpm(90), rpm(90), 0.5)
     assert odometry[-1].header.frame_id == "map"
-    # Per-side topics: the first left and right commands may land one tick (20 ms) apart,
-    # and under the bounded tyre law one side alone pivots the robot freely for that tick
-    # (up to ~0.03 rad, ~1 cm sideways after 0.3 m); after that both sides are equal.
+    # Per-side topics: the first left and right commands may land a tick or two (20 ms each)
+    # apart, and under the bounded tyre law one side alone pivots the robot freely meanwhile
+    # (one tick: 0.013 rad, 4 mm sideways after 0.5 s; the paper's law: 0.003 rad);
+    # after that both sides are equal.
     assert odometry[-1].pose.pose.position.x > 0.1
     assert abs(odometry[-1].pose.pose.position.y) < 0.02
 

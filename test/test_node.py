@@ -99,8 +99,8 @@ def test_equal_speeds_drive_a_straight_line() -> None:
         last = h.wait_for_sim_time(0.4)
         assert last.pose.pose.position.x > 0.1
         # The first left and right commands may land one tick apart (two topics): under the
-        # bounded tyre law one side alone pivots the robot for that tick (up to ~0.015 rad at
-        # 100 Hz); after that both sides are equal and the yaw rate is zero.
+        # bounded tyre law one side alone pivots the robot for that tick (0.006 rad at 100 Hz);
+        # after that both sides are equal and the yaw rate is zero.
         assert abs(last.pose.pose.position.y) < 0.01 and abs(yaw_of(last)) < 0.02
         assert last.twist.twist.angular.z == pytest.approx(0.0, abs=1e-6)
         assert abs(h.received["/slip/left"][-1].data) < 1e-6
