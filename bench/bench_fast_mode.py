@@ -53,13 +53,17 @@ def _factor(result: subprocess.CompletedProcess[str]) -> float:
 
 
 def one_watched_run(bag: Path | None) -> float:
-    """Real-time factor with one subscriber on odom (spun in a thread of this process)."""
+    """Real-time factor with one subscriber on odom (spun in a thread of this process).
+
+    On two cores the node, the bag writer and this subscriber share the machine.
+    """
     domain_id = next_domain_id()
     context = Context()
     rclpy.init(context=context, domain_id=domain_id)
     executor = SingleThreadedExecutor(context=context)
     node = Node("bench_odom_listener", context=context)
-    node.create_subscription(Odometry, "/odom", lambda _message: None, 100)
+    # raw: it takes the bytes as they come (as a logger or relay does), no Python objects.
+    node.create_subscription(Odometry, "/odom", lambda _message: None, 100, raw=True)
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()

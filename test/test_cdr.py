@@ -8,7 +8,7 @@ import pytest
 from rclpy.serialization import deserialize_message
 from rosbags.typesys import Stores, get_typestore
 
-from skidsteer_sim.ros import cdr
+from skidsteer_sim import cdr
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 

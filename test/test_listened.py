@@ -7,9 +7,11 @@ from typing import Any
 
 import pytest
 from nav_msgs.msg import Odometry
+from rclpy.parameter import Parameter
+from rosbags.highlevel import AnyReader
 from std_msgs.msg import Float64
 
-from bag_helpers import canonical_messages
+from bag_helpers import TYPESTORE, canonical_messages
 from ros_harness import harness, probe, stamp_ns
 from skidsteer_sim.testing import play_scenario
 
@@ -70,3 +72,16 @@ def test_the_bag_is_the_same_with_and_without_subscribers(
         assert play_scenario(scenario, bag=watched, domain_id=ros_domain_id).returncode == 0
         watcher.executor.spin_once(timeout_sec=0.5)
     assert canonical_messages(alone) == canonical_messages(watched)
+
+
+def test_what_is_published_is_byte_for_byte_what_is_recorded(tmp_path: Path) -> None:
+    bag = tmp_path / "both"
+    published: list[bytes] = []
+    with harness() as h:
+        h.node.create_subscription(Odometry, "/odom", published.append, 1000, raw=True)
+        h.add_simulator(parameter_overrides=[Parameter("bag_path", value=str(bag))])
+        assert h.spin_until(lambda: len(published) > 50)
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        odometry = [connection for connection in reader.connections if connection.topic == "/odom"]
+        recorded = [bytes(raw) for _c, _t, raw in reader.messages(connections=odometry)]
+    assert published[10:40] == recorded[recorded.index(published[10]) :][:30]

@@ -16,7 +16,7 @@ import atexit
 import contextlib
 import multiprocessing
 import signal
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from pathlib import Path
@@ -24,7 +24,15 @@ from pathlib import Path
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
+from skidsteer_sim import cdr
 from skidsteer_sim.errors import InputError
+from skidsteer_sim.tick_messages import (
+    NS_PER_S,
+    TICK_TOPICS,
+    TickEncoder,
+    TickFrames,
+    TickSample,
+)
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 PARAMETERS_KEY = "skidsteer_sim.parameters"  # custom_data: the run's parameters as YAML
@@ -159,7 +167,31 @@ def flush_storage(writer: Writer, path: Path) -> None:
             handle.commit()
 
 
-_BATCH = 64  # messages per hand-over to the writer process
+_BATCH = 64  # entries (messages or whole ticks) per hand-over to the writer process
+_TICK, _CONFIGURE = -1, -2  # batch entries that are not one message of a topic
+
+
+class _TickWriter:
+    """In the writer process: the per-tick messages of each tick record, encoded and written."""
+
+    def __init__(self, recorder: BagRecorder) -> None:
+        self._recorder = recorder
+        self._encoders: list[tuple[str, Callable[[TickSample], bytes]]] = []
+        self._clock = ""
+
+    def configure(self, frames: TickFrames, topics: dict[str, str], clock: str) -> None:
+        """New frames or joint names: encoders from now on (absolute topic names)."""
+        encoders = TickEncoder(frames).encoders()
+        self._encoders = [(topics[name], encoders[name]) for name in TICK_TOPICS]
+        self._clock = clock
+
+    def write(self, sample: TickSample) -> None:
+        """/clock (if any) and every per-tick topic, in the order the node publishes them."""
+        stamp_ns, recorder = sample.stamp_ns, self._recorder
+        if self._clock:
+            recorder.write(self._clock, stamp_ns, cdr.clock(*divmod(stamp_ns, NS_PER_S)))
+        for topic, encode in self._encoders:
+            recorder.write(topic, stamp_ns, encode(sample))
 
 
 def _serve(connection: Connection, spec: BagSpec) -> None:
@@ -177,6 +209,7 @@ def _serve(connection: Connection, spec: BagSpec) -> None:
         connection.send(("error", str(error)))
         return
     connection.send(("ok", ""))
+    ticks = _TickWriter(recorder)
     try:
         while True:
             try:
@@ -185,8 +218,13 @@ def _serve(connection: Connection, spec: BagSpec) -> None:
                 break
             if batch is None:
                 break
-            for topic_index, stamp_ns, data in batch:
-                recorder.write(names[topic_index], stamp_ns, data)
+            for topic_index, stamp_ns, payload in batch:
+                if topic_index == _TICK:
+                    ticks.write(payload)
+                elif topic_index == _CONFIGURE:
+                    ticks.configure(*payload)
+                else:
+                    recorder.write(names[topic_index], stamp_ns, payload)
     finally:
         info = recorder.close()
         with contextlib.suppress(OSError):
@@ -223,7 +261,7 @@ class BagWriterProcess:
             self._process.join()
             raise RecordingError(message)
         self._index = {topic: index for index, topic in enumerate(spec.topics)}
-        self._batch: list[tuple[int, int, bytes]] = []
+        self._batch: list[tuple[int, int, object]] = []
         self._info: BagInfo | None = None
         # If the interpreter exits without close() (an exception in the node), end the pipe
         # first: the writer then closes the bag, and multiprocessing's own exit handler,
@@ -236,7 +274,18 @@ class BagWriterProcess:
 
     def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
         """Queue one serialised message of ``topic`` logged at ``stamp_ns``."""
-        self._batch.append((self._index[topic], stamp_ns, data))
+        self._queue((self._index[topic], stamp_ns, data))
+
+    def write_tick(self, sample: TickSample) -> None:
+        """Queue a tick: the writer encodes its messages (the node only hands over numbers)."""
+        self._queue((_TICK, sample.stamp_ns, sample))
+
+    def configure_ticks(self, frames: TickFrames, topics: dict[str, str], clock: str) -> None:
+        """The frames, the absolute per-tick topic names, /clock's name ('' for none)."""
+        self._queue((_CONFIGURE, 0, (frames, topics, clock)))
+
+    def _queue(self, entry: tuple[int, int, object]) -> None:
+        self._batch.append(entry)
         if len(self._batch) >= _BATCH:
             self._connection.send(self._batch)
             self._batch = []

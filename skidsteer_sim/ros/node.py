@@ -59,7 +59,7 @@ if TYPE_CHECKING:
 
 NODE_NAME = "skidsteer_sim"
 SPIN_TIMEOUT = 0.1  # s: how long a stop request may wait for the executor
-SCENARIO_POLL_PERIOD = 0.1  # s of simulated time between executor polls of a fast scenario
+SCENARIO_POLL_PERIOD = 0.2  # s of simulated time between executor polls of a fast scenario
 
 
 class SkidSteerSimNode(Node):
@@ -98,7 +98,7 @@ class SkidSteerSimNode(Node):
         self._outputs = TickPublishers(self, node_params)
         self._recorder = self._open_bag() if node_params.bag_path else None
         if self._recorder is not None:
-            self._outputs.record = self._recorder.write
+            self._outputs.start_recording(self._recorder)
         self._tick_timer = (
             None if node_params.fast_mode else self.create_timer(1.0 / rate, self._on_tick)
         )

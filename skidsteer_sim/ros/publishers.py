@@ -1,11 +1,8 @@
-"""The node's per-tick output: the contract topics, as CDR bytes, published and recorded."""
+"""The node's per-tick output: the contract topics, published to whoever listens, recorded whole."""
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Sequence
-from functools import partial
-from typing import Any
+from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped
@@ -17,19 +14,28 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from skidsteer_sim import cdr
 from skidsteer_sim.model import Observables
-from skidsteer_sim.ros import cdr
-from skidsteer_sim.runtime import NS_PER_S, SIDES, Health, NodeParameters, Simulator
+from skidsteer_sim.runtime import NS_PER_S, Health, NodeParameters, Simulator
+from skidsteer_sim.tick_messages import TICK_TOPICS, TickEncoder, TickFrames, TickSample, covariance
 
-RecordSink = Callable[[str, int, bytes], None]  # topic, stamp (ns), serialised message
+TICK_TYPES = {"odom": Odometry, "slip/left": Float64, "slip/right": Float64, "skid": Float64,
+              "icr/left": PointStamped, "icr/right": PointStamped, "icr/body": PointStamped,
+              "joint_states": JointState, "odom/wheel": Odometry}  # fmt: skip
+_NO_EFFORT = (0.0, 0.0, 0.0, 0.0)
 
 
-def covariance(diagonal: Sequence[float]) -> list[float]:
-    """Row-major 6x6 covariance with ``diagonal`` (as diff_drive_controller fills it)."""
-    matrix = [0.0] * 36
-    for index, value in enumerate(diagonal):
-        matrix[7 * index] = value
-    return matrix
+class TickRecorder(Protocol):
+    """Where the run is recorded (the bag writer process)."""
+
+    def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
+        """One serialised message of ``topic``."""
+
+    def write_tick(self, sample: TickSample) -> None:
+        """Every per-tick message of one tick (the recorder encodes them)."""
+
+    def configure_ticks(self, frames: TickFrames, topics: dict[str, str], clock: str) -> None:
+        """The frames, the absolute per-tick topic names, and /clock's name ('' for none)."""
 
 
 def type_name(message_type: Any) -> str:
@@ -38,30 +44,44 @@ def type_name(message_type: Any) -> str:
     return f"{module[0]}/msg/{message_type.__name__}"
 
 
+def tick_frames(node_params: NodeParameters) -> TickFrames:
+    """The fixed parts of the per-tick messages from the node's parameters."""
+    return TickFrames(
+        odom_frame_id=node_params.odom_frame_id,
+        base_frame_id=node_params.base_frame_id,
+        joint_names=node_params.wheel_joint_names,
+        pose_covariance=covariance(node_params.pose_covariance_diagonal),
+        twist_covariance=covariance(node_params.twist_covariance_diagonal),
+    )
+
+
 class TickPublishers:
     """Publishers of odom, slips, skid, ICRs, joint_states, odom/wheel, /diagnostics (/clock).
 
-    Each message is serialised once; the same bytes go to DDS (if it has a subscriber, or is
-    /diagnostics or /clock) and, when ``record`` is set, to the bag.  Frames, covariances and
-    joint names come from the node's parameters (:meth:`configure` on a change).
+    Each tick becomes one :class:`TickSample`.  A per-tick topic is encoded and published only
+    while it has a subscriber (rclpy's publish costs more than the physics of a tick even with
+    nobody listening; checked every tick in real time, every 10 in fast mode); /clock (fast
+    mode) and /diagnostics always are.  With a ``recorder`` the sample goes to it whole, and
+    it encodes every topic with the same :class:`TickEncoder`, so the bag holds every
+    message, byte for byte what would have been published.  Frames, covariances and joint
+    names come from the node's parameters (:meth:`configure` on a change).
     """
 
     def __init__(self, node: Node, node_params: NodeParameters) -> None:
-        self.record: RecordSink | None = None
+        self.recorder: TickRecorder | None = None
         self._node = node
-        self._odom = self._create(Odometry, "odom")
-        self._slips = [self._create(Float64, f"slip/{side}") for side in SIDES]
-        self._skid = self._create(Float64, "skid")
-        self._icrs = [
-            self._create(PointStamped, f"icr/{name}") for name in ("left", "right", "body")
-        ]
+        # Fast mode checks for subscribers every 10 ticks: under a millisecond of wall time,
+        # far below DDS discovery; in real time every tick.
+        self._recount_every = 10 if node_params.fast_mode else 1
+        self._until_recount = 0
+        self._listened: list[tuple[str, Any]] = []
+        self._ticks = [(name, self._create(TICK_TYPES[name], name)) for name in TICK_TOPICS]
         self._diagnostics = self._create(DiagnosticArray, "/diagnostics")
-        self._wheel_odom = self._create(Odometry, "odom/wheel")
-        self._joints = self._create(JointState, "joint_states")
         self._clock = self._create(Clock, "/clock") if node_params.fast_mode else None
-        publishers = (self._odom, self._wheel_odom, self._joints, *self._slips, self._skid,
-                      *self._icrs, self._diagnostics, self._clock)  # fmt: skip
-        self._names = {publisher: publisher.topic_name for publisher in publishers if publisher}
+        publishers = [*(publisher for _name, publisher in self._ticks), self._diagnostics]
+        if self._clock is not None:
+            publishers.append(self._clock)
+        self._names = {publisher: publisher.topic_name for publisher in publishers}
         self.published = dict.fromkeys(self._names.values(), 0)  # messages handed to DDS
         self.configure(node_params)
 
@@ -78,97 +98,75 @@ class TickPublishers:
 
     def configure(self, node_params: NodeParameters) -> None:
         """Encoders for the frames and joint names, covariances (at start, on a change)."""
-        self._odom_encoder = cdr.OdometryEncoder(
-            node_params.odom_frame_id, node_params.base_frame_id
-        )
-        self._icr_encoder = cdr.PointStampedEncoder(node_params.base_frame_id)
-        self._joint_encoder = cdr.JointStateEncoder("", node_params.wheel_joint_names)
-        self._pose_covariance = covariance(node_params.pose_covariance_diagonal)
-        self._twist_covariance = covariance(node_params.twist_covariance_diagonal)
+        self._frames = tick_frames(node_params)
+        self._encoders = TickEncoder(self._frames).encoders()
+        if self.recorder is not None:
+            self.start_recording(self.recorder)
+
+    def start_recording(self, recorder: TickRecorder) -> None:
+        """Record every tick to ``recorder`` from now on."""
+        self.recorder = recorder
+        topics = {name: self._names[publisher] for name, publisher in self._ticks}
+        clock = self._names[self._clock] if self._clock is not None else ""
+        recorder.configure_ticks(self._frames, topics, clock)
 
     def topic_types(self) -> dict[str, str]:
         """Absolute topic name -> message type of every publication (for the bag)."""
         return {name: type_name(publisher.msg_type) for publisher, name in self._names.items()}
 
-    def _emit(
-        self, publisher: Any, encode: Callable[[], bytes], stamp_ns: int, *, always: bool = False
-    ) -> None:
-        """Publish to DDS if someone listens (or ``always``), record if recording.
+    def _subscribed(self) -> list[tuple[str, Any]]:
+        """The per-tick topics that have a subscriber (recounted every few ticks)."""
+        self._until_recount -= 1
+        if self._until_recount <= 0:
+            self._until_recount = self._recount_every
+            self._listened = [(name, publisher) for name, publisher in self._ticks
+                              if publisher.get_subscription_count() > 0]  # fmt: skip
+        return self._listened
 
-        A topic nobody subscribes to is neither serialised nor published: rclpy's publish
-        costs more than the physics of a tick even with no subscriber.  The bag still gets
-        every message of every topic.
-        """
-        listened = always or publisher.get_subscription_count() > 0
-        if not listened and self.record is None:
-            return
-        data = encode()
-        name = self._names[publisher]
-        if listened:
-            publisher.publish(data)
-            self.published[name] += 1
-        if self.record is not None:
-            self.record(name, stamp_ns, data)
-
-    def _odometry(
-        self, stamp_ns: int, pose: tuple[float, float, float], twist: tuple[float, float, float]
-    ) -> bytes:
-        """An Odometry (x, y, yaw; vx, vy, yaw rate) with the configured frames and covariances."""
-        x, y, yaw = pose
-        values = (
-            x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw), *self._pose_covariance,
-            twist[0], twist[1], 0.0, 0.0, 0.0, twist[2], *self._twist_covariance,
-        )  # fmt: skip
-        return self._odom_encoder.encode(*divmod(stamp_ns, NS_PER_S), values)
+    def _publish(self, publisher: Any, data: bytes) -> None:
+        publisher.publish(data)
+        self.published[self._names[publisher]] += 1
 
     def publish_tick(self, stamp_ns: int, simulator: Simulator, seen: Observables) -> None:
-        """Odom, slips, skid, the ICRs, the wheels (and /clock, always) at simulated time."""
-        sec, nanosec = divmod(stamp_ns, NS_PER_S)
+        """The tick at simulated time ``stamp_ns``: to the subscribers, and to the bag."""
         if self._clock is not None:
-            self._emit(self._clock, lambda: cdr.clock(sec, nanosec), stamp_ns, always=True)
-        state = simulator.state
-        self._emit(self._odom, lambda: self._odometry(
-            stamp_ns, (state.x, state.y, state.yaw), (state.vx, state.vy, state.yaw_rate)
-        ), stamp_ns)  # fmt: skip
-        left_slip, right_slip = self._slips
-        self._emit(left_slip, lambda: cdr.float64(seen.slip_left), stamp_ns)
-        self._emit(right_slip, lambda: cdr.float64(seen.slip_right), stamp_ns)
-        self._emit(self._skid, lambda: cdr.float64(seen.skid), stamp_ns)
-        for publisher, icr_y in zip(
-            self._icrs, (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y), strict=True
-        ):
-            self._emit(
-                publisher, partial(self._icr, sec, nanosec, (seen.skid, icr_y, 0.0)), stamp_ns
-            )
-        self._emit(self._joints, lambda: self._joint_state(stamp_ns, simulator), stamp_ns)
-        odometry = simulator.wheel_odometry
-        self._emit(self._wheel_odom, lambda: self._odometry(
-            stamp_ns, (odometry.x, odometry.y, odometry.yaw),
-            (odometry.linear, 0.0, odometry.angular),
-        ), stamp_ns)  # fmt: skip
-
-    def _icr(self, sec: int, nanosec: int, point: tuple[float, float, float]) -> bytes:
-        """An ICR as a PointStamped in the base frame."""
-        return self._icr_encoder.encode(sec, nanosec, point)
-
-    def _joint_state(self, stamp_ns: int, simulator: Simulator) -> bytes:
-        """joint_states: angle, speed and torque F_i r of wheels 1-4.
-
-        The speeds are the wheels' own (what encoders measure), not the commands.
-        """
-        forces = simulator.wheel_forces()
-        radius = simulator.parameters.wheel_radius
-        left_angle, right_angle = simulator.wheel_angles
-        left_speed, right_speed = simulator.wheel_speeds()
-        return self._joint_encoder.encode(
-            *divmod(stamp_ns, NS_PER_S),
-            (left_angle, left_angle, right_angle, right_angle),
-            (left_speed, left_speed, right_speed, right_speed),
-            [force * radius for force in forces.longitudinal],
+            self._publish(self._clock, cdr.clock(*divmod(stamp_ns, NS_PER_S)))
+        listened = self._subscribed()
+        recorder = self.recorder
+        if not listened and recorder is None:
+            return
+        efforts = _NO_EFFORT
+        if recorder is not None or any(name == "joint_states" for name, _ in listened):
+            radius = simulator.parameters.wheel_radius
+            f1, f2, f3, f4 = simulator.wheel_forces().longitudinal
+            efforts = (f1 * radius, f2 * radius, f3 * radius, f4 * radius)
+        state, odometry = simulator.state, simulator.wheel_odometry
+        sample = TickSample(
+            stamp_ns=stamp_ns,
+            pose=(state.x, state.y, state.yaw),
+            twist=(state.vx, state.vy, state.yaw_rate),
+            slips=(seen.slip_left, seen.slip_right),
+            skid=seen.skid,
+            icr_y=(seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),
+            wheel_angles=simulator.wheel_angles,
+            wheel_speeds=simulator.wheel_speeds(),
+            efforts=efforts,
+            wheel_odometry=(
+                odometry.x,
+                odometry.y,
+                odometry.yaw,
+                odometry.linear,
+                odometry.angular,
+            ),
         )
+        encoders = self._encoders
+        for name, publisher in listened:
+            self._publish(publisher, encoders[name](sample))
+        if recorder is not None:
+            recorder.write_tick(sample)
 
     def publish_diagnostics(self, stamp_ns: int, health: Health) -> None:
-        """/diagnostics: one status named after the node."""
+        """/diagnostics: one status named after the node (always published and recorded)."""
         status = DiagnosticStatus(
             level=bytes([health.level.value]),
             name=f"{self._node.get_name()}: simulation",
@@ -178,4 +176,7 @@ class TickPublishers:
         )
         array = DiagnosticArray(status=[status])
         array.header.stamp.sec, array.header.stamp.nanosec = divmod(stamp_ns, NS_PER_S)
-        self._emit(self._diagnostics, lambda: serialize_message(array), stamp_ns, always=True)
+        data = serialize_message(array)
+        self._publish(self._diagnostics, data)
+        if self.recorder is not None:
+            self.recorder.write(self._names[self._diagnostics], stamp_ns, data)

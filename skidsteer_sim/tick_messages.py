@@ -1,0 +1,109 @@
+"""The per-tick messages of the contract as CDR, from one record of a tick's numbers.
+
+The node publishes (only what someone listens to) and the bag writer process records
+(everything) from the same :class:`TickSample` with the same :class:`TickEncoder`, so the
+bytes on DDS and in the bag are the same, and recording costs the node one record per tick
+instead of ten encoded messages.  Standard library only (``skidsteer_sim.cdr``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from skidsteer_sim import cdr
+
+NS_PER_S = 1_000_000_000
+# The per-tick topics, in the order they are published and recorded (relative names).
+TICK_TOPICS = ("odom", "slip/left", "slip/right", "skid", "icr/left", "icr/right", "icr/body",
+               "joint_states", "odom/wheel")  # fmt: skip
+
+
+class TickSample(NamedTuple):
+    """What one tick publishes, as numbers (SI units, body frame, wheels 1-4)."""
+
+    stamp_ns: int
+    pose: tuple[float, float, float]  # x, y, yaw in the odom frame
+    twist: tuple[float, float, float]  # vx, vy, yaw rate in the base frame
+    slips: tuple[float, float]
+    skid: float
+    icr_y: tuple[float, float, float]  # left, right, body
+    wheel_angles: tuple[float, float]  # left, right
+    wheel_speeds: tuple[float, float]  # left, right: what encoders measure
+    efforts: tuple[float, float, float, float]  # F_i r of wheels 1-4
+    wheel_odometry: tuple[float, float, float, float, float]  # x, y, yaw, linear, angular
+
+
+@dataclass(frozen=True)
+class TickFrames:
+    """The fixed parts of the per-tick messages (from the node's parameters)."""
+
+    odom_frame_id: str
+    base_frame_id: str
+    joint_names: tuple[str, ...]
+    pose_covariance: tuple[float, ...]  # 6x6, row-major
+    twist_covariance: tuple[float, ...]
+
+
+def covariance(diagonal: Sequence[float]) -> tuple[float, ...]:
+    """Row-major 6x6 covariance with ``diagonal`` (as diff_drive_controller fills it)."""
+    matrix = [0.0] * 36
+    for index, value in enumerate(diagonal):
+        matrix[7 * index] = value
+    return tuple(matrix)
+
+
+class TickEncoder:
+    """Encodes the per-tick topics of a :class:`TickSample` (one method per message shape)."""
+
+    def __init__(self, frames: TickFrames) -> None:
+        self.frames = frames
+        self._odometry_encoder = cdr.OdometryEncoder(frames.odom_frame_id, frames.base_frame_id)
+        self._point_encoder = cdr.PointStampedEncoder(frames.base_frame_id)
+        self._joint_encoder = cdr.JointStateEncoder("", frames.joint_names)
+
+    def odometry(
+        self, stamp_ns: int, pose: tuple[float, float, float], twist: tuple[float, float, float]
+    ) -> bytes:
+        """An Odometry (x, y, yaw; vx, vy, yaw rate) with the frames and covariances."""
+        x, y, yaw = pose
+        values = (
+            x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw),
+            *self.frames.pose_covariance, twist[0], twist[1], 0.0, 0.0, 0.0, twist[2],
+            *self.frames.twist_covariance,
+        )  # fmt: skip
+        return self._odometry_encoder.encode(*divmod(stamp_ns, NS_PER_S), values)
+
+    def encoders(self) -> dict[str, Callable[[TickSample], bytes]]:
+        """Relative topic name -> the function that encodes it, in :data:`TICK_TOPICS` order."""
+        return {
+            "odom": self._odom,
+            "slip/left": lambda sample: cdr.float64(sample.slips[0]),
+            "slip/right": lambda sample: cdr.float64(sample.slips[1]),
+            "skid": lambda sample: cdr.float64(sample.skid),
+            "icr/left": lambda sample: self._icr(sample, 0),
+            "icr/right": lambda sample: self._icr(sample, 1),
+            "icr/body": lambda sample: self._icr(sample, 2),
+            "joint_states": self._joint_states,
+            "odom/wheel": self._wheel_odometry,
+        }
+
+    def _odom(self, sample: TickSample) -> bytes:
+        return self.odometry(sample.stamp_ns, sample.pose, sample.twist)
+
+    def _icr(self, sample: TickSample, which: int) -> bytes:
+        point = (sample.skid, sample.icr_y[which], 0.0)
+        return self._point_encoder.encode(*divmod(sample.stamp_ns, NS_PER_S), point)
+
+    def _joint_states(self, sample: TickSample) -> bytes:
+        (left_angle, right_angle), (left, right) = sample.wheel_angles, sample.wheel_speeds
+        return self._joint_encoder.encode(
+            *divmod(sample.stamp_ns, NS_PER_S), (left_angle, left_angle, right_angle, right_angle),
+            (left, left, right, right), sample.efforts,
+        )  # fmt: skip
+
+    def _wheel_odometry(self, sample: TickSample) -> bytes:
+        x, y, yaw, linear, angular = sample.wheel_odometry
+        return self.odometry(sample.stamp_ns, (x, y, yaw), (linear, 0.0, angular))
