@@ -89,7 +89,7 @@ class Simulator:
     ) -> Simulator:
         """At rest at the initial pose, configured from both tables."""
         simulator = cls(vehicle_model(model_params), initial_state(node_params))
-        simulator.configure(model_params, node_params)
+        simulator.derive_limits(model_params, node_params)
         return simulator
 
     @property
@@ -98,10 +98,14 @@ class Simulator:
         return self.model.parameters
 
     def configure(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
-        """The model and what derives from both tables (at start, and on a parameter change)."""
+        """New parameters at run time: the model, the command delay, the derived limits."""
         self.model = vehicle_model(model_params)
         if self.delay.dead_time != model_params.command_dead_time:
             self.delay = CommandDelay(model_params.command_dead_time)
+        self.derive_limits(model_params, node_params)
+
+    def derive_limits(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
+        """What derives from both tables: the guard's speed bound and the odometry's track."""
         self.speed_limit = speed_limit(model_params, node_params.max_wheel_speed)
         self.odometry_track = model_params.track_width * node_params.wheel_separation_multiplier
 
