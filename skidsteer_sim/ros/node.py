@@ -328,8 +328,7 @@ class SkidSteerSimNode(Node):
 
     def _publish_tick(self) -> None:
         stamp_ns = self._schedule.tick_time_ns()
-        seen = self._simulator.observe()
-        self._outputs.publish_tick(stamp_ns, self._simulator, seen)
+        self._outputs.publish_tick(stamp_ns, self._simulator)
         if not self._diagnostics.due(stamp_ns):
             return
         commands = self._commands
@@ -337,7 +336,7 @@ class SkidSteerSimNode(Node):
             stamp_ns,
             time.monotonic(),
             simulator=self._simulator,
-            observables=seen,
+            observables=self._simulator.observe(),
             watchdog_sides=commands.expired_sides(
                 stamp_ns / NS_PER_S, self._node_params.cmd_timeout
             ),

@@ -15,7 +15,6 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from skidsteer_sim import cdr
-from skidsteer_sim.model import Observables
 from skidsteer_sim.runtime import NS_PER_S, Health, NodeParameters, Simulator
 from skidsteer_sim.tick_messages import TICK_TOPICS, TickEncoder, TickFrames, TickSample, covariance
 
@@ -127,7 +126,7 @@ class TickPublishers:
         publisher.publish(data)
         self.published[self._names[publisher]] += 1
 
-    def publish_tick(self, stamp_ns: int, simulator: Simulator, seen: Observables) -> None:
+    def publish_tick(self, stamp_ns: int, simulator: Simulator) -> None:
         """The tick at simulated time ``stamp_ns``: to the subscribers, and to the bag."""
         if self._clock is not None:
             self._publish(self._clock, cdr.clock(*divmod(stamp_ns, NS_PER_S)))
@@ -140,7 +139,7 @@ class TickPublishers:
             radius = simulator.parameters.wheel_radius
             f1, f2, f3, f4 = simulator.wheel_forces().longitudinal
             efforts = (f1 * radius, f2 * radius, f3 * radius, f4 * radius)
-        state, odometry = simulator.state, simulator.wheel_odometry
+        state, odometry, seen = simulator.state, simulator.wheel_odometry, simulator.observe()
         sample = TickSample(
             stamp_ns=stamp_ns,
             pose=(state.x, state.y, state.yaw),
