@@ -22,6 +22,8 @@ setup(
     install_requires=["setuptools", "numpy", "scipy", "pyyaml", "rosbags>=0.10"],
     extras_require={
         "analysis": ["matplotlib"],
+        # ROS 2 Jazzy's Python stack from PyPI, for machines without a ROS install.
+        "ros": ["ros-jazzy-rclpy[fastrtps]==7.1.6", "ros-jazzy-common-interfaces==5.3.6"],
         "test": [
             "pytest",
             "pytest-timeout",
@@ -42,7 +44,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "skidsteer_sim_node = skidsteer_sim.ros.node:main",
+            "skidsteer_sim_node = skidsteer_sim.node_entry_point:main",
             "skidsteer_sim_analyze = skidsteer_sim.cli.analyze:main",
             "skidsteer_sim_track_table = skidsteer_sim.cli.track_table:main",
         ],

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from skidsteer_sim.cli.track_table import model_from_params_file
+from skidsteer_sim.cli.params_file import model_from_params_file
 from skidsteer_sim.model import ModelParameters, solve_steady_state, vehicle_model
 from skidsteer_sim.parameter_spec import declared_parameters, from_mapping
 from skidsteer_sim.runtime import NodeParameters

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import shutil
 import signal
 import subprocess
 import time
@@ -12,6 +13,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from nav_msgs.msg import Odometry
@@ -294,3 +296,43 @@ def test_sigkill_of_the_node_still_leaves_a_closed_bag(
     assert len(stamps) >= 300  # at least the 3 s seen before the kill
     counts = [len(messages[topic]) for topic in TICK_TOPICS]
     assert max(counts) - min(counts) <= 1  # at most the tick in flight is partial
+
+
+def _without_recorded_parameters(bag: Path, copy: Path) -> Path:
+    """``bag`` copied with custom_data dropped, as after rosbags-convert or another recorder."""
+    shutil.copytree(bag, copy)
+    metadata = yaml.safe_load((copy / "metadata.yaml").read_text())
+    del metadata["rosbag2_bagfile_information"]["custom_data"]
+    (copy / "metadata.yaml").write_text(yaml.safe_dump(metadata))
+    return copy
+
+
+def test_analysis_says_where_the_model_parameters_came_from(
+    paper_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    options = ["--output", str(tmp_path / "out"), "--no-figures"]
+    assert analyze([str(paper_bag), *options]) == 0
+    assert "model parameters: recorded in the bag\n" in capsys.readouterr().out + "\n"
+
+    stripped = _without_recorded_parameters(paper_bag, tmp_path / "converted")
+    assert analyze([str(stripped), *options]) == 0
+    defaults_table = capsys.readouterr().out
+    assert "not recorded in the bag: assumed the defaults (give --params-file)" in defaults_table
+
+    husky = Path(__file__).resolve().parent.parent / "config" / "robots" / "husky.yaml"
+    assert analyze([str(stripped), *options, "--params-file", str(husky)]) == 0
+    husky_table = capsys.readouterr().out
+    assert f"model parameters: from {husky}" in husky_table
+    model_column = [line for line in husky_table.splitlines() if line.startswith("yaw rate")]
+    assert model_column and model_column[0] not in defaults_table  # the Husky's steady state
+
+
+def test_analysis_refuses_an_unusable_params_file(
+    paper_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    params = tmp_path / "bad.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    wheel_radius: -1.0\n")
+    assert analyze([str(paper_bag), "--no-figures", "--params-file", str(params)]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.startswith("skidsteer_sim_analyze: ") and "wheel_radius" in error
+    assert len(error.splitlines()) == 1

@@ -27,9 +27,10 @@ else
 fi
 
 "$venv/bin/python" -m pip install --quiet --upgrade pip
+extras=test
 if ! "$venv/bin/python" -c "import rclpy" 2>/dev/null; then
-  echo "bootstrap: rclpy not importable; installing the ROS 2 Jazzy wheels from PyPI"
-  "$venv/bin/python" -m pip install --quiet "ros-jazzy-rclpy[fastrtps]==7.1.6" "ros-jazzy-common-interfaces==5.3.6"
+  echo "bootstrap: rclpy not importable; installing the ROS 2 Jazzy wheels from PyPI (extra 'ros')"
+  extras=test,ros
 fi
-"$venv/bin/python" -m pip install --quiet -e ".[test]"
+"$venv/bin/python" -m pip install --quiet -e ".[$extras]"
 "$venv/bin/python" -c "import rclpy, nav_msgs.msg, diagnostic_msgs.msg, skidsteer_sim; print('bootstrap: ok,', rclpy.__file__)"

@@ -5,7 +5,10 @@ prints duration, distance, the steady-state slips, S, yaw rate and turn radius o
 constant-command window, the effective-track multiplier that diff-drive odometry would need
 for that run, and the dynamics core's steady state for the same wheel speeds.  Writes
 ``run.csv`` (every series) and ``run.png`` (figures like the paper's Figs. 6-9) to
-``--output`` (default: ``BAG_analysis`` beside the bag).  No ROS needed.
+``--output`` (default: ``BAG_analysis`` beside the bag).  No ROS needed.  The model's
+steady state uses the parameters recorded in the bag, or ``--params-file`` (a bag converted
+by another tool, or not recorded by the node, has none: the table then says that it assumed
+the defaults).
 """
 
 from __future__ import annotations
@@ -20,7 +23,16 @@ from pathlib import Path
 import numpy as np
 
 from skidsteer_sim.bag.reader import SERIES, BagReadError, FloatArray, Run, read_run
-from skidsteer_sim.model import SteadyState, SteadyStateError, solve_steady_state, vehicle_model
+from skidsteer_sim.cli.params_file import model_from_params_file
+from skidsteer_sim.errors import InputError, import_optional
+from skidsteer_sim.model import (
+    ModelParameters,
+    SteadyState,
+    SteadyStateError,
+    solve_steady_state,
+    vehicle_model,
+)
+from skidsteer_sim.parameter_spec import declared_parameters
 
 STEADY_WINDOW_DELAY = 2.0  # s after the last command change before the "steady" window starts
 
@@ -43,6 +55,7 @@ class Summary:
     predicted: SteadyState | None
     encoder_drift: float  # m, final position of odom/wheel from the truth (NaN if absent)
     encoder_heading_error: float  # rad
+    parameters_source: str  # where the model's parameters came from, for the table
 
 
 def steady_window(series: dict[str, FloatArray]) -> int:
@@ -56,9 +69,25 @@ def steady_window(series: dict[str, FloatArray]) -> int:
     return min(start, len(time) - minimum_length)
 
 
-def summarize(run: Run) -> Summary:
-    """Summary over the final constant-command window (see :func:`steady_window`)."""
-    series, model = run.series, run.model_parameters
+def parameters_source(run: Run) -> str:
+    """Where :attr:`Run.model_parameters` come from, and which defaults it assumed."""
+    names = [item.name for item in declared_parameters(ModelParameters)]
+    missing = [name for name in names if name not in run.parameters]
+    if len(missing) == len(names):
+        return "not recorded in the bag: assumed the defaults (give --params-file)"
+    if missing:
+        return f"recorded in the bag; not recorded, assumed the defaults: {', '.join(missing)}"
+    return "recorded in the bag"
+
+
+def summarize(run: Run, model: ModelParameters | None = None, source: str = "") -> Summary:
+    """Summary over the final constant-command window (see :func:`steady_window`).
+
+    ``model`` replaces the run's recorded parameters (``source`` says where it came from).
+    """
+    series = run.series
+    if model is None:
+        model, source = run.model_parameters, parameters_source(run)
     start = steady_window(series)
     window = slice(start, None)
     steps = np.hypot(np.diff(series["x"]), np.diff(series["y"]))
@@ -93,6 +122,7 @@ def summarize(run: Run) -> Summary:
             )
         ),
         encoder_heading_error=float(series["wheel_yaw"][-1] - series["yaw"][-1]),
+        parameters_source=source,
     )
 
 
@@ -126,6 +156,7 @@ def format_summary(summary: Summary, bag: str) -> str:
         "track multiplier: the wheel_separation_multiplier diff-drive odometry needs for this "
         "turn, r (omega_r - omega_l) / W over the actual yaw rate"
     )
+    lines.append(f"model parameters: {summary.parameters_source}")
     return "\n".join(lines)
 
 
@@ -140,8 +171,7 @@ def write_csv(run: Run, path: Path) -> Path:
 
 def write_figures(run: Run, path: Path) -> Path:
     """Trajectory, X/Y/phi(t), slips(t), S(t): the paper's Figs. 6-9."""
-    import matplotlib
-
+    matplotlib = import_optional("matplotlib", extra="analysis", needed_for="run.png")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -188,7 +218,7 @@ def _progress(done: int, total: int) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """CLI entry point; exit code 1 with a one-line reason for an unusable bag."""
+    """CLI entry point; one line and exit code 1 for an unusable bag, 2 for bad input."""
     parser = argparse.ArgumentParser(
         prog="skidsteer_sim_analyze", description=__doc__.splitlines()[0]
     )
@@ -198,13 +228,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--no-figures", action="store_true", help="skip the PNG (no matplotlib needed)"
     )
+    parser.add_argument(
+        "--params-file", type=Path, help="ROS params file of the run (instead of the bag's)"
+    )
     arguments = parser.parse_args(argv)
+    try:
+        if not arguments.no_figures:  # before the work, not after the table
+            import_optional("matplotlib", extra="analysis", needed_for="run.png (or --no-figures)")
+        model = model_from_params_file(arguments.params_file) if arguments.params_file else None
+    except InputError as error:
+        print(f"skidsteer_sim_analyze: {error}", file=sys.stderr)
+        return 2
     try:
         run = read_run(arguments.bag, namespace=arguments.namespace, progress=_progress)
     except BagReadError as error:
         print(f"skidsteer_sim_analyze: {error}", file=sys.stderr)
         return 1
-    summary = summarize(run)
+    summary = summarize(run, model, f"from {arguments.params_file}")
     print(format_summary(summary, str(arguments.bag)))
     output = arguments.output or arguments.bag.with_name(arguments.bag.name + "_analysis")
     output.mkdir(parents=True, exist_ok=True)

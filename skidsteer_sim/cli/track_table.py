@@ -15,11 +15,12 @@ import argparse
 import math
 import sys
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
 
+from skidsteer_sim.cli.params_file import model_from_params_file
+from skidsteer_sim.errors import InputError, import_optional
 from skidsteer_sim.model import (
     Equilibria,
     ModelParameters,
@@ -27,24 +28,8 @@ from skidsteer_sim.model import (
     stable_equilibria,
     vehicle_model,
 )
-from skidsteer_sim.parameter_spec import ParameterError, declared_parameters, from_mapping
 
 DEFAULT_RATIOS = (0.02, 0.05, 0.1, 0.2, 0.33, 0.5, 0.75, 1.0, 1.5, 2.0)
-
-
-def model_from_params_file(path: Path) -> ModelParameters:
-    """The model parameters of a ROS params file (``/**`` or any node's ros__parameters)."""
-    document: Any = yaml.safe_load(path.read_text())
-    sections = [
-        node["ros__parameters"]
-        for node in document.values()
-        if isinstance(node, dict) and "ros__parameters" in node
-    ]
-    if not sections:
-        raise ParameterError(f"{path}: no ros__parameters section")
-    names = {item.name for item in declared_parameters(ModelParameters)}
-    values = {name: value for name, value in sections[0].items() if name in names}
-    return from_mapping(ModelParameters, values)
 
 
 Row = tuple[float, Equilibria | None]
@@ -116,8 +101,7 @@ def format_table(params: ModelParameters, rows: list[Row], speed: float) -> str:
 
 def plot(params: ModelParameters, rows: list[Row], path: Path) -> Path:
     """Multiplier and slips against the differential ratio k."""
-    import matplotlib  # noqa: PLC0415
-
+    matplotlib = import_optional("matplotlib", extra="analysis", needed_for="--plot")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
@@ -158,12 +142,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plot", type=Path, help="write the figure to this PNG")
     arguments = parser.parse_args(argv)
     try:
+        if arguments.plot:  # before the sweep, not after the table
+            import_optional("matplotlib", extra="analysis", needed_for="--plot")
         params = (
             model_from_params_file(arguments.params_file)
             if arguments.params_file
             else ModelParameters()
         )
-    except (OSError, ParameterError, yaml.YAMLError) as error:
+    except (OSError, InputError, yaml.YAMLError) as error:
         print(f"skidsteer_sim_track_table: {error}", file=sys.stderr)
         return 1
     if not (math.isfinite(arguments.speed) and arguments.speed > 0):

@@ -1,0 +1,31 @@
+"""The model parameters of a ROS params file, for the tools that take ``--params-file``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from skidsteer_sim.model import ModelParameters
+from skidsteer_sim.parameter_spec import ParameterError, declared_parameters, from_mapping
+
+__all__ = ["model_from_params_file"]
+
+
+def model_from_params_file(path: Path) -> ModelParameters:
+    """The model parameters of a ROS params file (``/**`` or any node's ros__parameters)."""
+    try:
+        document: Any = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as error:
+        raise ParameterError(f"{path}: cannot read the params file ({error})") from error
+    sections = [
+        node["ros__parameters"]
+        for node in (document.values() if isinstance(document, dict) else ())
+        if isinstance(node, dict) and "ros__parameters" in node
+    ]
+    if not sections:
+        raise ParameterError(f"{path}: no ros__parameters section")
+    names = {item.name for item in declared_parameters(ModelParameters)}
+    values = {name: value for name, value in sections[0].items() if name in names}
+    return from_mapping(ModelParameters, values)

@@ -1,0 +1,35 @@
+"""``skidsteer_sim_node``'s entry point: the node, or one line on how to get ROS 2.
+
+Outside :mod:`skidsteer_sim.ros` so that importing it needs no rclpy: a pip-only install
+without the ROS wheels learns the two ways to get them instead of reading a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+__all__ = ["main", "missing_ros_message"]
+
+EXECUTABLE = "skidsteer_sim_node"
+
+
+def missing_ros_message(module: str) -> str:
+    """The one line for a missing ROS 2 Python package ``module``."""
+    return (
+        f"{EXECUTABLE}: the ROS 2 Python package '{module}' is not importable; either source "
+        "a ROS 2 Jazzy install (source /opt/ros/jazzy/setup.bash) or install the PyPI "
+        "ROS 2 wheels: pip install 'skidsteer_sim[ros]'"
+    )
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the node (see :func:`skidsteer_sim.ros.node.main`); 2 when ROS 2 is missing."""
+    try:
+        from skidsteer_sim.ros.node import main as run_node  # noqa: PLC0415 (rclpy on demand)
+    except ModuleNotFoundError as error:
+        top_level = (error.name or "").split(".")[0]
+        if top_level in ("", "skidsteer_sim"):
+            raise  # the package itself is broken: that is a bug, keep the traceback
+        print(missing_ros_message(top_level), file=sys.stderr)
+        return 2
+    return run_node(args)
