@@ -109,6 +109,18 @@ def test_independent_mcap_reader_agrees(paper_bag: Path) -> None:
     assert last_slip == pytest.approx(solve_steady_state(rpm(60), rpm(120)).slip_left, abs=1e-6)
 
 
+def test_every_declared_channel_has_messages(paper_bag: Path) -> None:
+    """No zero-message channels (an MCAP doctor's STATISTICS_UNKNOWN_CHANNEL error)."""
+    with (paper_bag / f"{paper_bag.name}.mcap").open("rb") as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None and summary.statistics is not None
+    counts = summary.statistics.channel_message_counts
+    assert set(counts) == set(summary.channels)
+    assert all(count > 0 for count in counts.values()), counts
+    topics = {channel.topic for channel in summary.channels.values()}
+    assert "/cmd_vel" not in topics and "/wheel_speed_cmd/left" in topics  # driven by wheels
+
+
 def test_clock_is_monotonic_and_matches_the_stamps(paper_bag: Path) -> None:
     messages = rosbags_messages(paper_bag)
     clock = [m.clock.sec * 10**9 + m.clock.nanosec for _t, m in messages["/clock"]]

@@ -115,6 +115,8 @@ def read_run(
         raise BagReadError(f"BAG '{bag}' is not a readable rosbag2: {error}") from error
     try:
         topics = {connection.topic: connection.msgtype for connection in reader.connections}
+        if not topics:  # topics are declared with their first message
+            raise BagReadError(f"BAG '{bag}' has no odom messages (an empty run: no messages)")
         prefix = _odom_namespace(topics, namespace)
         collector = _collect(reader, prefix, progress)
         parameters = _recorded_parameters(bag)

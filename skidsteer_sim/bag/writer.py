@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from pathlib import Path
 
+from rosbags.interfaces import Connection as BagConnection
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
@@ -105,23 +106,28 @@ class BagRecorder:
         self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[spec.storage])
         for key, value in spec.custom_data.items():
             self._writer.set_custom_data(key, value)
-        typestore = get_typestore(Stores.ROS2_JAZZY)
+        self._typestore = get_typestore(Stores.ROS2_JAZZY)
         try:
             self._writer.open()
         except (OSError, WriterError) as error:
             raise RecordingError(
                 f"bag_path '{self.path}': cannot create the bag: {error}"
             ) from error
-        self._connections = {
-            topic: self._writer.add_connection(topic, msgtype, typestore=typestore)
-            for topic, msgtype in spec.topics.items()
-        }
+        self._topics = dict(spec.topics)
+        # A topic's connection is declared with its first message: a channel without messages
+        # (cmd_vel in a run driven by wheel speeds) is what MCAP checkers report as an error.
+        self._connections: dict[str, BagConnection] = {}
         self.counts = dict.fromkeys(spec.topics, 0)
         self._closed = False
 
     def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
         """Append one serialised message of ``topic``, logged at ``stamp_ns`` (simulated)."""
-        self._writer.write(self._connections[topic], stamp_ns, data)
+        connection = self._connections.get(topic)
+        if connection is None:
+            connection = self._connections[topic] = self._writer.add_connection(
+                topic, self._topics[topic], typestore=self._typestore
+            )
+        self._writer.write(connection, stamp_ns, data)
         self.counts[topic] += 1
         if self._next_flush_ns is None:
             self._next_flush_ns = stamp_ns + self._flush_period_ns
