@@ -27,6 +27,7 @@ setup(
         "test": [
             "pytest",
             "pytest-timeout",
+            "wheel",  # test_wheel_install builds the wheel without build isolation
             "pyyaml",
             "types-PyYAML",
             "matplotlib",

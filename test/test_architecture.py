@@ -24,6 +24,7 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "bag": ("rclpy", "matplotlib", "skidsteer_sim.ros", "skidsteer_sim.cli",
             "skidsteer_sim.testing"),
     "ros": ("matplotlib", "skidsteer_sim.cli", "skidsteer_sim.testing"),
+    "cli": ("pytest", "skidsteer_sim.testing"),  # the tools run from a plain wheel install
 }  # fmt: skip
 
 

@@ -11,21 +11,40 @@ from __future__ import annotations
 import argparse
 import os
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 from skidsteer_sim.cli import analyze
-from skidsteer_sim.testing import executable_path, next_domain_id, ros_environment
+from skidsteer_sim.errors import InputError
+from skidsteer_sim.node_process import executable_path, next_domain_id, ros_environment
 
 
 def config_path(relative: str) -> Path:
-    """A file of config/ from the source tree, else from the installed share directory."""
-    source = Path(__file__).resolve().parents[2] / "config" / relative
-    if source.exists():
-        return source
-    from ament_index_python.packages import get_package_share_directory
+    """A file of config/: the source tree's, else the installed one.
 
-    return Path(get_package_share_directory("skidsteer_sim")) / "config" / relative
+    Installed means ``<prefix>/share/skidsteer_sim/config`` of this Python (where a wheel's
+    data files land), else the ament index (a colcon install space that is sourced).
+    """
+    candidates = [
+        Path(__file__).resolve().parents[2] / "config" / relative,
+        Path(sys.prefix) / "share" / "skidsteer_sim" / "config" / relative,
+    ]
+    for candidate in candidates:
+        if candidate.exists():
+            return candidate
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        installed = Path(get_package_share_directory("skidsteer_sim")) / "config" / relative
+    except (ImportError, LookupError, OSError, ValueError):  # no ament index, or not in it
+        pass
+    else:
+        if installed.exists():
+            return installed
+        candidates.append(installed)
+    looked = ", ".join(str(candidate) for candidate in candidates)
+    raise InputError(f"config/{relative} not found (looked in: {looked})")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,13 +57,17 @@ def main(argv: list[str] | None = None) -> int:
     bag = arguments.output / run_name
     arguments.output.mkdir(parents=True, exist_ok=True)
     domain_id = int(os.environ.get("ROS_DOMAIN_ID") or next_domain_id())
-    command = [
-        executable_path(), "--ros-args",
-        "--params-file", str(config_path("skidsteer_sim.yaml")),
-        "-p", f"scenario_file:={config_path(f'scenarios/{arguments.scenario}.yaml')}",
-        "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true",
-        "-p", f"bag_path:={bag}",
-    ]  # fmt: skip
+    try:
+        command = [
+            executable_path(), "--ros-args",
+            "--params-file", str(config_path("skidsteer_sim.yaml")),
+            "-p", f"scenario_file:={config_path(f'scenarios/{arguments.scenario}.yaml')}",
+            "-p", "fast_mode:=true", "-p", "shutdown_after_scenario:=true",
+            "-p", f"bag_path:={bag}",
+        ]  # fmt: skip
+    except (InputError, FileNotFoundError) as error:
+        print(f"skidsteer_sim demo: {error}", file=sys.stderr)
+        return 2
     print(f"$ {' '.join(command)}")
     started = time.monotonic()
     result = subprocess.run(command, env=ros_environment(domain_id), check=False)
