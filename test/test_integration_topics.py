@@ -9,7 +9,7 @@ from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
-from ros_harness import harness
+from ros_harness import harness, stamp_seconds
 from skidsteer_sim.bag import read_run
 from skidsteer_sim.cli.analyze import summarize
 from skidsteer_sim.model import (
@@ -36,7 +36,11 @@ def test_cmd_vel_twist_drives_by_inverse_kinematics_and_joint_states_follow() ->
         command = Twist()
         command.linear.x, command.angular.z = 0.4, 0.8
         h.node.create_timer(0.05, lambda: publisher.publish(command))
-        h.wait_for_sim_time(1.5)
+        # From the first tick that applied the command (discovery of the new publisher takes
+        # a variable time), 1.5 s of simulated time: the turn is then steady.
+        assert h.spin_until(lambda: any(joint.velocity[0] != 0.0 for joint in joints))
+        moving = next(joint for joint in joints if joint.velocity[0] != 0.0)
+        assert h.spin_until(lambda: stamp_seconds(joints[-1]) - stamp_seconds(moving) >= 1.5)
         expected = wheel_speeds_for_twist(0.4, 0.8, wheel_radius=0.08, track=0.43 * 1.5)
         last = joints[-1]
         assert list(last.name) == [
@@ -53,10 +57,9 @@ def test_cmd_vel_twist_drives_by_inverse_kinematics_and_joint_states_follow() ->
             steady.yaw_rate, abs=1e-4
         )
         # position = integrated wheel angle; effort = F_i r, opposite on the two sides in a turn
-        duration = (last.header.stamp.sec - joints[0].header.stamp.sec) + 1e-9 * (
-            last.header.stamp.nanosec - joints[0].header.stamp.nanosec
-        )
-        assert last.position[2] == pytest.approx(expected[1] * duration, rel=0.05)
+        duration = stamp_seconds(last) - stamp_seconds(moving)
+        turned = last.position[2] - moving.position[2]
+        assert turned == pytest.approx(expected[1] * duration, rel=0.05)
         assert last.effort[0] < 0.0 < last.effort[2]
         assert abs(last.effort[0]) < 0.08 * ModelParameters().normal_load
 
