@@ -1,4 +1,4 @@
-"""Test against the simulator from pytest, launch-free: a pytest plugin and its helpers.
+"""Test against the simulator from pytest, launch-free: the pytest plugin.
 
 Installed with the package (entry point ``pytest11``), so in any project that has
 skidsteer_sim installed these fixtures are available:
@@ -19,6 +19,7 @@ Example (see README.md)::
         ...  # publish to skidsteer_sim.topic("wheel_speed_cmd/left"), read .topic("odom")
 
 rclpy is imported lazily, so loading the plugin costs nothing in projects that do not use it.
+The process helpers behind the fixtures are in :mod:`skidsteer_sim.node_process`.
 """
 
 from __future__ import annotations
@@ -29,28 +30,9 @@ from typing import Any
 
 import pytest
 
-from skidsteer_sim.node_process import (
-    EXECUTABLE,
-    SimulatorProcess,
-    executable_path,
-    next_domain_id,
-    play_scenario,
-    ros_environment,
-    ros_value,
-)
+from skidsteer_sim.node_process import SimulatorProcess, next_domain_id
 
-__all__ = [
-    "EXECUTABLE",
-    "SimulatorProcess",
-    "executable_path",
-    "next_domain_id",
-    "play_scenario",
-    "ros_context",
-    "ros_domain_id",
-    "ros_environment",
-    "ros_value",
-    "skidsteer_sim",
-]
+__all__ = ["ros_context", "ros_domain_id", "skidsteer_sim"]
 
 
 @pytest.fixture

@@ -21,8 +21,8 @@ from rclpy.node import Node
 from rclpy.task import Future
 from std_msgs.msg import Float64
 
+from skidsteer_sim.node_process import next_domain_id
 from skidsteer_sim.ros import SkidSteerSimNode
-from skidsteer_sim.testing import next_domain_id
 
 SIM_TOPICS: dict[str, Any] = {
     "odom": Odometry,

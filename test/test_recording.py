@@ -26,7 +26,7 @@ from skidsteer_sim.bag import BagReadError, BagRecorder, bag_spec, read_run
 from skidsteer_sim.cli.analyze import main as analyze
 from skidsteer_sim.cli.analyze import summarize
 from skidsteer_sim.model import rpm, solve_steady_state
-from skidsteer_sim.testing import (
+from skidsteer_sim.node_process import (
     SimulatorProcess,
     executable_path,
     next_domain_id,

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from skidsteer_sim.testing import next_domain_id, ros_environment
+from skidsteer_sim.node_process import next_domain_id, ros_environment
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 NOT_SOURCES = shutil.ignore_patterns(".venv", ".git", "out", "build", "install", "log",

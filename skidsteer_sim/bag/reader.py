@@ -38,6 +38,9 @@ class BagReadError(RuntimeError):
     """The bag cannot be read as a skidsteer_sim run; the message says why."""
 
 
+_MODEL_PARAMETER_NAMES = tuple(item.name for item in declared_parameters(ModelParameters))
+
+
 @dataclass
 class Run:
     """A recorded run: one value of every series per odom tick, and the run's parameters."""
@@ -50,11 +53,16 @@ class Run:
     @property
     def model_parameters(self) -> ModelParameters:
         """The model parameters recorded with the run (defaults for any not recorded)."""
-        names = {item.name for item in declared_parameters(ModelParameters)}
+        names = set(_MODEL_PARAMETER_NAMES)
         try:
             return ModelParameters(**{k: v for k, v in self.parameters.items() if k in names})
         except ParameterError as error:
             raise BagReadError(f"the bag's recorded parameters are invalid: {error}") from error
+
+    @property
+    def assumed_defaults(self) -> list[str]:
+        """The model parameters the bag does not record (:attr:`model_parameters` defaults)."""
+        return [name for name in _MODEL_PARAMETER_NAMES if name not in self.parameters]
 
 
 @dataclass
@@ -116,7 +124,7 @@ def read_run(
     try:
         topics = {connection.topic: connection.msgtype for connection in reader.connections}
         if not topics:  # topics are declared with their first message
-            raise BagReadError(f"BAG '{bag}' has no odom messages (an empty run: no messages)")
+            raise _empty_run(bag)
         prefix = _odom_namespace(topics, namespace)
         collector = _collect(reader, prefix, progress)
         parameters = _recorded_parameters(bag)
@@ -124,8 +132,12 @@ def read_run(
     finally:
         reader.close()
     if not collector.odom:
-        raise BagReadError(f"BAG '{bag}' has no odom messages (an empty run)")
+        raise _empty_run(bag)
     return Run(_join(collector), parameters, prefix, message_count)
+
+
+def _empty_run(bag: Path) -> BagReadError:
+    return BagReadError(f"BAG '{bag}' has no odom messages (an empty run)")
 
 
 def _recorded_parameters(bag: Path) -> dict[str, Any]:

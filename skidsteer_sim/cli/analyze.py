@@ -23,8 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from skidsteer_sim.bag.reader import SERIES, BagReadError, FloatArray, Run, read_run
+from skidsteer_sim.cli.figures import require_matplotlib
 from skidsteer_sim.cli.params_file import model_from_params_file
-from skidsteer_sim.errors import InputError, import_optional
+from skidsteer_sim.errors import InputError
 from skidsteer_sim.model import (
     ModelParameters,
     SteadyState,
@@ -32,7 +33,6 @@ from skidsteer_sim.model import (
     solve_steady_state,
     vehicle_model,
 )
-from skidsteer_sim.parameter_spec import declared_parameters
 
 STEADY_WINDOW_DELAY = 2.0  # s after the last command change before the "steady" window starts
 
@@ -71,11 +71,9 @@ def steady_window(series: dict[str, FloatArray]) -> int:
 
 def parameters_source(run: Run) -> str:
     """Where :attr:`Run.model_parameters` come from, and which defaults it assumed."""
-    names = [item.name for item in declared_parameters(ModelParameters)]
-    missing = [name for name in names if name not in run.parameters]
-    if len(missing) == len(names):
+    if not run.parameters:
         return "not recorded in the bag: assumed the defaults (give --params-file)"
-    if missing:
+    if missing := run.assumed_defaults:
         return f"recorded in the bag; not recorded, assumed the defaults: {', '.join(missing)}"
     return "recorded in the bag"
 
@@ -171,8 +169,7 @@ def write_csv(run: Run, path: Path) -> Path:
 
 def write_figures(run: Run, path: Path) -> Path:
     """Trajectory, X/Y/phi(t), slips(t), S(t): the paper's Figs. 6-9."""
-    matplotlib = import_optional("matplotlib", extra="analysis", needed_for="run.png")
-    matplotlib.use("Agg")
+    require_matplotlib("run.png")
     import matplotlib.pyplot as plt
 
     series = run.series
@@ -234,7 +231,7 @@ def main(argv: list[str] | None = None) -> int:
     arguments = parser.parse_args(argv)
     try:
         if not arguments.no_figures:  # before the work, not after the table
-            import_optional("matplotlib", extra="analysis", needed_for="run.png (or --no-figures)")
+            require_matplotlib("run.png (or --no-figures)")
         model = model_from_params_file(arguments.params_file) if arguments.params_file else None
     except InputError as error:
         print(f"skidsteer_sim_analyze: {error}", file=sys.stderr)
@@ -244,7 +241,10 @@ def main(argv: list[str] | None = None) -> int:
     except BagReadError as error:
         print(f"skidsteer_sim_analyze: {error}", file=sys.stderr)
         return 1
-    summary = summarize(run, model, f"from {arguments.params_file}")
+    if model is None:
+        summary = summarize(run)
+    else:
+        summary = summarize(run, model, f"from {arguments.params_file}")
     print(format_summary(summary, str(arguments.bag)))
     output = arguments.output or arguments.bag.with_name(arguments.bag.name + "_analysis")
     output.mkdir(parents=True, exist_ok=True)

@@ -19,8 +19,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from skidsteer_sim.cli.figures import require_matplotlib
 from skidsteer_sim.cli.params_file import model_from_params_file
-from skidsteer_sim.errors import InputError, import_optional
+from skidsteer_sim.errors import InputError
 from skidsteer_sim.model import (
     Equilibria,
     ModelParameters,
@@ -101,8 +102,7 @@ def format_table(params: ModelParameters, rows: list[Row], speed: float) -> str:
 
 def plot(params: ModelParameters, rows: list[Row], path: Path) -> Path:
     """Multiplier and slips against the differential ratio k."""
-    matplotlib = import_optional("matplotlib", extra="analysis", needed_for="--plot")
-    matplotlib.use("Agg")
+    require_matplotlib("--plot")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
     valid = [(ratio, found.reached) for ratio, found in rows if found is not None]
@@ -143,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     arguments = parser.parse_args(argv)
     try:
         if arguments.plot:  # before the sweep, not after the table
-            import_optional("matplotlib", extra="analysis", needed_for="--plot")
+            require_matplotlib("--plot")
         params = (
             model_from_params_file(arguments.params_file)
             if arguments.params_file
