@@ -14,7 +14,7 @@ export ROS_DOMAIN_ID ?= $(shell echo $$(( $$$$ % 90 + 10 )))
 
 venv: $(STAMP)
 
-$(STAMP): setup.py setup.cfg package.xml tools/bootstrap_venv.sh
+$(STAMP): setup.py setup.cfg package.xml tools/bootstrap_venv.sh tools/build_interfaces.sh
 	bash tools/bootstrap_venv.sh $(PYTHON) $(VENV)
 	touch $@
 

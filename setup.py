@@ -36,6 +36,7 @@ setup(
             "colcon-common-extensions",
             "mcap",
             "mcap-ros2-support",
+            "yourdfpy",  # a maintained URDF parser, for test_description
         ],
     },
     zip_safe=True,
@@ -48,6 +49,7 @@ setup(
             "skidsteer_sim_node = skidsteer_sim.node_entry_point:main",
             "skidsteer_sim_analyze = skidsteer_sim.cli.analyze:main",
             "skidsteer_sim_track_table = skidsteer_sim.cli.track_table:main",
+            "skidsteer_sim_urdf = skidsteer_sim.cli.urdf:main",
         ],
         "pytest11": [
             "skidsteer_sim = skidsteer_sim.testing",

@@ -49,3 +49,25 @@
     cmd_vel_stamped: false  # true or false
     wheel_separation_multiplier: 1.0  # [1] 0 < value <= 10
     wheel_joint_names: ["front_left_wheel_joint", "rear_left_wheel_joint", "front_right_wheel_joint", "rear_right_wheel_joint"]  # 4 distinct non-empty names
+    publish_tf: true  # true or false
+    tf_frame_prefix: ""  # a string; empty = no prefix
+    publish_wheel_tf: false  # true or false
+    publish_imu: true  # true or false
+    imu_frame_id: ""  # a string; empty = base_frame_id
+    imu_gyro_noise_density: [0.0, 0.0, 0.0]  # [rad/s/sqrt(Hz)] 3 numbers, each 0 <= value <= 10
+    imu_gyro_bias_random_walk: [0.0, 0.0, 0.0]  # [rad/s^2/sqrt(Hz)] 3 numbers, each 0 <= value <= 10
+    imu_accel_noise_density: [0.0, 0.0, 0.0]  # [m/s^2/sqrt(Hz)] 3 numbers, each 0 <= value <= 100
+    imu_accel_bias_random_walk: [0.0, 0.0, 0.0]  # [m/s^3/sqrt(Hz)] 3 numbers, each 0 <= value <= 100
+    encoder_ticks_per_revolution: 0  # [1] 0 <= value <= 1e+07
+    encoder_speed_noise: 0.0  # [rad/s] 0 <= value <= 100
+    noise_seed: 0  # [1] 0 <= value <= 2.14748e+09
+    linear.x.max_velocity: .inf  # [m/s] 0 <= value
+    linear.x.min_velocity: -.inf  # [m/s] value <= 0
+    linear.x.max_acceleration: .inf  # [m/s^2] 0 < value
+    linear.x.max_deceleration: -.inf  # [m/s^2] value < 0
+    linear.x.max_jerk: .inf  # [m/s^3] 0 < value
+    angular.z.max_velocity: .inf  # [rad/s] 0 <= value
+    angular.z.min_velocity: -.inf  # [rad/s] value <= 0
+    angular.z.max_acceleration: .inf  # [rad/s^2] 0 < value
+    angular.z.max_deceleration: -.inf  # [rad/s^2] value < 0
+    angular.z.max_jerk: .inf  # [rad/s^3] 0 < value

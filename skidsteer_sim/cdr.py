@@ -112,3 +112,41 @@ class JointStateEncoder:
             parts.append(prefix)
             parts.append(packer.pack(*values))
         return b"".join(parts)
+
+
+class ImuEncoder(_Stamped):
+    """sensor_msgs/msg/Imu: orientation, angular velocity, linear acceleration (4, 3, 3).
+
+    Each followed by its 3x3 covariance (9 doubles).
+    """
+
+    def __init__(self, frame_id: str) -> None:
+        super().__init__(frame_id, (), 37)
+
+
+class TransformsEncoder:
+    """tf2_msgs/msg/TFMessage of fixed (parent, child) frame pairs, all with one stamp."""
+
+    def __init__(self, frames: Sequence[tuple[str, str]]) -> None:
+        offset = 4  # after the sequence length
+        layout = "<I"
+        self._middles: list[bytes] = []
+        for parent, child in frames:
+            middle, end = b"", offset + _STAMP.size  # stamp: aligned 4, as every offset here
+            for text in (parent, child):
+                chunk, end = _string(text, end)
+                middle += chunk
+            middle += _align(end, 8)
+            end += -end % 8 + 7 * 8  # translation (3) and rotation (4) doubles
+            layout += f"iI{len(middle)}s7d"
+            self._middles.append(middle)
+            offset = end
+        self.count = len(frames)
+        self._packer = struct.Struct(layout)
+
+    def encode(self, sec: int, nanosec: int, transforms: Sequence[Sequence[float]]) -> bytes:
+        """The message: per transform, translation x, y, z and rotation x, y, z, w."""
+        values: list[object] = [self.count]
+        for middle, transform in zip(self._middles, transforms, strict=True):
+            values += (sec, nanosec, middle, *transform)
+        return ENCAPSULATION + self._packer.pack(*values)

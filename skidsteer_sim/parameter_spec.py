@@ -45,6 +45,7 @@ class ParameterSpec:
     non_empty: bool = False
     allowed_text: str = ""
     read_only: bool = False  # set at start only (ROS refuses run-time changes)
+    ros_name: str = ""  # the ROS name where it is not the field's (dotted, as linear.x.*)
 
     def allowed(self) -> str:
         """The allowed values in words, e.g. ``0 < value <= 50``."""
@@ -85,9 +86,15 @@ def declare(default: ParameterValue, spec: ParameterSpec) -> Any:
 class DeclaredParameter:
     """A field of a parameter table joined with its spec, for generators and the node."""
 
-    name: str
+    name: str  # as ROS, YAML and the README spell it
     default: ParameterValue
     spec: ParameterSpec
+    attribute: str = ""  # the table's field, where it differs from ``name``
+
+    @property
+    def field_name(self) -> str:
+        """The attribute of the table that holds the value."""
+        return self.attribute or self.name
 
     @property
     def value_type(self) -> type:
@@ -167,10 +174,13 @@ Table = TypeVar("Table")
 
 def declared_parameters(table: type[Any]) -> tuple[DeclaredParameter, ...]:
     """Every declared parameter of a parameter-table dataclass, in declaration order."""
-    return tuple(
-        DeclaredParameter(name=item.name, default=_default(item), spec=item.metadata["spec"])
-        for item in dataclasses.fields(table)
-    )
+    declared = []
+    for item in dataclasses.fields(table):
+        spec: ParameterSpec = item.metadata["spec"]
+        name = spec.ros_name or item.name
+        attribute = item.name if spec.ros_name else ""
+        declared.append(DeclaredParameter(name, _default(item), spec, attribute))
+    return tuple(declared)
 
 
 def _default(item: dataclasses.Field[Any]) -> ParameterValue:
@@ -182,22 +192,23 @@ def _default(item: dataclasses.Field[Any]) -> ParameterValue:
 def validate_fields(instance: object) -> None:
     """Check every field of a parameter table against its spec (called from __post_init__)."""
     for declared in declared_parameters(type(instance)):
-        value = getattr(instance, declared.name)
+        value = getattr(instance, declared.field_name)
         coerced = declared.coerce(value)
         if coerced != value or type(coerced) is not type(value):
-            object.__setattr__(instance, declared.name, coerced)
+            object.__setattr__(instance, declared.field_name, coerced)
 
 
 def from_mapping(
     table: type[Table], values: Mapping[str, object], *, base: Table | None = None
 ) -> Table:
     """Build a table from ``values`` (unknown names are an error), on top of ``base``."""
-    known = {declared.name for declared in declared_parameters(table)}
-    unknown = sorted(set(values) - known)
+    known = {declared.name: declared.field_name for declared in declared_parameters(table)}
+    unknown = sorted(set(values) - set(known))
     if unknown:
         message = (
             f"unknown parameter(s) {', '.join(unknown)}; known are: {', '.join(sorted(known))}"
         )
         raise ParameterError(message)
     start = base if base is not None else table()
-    return dataclasses.replace(start, **values)  # type: ignore[type-var]
+    fields = {known[name]: value for name, value in values.items()}
+    return dataclasses.replace(start, **fields)  # type: ignore[type-var]

@@ -16,9 +16,10 @@ from typing import NamedTuple
 from skidsteer_sim import cdr
 
 NS_PER_S = 1_000_000_000
-# The per-tick topics, in the order they are published and recorded (relative names).
+# The per-tick topics, in the order they are published and recorded (relative names, but
+# /tf, which tf2 listeners expect in the root namespace).  /tf and imu can be switched off.
 TICK_TOPICS = ("odom", "slip/left", "slip/right", "skid", "icr/left", "icr/right", "icr/body",
-               "joint_states", "odom/wheel")  # fmt: skip
+               "joint_states", "odom/wheel", "/tf", "imu")  # fmt: skip
 
 
 class TickSample(NamedTuple):
@@ -34,6 +35,7 @@ class TickSample(NamedTuple):
     wheel_speeds: tuple[float, float]  # left, right: what encoders measure
     efforts: tuple[float, float, float, float]  # F_i r of wheels 1-4
     wheel_odometry: tuple[float, float, float, float, float]  # x, y, yaw, linear, angular
+    imu: tuple[float, float, float, float, float, float, float]  # yaw; wx, wy, wz; ax, ay, az
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,10 @@ class TickFrames:
     joint_names: tuple[str, ...]
     pose_covariance: tuple[float, ...]  # 6x6, row-major
     twist_covariance: tuple[float, ...]
+    odom_tf: bool = True  # odom -> base in /tf
+    wheel_frames: tuple[tuple[str, float, float], ...] = ()  # base -> wheel i: frame, x, y
+    imu_frame_id: str = ""
+    imu_covariances: tuple[float, ...] = (0.0,) * 27  # orientation, angular, linear (3x3 each)
 
 
 def covariance(diagonal: Sequence[float]) -> tuple[float, ...]:
@@ -63,6 +69,10 @@ class TickEncoder:
         self._odometry_encoder = cdr.OdometryEncoder(frames.odom_frame_id, frames.base_frame_id)
         self._point_encoder = cdr.PointStampedEncoder(frames.base_frame_id)
         self._joint_encoder = cdr.JointStateEncoder("", frames.joint_names)
+        pairs = [(frames.odom_frame_id, frames.base_frame_id)] if frames.odom_tf else []
+        pairs += [(frames.base_frame_id, frame) for frame, _x, _y in frames.wheel_frames]
+        self._transforms_encoder = cdr.TransformsEncoder(pairs)
+        self._imu_encoder = cdr.ImuEncoder(frames.imu_frame_id or frames.base_frame_id)
 
     def odometry(
         self, stamp_ns: int, pose: tuple[float, float, float], twist: tuple[float, float, float]
@@ -88,6 +98,8 @@ class TickEncoder:
             "icr/body": lambda sample: self._icr(sample, 2),
             "joint_states": self._joint_states,
             "odom/wheel": self._wheel_odometry,
+            "/tf": self._transforms,
+            "imu": self._imu,
         }
 
     def _odom(self, sample: TickSample) -> bytes:
@@ -107,3 +119,24 @@ class TickEncoder:
     def _wheel_odometry(self, sample: TickSample) -> bytes:
         x, y, yaw, linear, angular = sample.wheel_odometry
         return self.odometry(sample.stamp_ns, (x, y, yaw), (linear, 0.0, angular))
+
+    def _transforms(self, sample: TickSample) -> bytes:
+        """The transforms odom -> base (the pose), then base -> wheel i (about y at its angle)."""
+        transforms: list[tuple[float, ...]] = []
+        if self.frames.odom_tf:
+            x, y, yaw = sample.pose
+            transforms.append((x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)))
+        left, right = sample.wheel_angles
+        for index, (_frame, x, y) in enumerate(self.frames.wheel_frames):
+            half = 0.5 * (left if index < 2 else right)  # wheels 1, 2 left; 3, 4 right
+            transforms.append((x, y, 0.0, 0.0, math.sin(half), 0.0, math.cos(half)))
+        return self._transforms_encoder.encode(*divmod(sample.stamp_ns, NS_PER_S), transforms)
+
+    def _imu(self, sample: TickSample) -> bytes:
+        yaw, wx, wy, wz, ax, ay, az = sample.imu
+        covariances = self.frames.imu_covariances
+        values = (
+            0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw), *covariances[:9],
+            wx, wy, wz, *covariances[9:18], ax, ay, az, *covariances[18:],
+        )  # fmt: skip
+        return self._imu_encoder.encode(*divmod(sample.stamp_ns, NS_PER_S), values)

@@ -153,6 +153,10 @@ class Harness(Probe):
             self.node.destroy_timer(timer)
         return bool(done.done())
 
+    def wait_for_list(self, messages: list[Any], count: int, timeout: float = 20.0) -> bool:
+        """Spin until ``messages`` (filled by a subscription) has ``count`` entries."""
+        return self.spin_until(lambda: len(messages) >= count, timeout)
+
     def wait_for_messages(self, topic: str, count: int, timeout: float = 20.0) -> list[Any]:
         """At least ``count`` messages on ``topic`` (recorded by :meth:`listen`)."""
         messages = self.received[topic]

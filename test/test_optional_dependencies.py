@@ -69,3 +69,19 @@ def test_the_installed_executable_is_the_entry_point() -> None:
     """The console script goes through the entry point that catches a missing ROS 2."""
     script = Path(sys.executable).with_name("skidsteer_sim_node").read_text()
     assert "from skidsteer_sim.node_entry_point import main" in script
+
+
+def test_node_without_tf2_msgs_says_once_that_tf_is_off_and_runs() -> None:
+    scenario = Path(__file__).resolve().parent.parent / "config" / "scenarios" / "straight.yaml"
+    code = (
+        "sys.modules['robot_localization'] = None\n"
+        "from skidsteer_sim.node_entry_point import main\n"
+        "raise SystemExit(main(['--ros-args', '-p', 'fast_mode:=true', '-p', "
+        f"'scenario_file:={scenario}', '-p', 'shutdown_after_scenario:=true']))\n"
+    )
+    result = run_without("tf2_msgs", code)
+    assert result.returncode == 0, result.stderr
+    tf_lines = [line for line in result.stderr.splitlines() if "/tf is off" in line]
+    assert len(tf_lines) == 1, result.stderr
+    assert "tools/build_interfaces.sh" in tf_lines[0] and "tf2_msgs" in tf_lines[0]
+    assert "~/set_pose is off" in result.stderr

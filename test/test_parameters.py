@@ -69,7 +69,9 @@ def test_operative_constraint_bounds_reduced_model_skid() -> None:
     assert model_parameters(model="full", reduced_model_skid=0.2).reduced_model_skid == 0.2
 
 
-SI_UNITS = {"m", "kg", "kg*m^2", "m/s", "m/s^2", "rad", "rad/s", "s", "Hz", "N*m", "1"}
+SI_UNITS = {"m", "kg", "kg*m^2", "m/s", "m/s^2", "m/s^3", "rad", "rad/s", "rad/s^2", "rad/s^3",
+            "s", "Hz", "N*m", "1"}  # fmt: skip
+NOISE_DENSITY_UNITS = {"rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)", "m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"}
 
 
 @pytest.mark.parametrize("table", [ModelParameters, NodeParameters], ids=lambda t: t.__name__)
@@ -80,6 +82,8 @@ def test_every_parameter_has_an_si_unit_a_description_and_a_valid_default(table:
         assert declared.coerce(declared.default) == declared.default, declared.name
         if declared.value_type in (float, int):
             assert spec.unit in SI_UNITS, f"{declared.name}: unit {spec.unit!r}"
+        elif spec.unit in NOISE_DENSITY_UNITS:  # per-axis noise densities (IMU)
+            assert spec.length == 3, declared.name
         elif declared.value_type is tuple and not declared.is_string_array:
             # Mixed units (covariances): the description names them.
             assert re.search(r"m/?s?\)?\^2 and \(?rad", spec.description), declared.name

@@ -188,7 +188,7 @@ class _TickWriter:
     def configure(self, frames: TickFrames, topics: dict[str, str], clock: str) -> None:
         """New frames or joint names: encoders from now on (absolute topic names)."""
         encoders = TickEncoder(frames).encoders()
-        self._encoders = [(topics[name], encoders[name]) for name in TICK_TOPICS]
+        self._encoders = [(topics[name], encoders[name]) for name in TICK_TOPICS if name in topics]
         self._clock = clock
 
     def write(self, sample: TickSample) -> None:

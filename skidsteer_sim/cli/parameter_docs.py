@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -29,8 +30,10 @@ def yaml_value(value: object) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float):
+        if math.isinf(value):
+            return ".inf" if value > 0 else "-.inf"  # YAML's infinity (ROS reads a double)
         text = repr(value)
-        return text if ("." in text or "e" in text or "inf" in text) else text + ".0"
+        return text if ("." in text or "e" in text) else text + ".0"
     if isinstance(value, str):
         return f'"{value}"'
     if isinstance(value, tuple):

@@ -9,12 +9,18 @@ import yaml
 
 from skidsteer_sim.model import ModelParameters
 from skidsteer_sim.parameter_spec import ParameterError, declared_parameters, from_mapping
+from skidsteer_sim.runtime import NodeParameters
 
-__all__ = ["model_from_params_file"]
+__all__ = ["model_from_params_file", "tables_from_params_file"]
 
 
 def model_from_params_file(path: Path) -> ModelParameters:
     """The model parameters of a ROS params file (``/**`` or any node's ros__parameters)."""
+    return tables_from_params_file(path)[0]
+
+
+def tables_from_params_file(path: Path) -> tuple[ModelParameters, NodeParameters]:
+    """Both parameter tables of a ROS params file; names of neither table are left out."""
     try:
         document: Any = yaml.safe_load(path.read_text())
     except (OSError, yaml.YAMLError) as error:
@@ -26,6 +32,11 @@ def model_from_params_file(path: Path) -> ModelParameters:
     ]
     if not sections:
         raise ParameterError(f"{path}: no ros__parameters section")
-    names = {item.name for item in declared_parameters(ModelParameters)}
-    values = {name: value for name, value in sections[0].items() if name in names}
-    return from_mapping(ModelParameters, values)
+    tables = []
+    for table in (ModelParameters, NodeParameters):
+        names = {item.name for item in declared_parameters(table)}
+        values = {name: value for name, value in sections[0].items() if name in names}
+        tables.append(from_mapping(table, values))
+    model_params, node_params = tables
+    assert isinstance(model_params, ModelParameters) and isinstance(node_params, NodeParameters)
+    return model_params, node_params

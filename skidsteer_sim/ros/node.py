@@ -27,8 +27,9 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
+from skidsteer_sim.description import frame
 from skidsteer_sim.errors import InputError
-from skidsteer_sim.model import wheel_speeds_for_twist
+from skidsteer_sim.model import State, wheel_speeds_for_twist
 from skidsteer_sim.parameter_spec import ParameterError
 from skidsteer_sim.ros.parameters import (
     PARAMETERS,
@@ -37,7 +38,8 @@ from skidsteer_sim.ros.parameters import (
     tables_with,
     to_ros_value,
 )
-from skidsteer_sim.ros.publishers import TickPublishers
+from skidsteer_sim.ros.publishers import TickPublishers, tf_message_type, type_name
+from skidsteer_sim.ros.stack import CmdVelTypeWatch, DescriptionPublisher, PoseInputs
 from skidsteer_sim.runtime import (
     NS_PER_S,
     SIDES,
@@ -53,6 +55,7 @@ from skidsteer_sim.runtime import (
     load_scenario,
     period_ns,
 )
+from skidsteer_sim.runtime.velocity_limits import LimitedTwistCommand, TwistLimiter
 
 if TYPE_CHECKING:
     from skidsteer_sim.bag import BagWriterProcess
@@ -72,6 +75,7 @@ class SkidSteerSimNode(Node):
         self._node_params = node_params
         self._simulator = Simulator.from_parameters(model_params, node_params)
         self._commands = CommandHold()
+        self._twist = LimitedTwistCommand(TwistLimiter.from_parameters(node_params))
         self._scenario = (
             load_scenario(node_params.scenario_file) if node_params.scenario_file else None
         )
@@ -95,7 +99,21 @@ class SkidSteerSimNode(Node):
                     Float64, f"wheel_speed_cmd/{side}", self._command_callback(side), 10
                 )
             self.create_subscription(self._cmd_vel_type, "cmd_vel", self._cmd_vel_callback, 10)
-        self._outputs = TickPublishers(self, node_params)
+            self._cmd_vel_watch = CmdVelTypeWatch(
+                self, self._cmd_vel_topic, type_name(self._cmd_vel_type),
+                f"cmd_vel_stamped: {str(node_params.cmd_vel_stamped).lower()}",
+            )  # fmt: skip
+        tf_type, tf_off = tf_message_type()
+        if tf_off and (node_params.publish_tf or node_params.publish_wheel_tf):
+            self._log.warn(tf_off)
+        self._outputs = TickPublishers(self, node_params, model_params, tf_type=tf_type)
+        self._description = DescriptionPublisher(self)
+        self._description.update(model_params, node_params)
+        self._pose_inputs = PoseInputs(
+            self, self._place_at, lambda: frame(self._node_params, self._node_params.odom_frame_id)
+        )
+        if self._pose_inputs.unavailable:
+            self._log.info(self._pose_inputs.unavailable)
         self._recorder = self._open_bag() if node_params.bag_path else None
         if self._recorder is not None:
             self._outputs.start_recording(self._recorder)
@@ -149,8 +167,8 @@ class SkidSteerSimNode(Node):
         )  # fmt: skip
         tables = dict(zip((type(table) for table in self._tables()), self._tables(), strict=True))
         parameters = {
-            name: to_ros_value(getattr(tables[table], name))
-            for name, (table, _declared) in PARAMETERS.items()
+            name: to_ros_value(getattr(tables[table], declared.field_name))
+            for name, (table, declared) in PARAMETERS.items()
         }
         spec = bag_spec(
             node_params.bag_path,
@@ -170,12 +188,20 @@ class SkidSteerSimNode(Node):
         fault = self._simulator.fault
         self._simulator.reset(initial_state(self._node_params))
         self._commands.clear()
+        self._twist.clear()
         response.success = True
         response.message = "reset to the initial pose at rest" + (
             f" (cleared: {fault})" if fault else ""
         )
         self._log.info(response.message)
         return response
+
+    def _place_at(self, x: float, y: float, yaw: float) -> str:
+        """Put the robot at rest at (x, y, yaw), commands forgotten (initialpose, ~/set_pose)."""
+        self._simulator.reset(State(x=x, y=y, yaw=yaw))
+        self._commands.clear()
+        self._twist.clear()
+        return f"placed at rest at x={x:.6g} m, y={y:.6g} m, yaw={yaw:.6g} rad"
 
     def real_time_factor(self) -> float:
         """Simulated time since tick 0 over the wall time it took."""
@@ -214,7 +240,9 @@ class SkidSteerSimNode(Node):
             self._schedule.change_period(period_ns(rate), catch_up_limit(rate))
         self._node_params = node_params
         self._simulator.configure(model_params, node_params)
-        self._outputs.configure(node_params)
+        self._outputs.configure(node_params, model_params)
+        self._description.update(model_params, node_params)
+        self._twist.limiter.configure(node_params)
         if rate_changed and self._tick_timer is not None:
             self.destroy_timer(self._tick_timer)
             self._tick_timer = self.create_timer(1.0 / rate, self._on_tick)
@@ -228,6 +256,7 @@ class SkidSteerSimNode(Node):
             now_ns = self._now_ns()
             limit = self._node_params.max_wheel_speed
             outcome = self._commands.receive(side, message.data, now_ns / NS_PER_S, limit)
+            self._twist.clear()  # the latest command source wins
             if outcome is CommandOutcome.REFUSED:
                 self._log.warn(
                     f"wheel_speed_cmd/{side}: refused {message.data!r} rad/s (must be finite); "
@@ -265,6 +294,8 @@ class SkidSteerSimNode(Node):
                     f"{omega!r} rad/s on the {side} side: {outcome.value}",
                     throttle_duration_sec=1.0,
                 )
+        if not self._twist.limiter.unlimited:
+            self._twist.receive(twist.linear.x, twist.angular.z, now_ns / NS_PER_S)
         self._record(self._cmd_vel_topic, now_ns, message)
 
     # -- ticks --------------------------------------------------------------------------
@@ -314,6 +345,8 @@ class SkidSteerSimNode(Node):
 
     def _command_at(self, tick_start_ns: int) -> tuple[float, float]:
         """Wheel speeds over the tick: the scenario's, or the held commands (watchdog)."""
+        if self._scenario is None and self._twist.active:
+            return self._limited_cmd_vel(tick_start_ns)
         if self._scenario is None:
             return self._commands.wheel_speeds(
                 tick_start_ns / NS_PER_S, self._node_params.cmd_timeout
@@ -325,6 +358,19 @@ class SkidSteerSimNode(Node):
             for topic, value in zip(self._command_topics, speeds, strict=True):
                 self._record(topic, tick_start_ns, Float64(data=value))
         return speeds
+
+    def _limited_cmd_vel(self, tick_start_ns: int) -> tuple[float, float]:
+        """cmd_vel through the velocity, acceleration and jerk limits, as wheel speeds."""
+        node_params, simulator = self._node_params, self._simulator
+        linear, angular = self._twist.step(
+            tick_start_ns / NS_PER_S, self._schedule.period_ns / NS_PER_S, node_params.cmd_timeout
+        )
+        left, right = wheel_speeds_for_twist(
+            linear, angular, wheel_radius=simulator.parameters.wheel_radius,
+            track=simulator.odometry_track,
+        )  # fmt: skip
+        limit = node_params.max_wheel_speed
+        return max(-limit, min(limit, left)), max(-limit, min(limit, right))
 
     def _publish_tick(self) -> None:
         stamp_ns = self._schedule.tick_time_ns()

@@ -11,17 +11,33 @@ from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
 from skidsteer_sim import cdr
+from skidsteer_sim.description import frame, wheel_link_names
+from skidsteer_sim.model import ModelParameters
+from skidsteer_sim.model.vehicle import wheel_positions
 from skidsteer_sim.runtime import NS_PER_S, Health, NodeParameters, Simulator
+from skidsteer_sim.runtime.simulator import imu_densities
 from skidsteer_sim.tick_messages import TICK_TOPICS, TickEncoder, TickFrames, TickSample, covariance
 
 TICK_TYPES = {"odom": Odometry, "slip/left": Float64, "slip/right": Float64, "skid": Float64,
               "icr/left": PointStamped, "icr/right": PointStamped, "icr/body": PointStamped,
-              "joint_states": JointState, "odom/wheel": Odometry}  # fmt: skip
+              "joint_states": JointState, "odom/wheel": Odometry, "imu": Imu}  # fmt: skip
 _NO_EFFORT = (0.0, 0.0, 0.0, 0.0)
+
+
+def tf_message_type() -> tuple[Any, str]:
+    """tf2_msgs' TFMessage class, or None and why /tf is off."""
+    try:
+        from tf2_msgs.msg import TFMessage  # noqa: PLC0415 (optional: not among the PyPI wheels)
+    except ImportError as error:
+        return None, (
+            f"/tf is off: tf2_msgs is not importable ({error}); source a ROS 2 install, or "
+            "build it into this environment with tools/build_interfaces.sh"
+        )
+    return TFMessage, ""
 
 
 class TickRecorder(Protocol):
@@ -43,15 +59,52 @@ def type_name(message_type: Any) -> str:
     return f"{module[0]}/msg/{message_type.__name__}"
 
 
-def tick_frames(node_params: NodeParameters) -> TickFrames:
-    """The fixed parts of the per-tick messages from the node's parameters."""
+def imu_covariances(node_params: NodeParameters) -> tuple[float, ...]:
+    """Orientation (0: unknown, REP-145), angular velocity and linear acceleration covariances.
+
+    Each sample's white-noise variance, density^2 * update_rate, on the diagonal.
+    """
+    gyro, accelerometer = imu_densities(node_params)
+    blocks: list[float] = [0.0] * 9
+    for densities in (gyro, accelerometer):
+        block = [0.0] * 9
+        for axis, variance in enumerate(densities.variances(node_params.tick_period)):
+            block[4 * axis] = variance
+        blocks += block
+    return tuple(blocks)
+
+
+def tick_frames(node_params: NodeParameters, model_params: ModelParameters) -> TickFrames:
+    """The fixed parts of the per-tick messages from the parameters (frames prefixed)."""
+    wheels: tuple[tuple[str, float, float], ...] = ()
+    if node_params.publish_wheel_tf:
+        wheels = tuple(
+            (frame(node_params, link), x, y)
+            for link, (x, y) in zip(
+                wheel_link_names(node_params), wheel_positions(model_params), strict=True
+            )
+        )
+    imu_frame = node_params.imu_frame_id or node_params.base_frame_id
     return TickFrames(
-        odom_frame_id=node_params.odom_frame_id,
-        base_frame_id=node_params.base_frame_id,
+        odom_frame_id=frame(node_params, node_params.odom_frame_id),
+        base_frame_id=frame(node_params, node_params.base_frame_id),
         joint_names=node_params.wheel_joint_names,
         pose_covariance=covariance(node_params.pose_covariance_diagonal),
         twist_covariance=covariance(node_params.twist_covariance_diagonal),
+        odom_tf=node_params.publish_tf,
+        wheel_frames=wheels,
+        imu_frame_id=frame(node_params, imu_frame),
+        imu_covariances=imu_covariances(node_params),
     )
+
+
+def tick_topics(node_params: NodeParameters, tf_type: Any) -> tuple[str, ...]:
+    """The per-tick topics this configuration publishes, in :data:`TICK_TOPICS` order."""
+    wanted_tf = node_params.publish_tf or node_params.publish_wheel_tf
+    skipped = {"/tf"} if tf_type is None or not wanted_tf else set()
+    if not node_params.publish_imu:
+        skipped.add("imu")
+    return tuple(name for name in TICK_TOPICS if name not in skipped)
 
 
 class TickPublishers:
@@ -66,15 +119,21 @@ class TickPublishers:
     names come from the node's parameters (:meth:`configure` on a change).
     """
 
-    def __init__(self, node: Node, node_params: NodeParameters) -> None:
+    def __init__(
+        self, node: Node, node_params: NodeParameters, model_params: ModelParameters,
+        *, tf_type: Any = None,
+    ) -> None:  # fmt: skip
         self.recorder: TickRecorder | None = None
         self._node = node
+        types = {**TICK_TYPES, "/tf": tf_type}
         # Fast mode checks for subscribers every 10 ticks: under a millisecond of wall time,
         # far below DDS discovery; in real time every tick.
         self._recount_every = 10 if node_params.fast_mode else 1
         self._until_recount = 0
         self._listened: list[tuple[str, Any]] = []
-        self._ticks = [(name, self._create(TICK_TYPES[name], name)) for name in TICK_TOPICS]
+        self._ticks = [
+            (name, self._create(types[name], name)) for name in tick_topics(node_params, tf_type)
+        ]
         self._diagnostics = self._create(DiagnosticArray, "/diagnostics")
         self._clock = self._create(Clock, "/clock") if node_params.fast_mode else None
         publishers = [*(publisher for _name, publisher in self._ticks), self._diagnostics]
@@ -82,7 +141,7 @@ class TickPublishers:
             publishers.append(self._clock)
         self._names = {publisher: publisher.topic_name for publisher in publishers}
         self.published = dict.fromkeys(self._names.values(), 0)  # messages handed to DDS
-        self.configure(node_params)
+        self.configure(node_params, model_params)
 
     def _create(self, message_type: Any, topic: str) -> Any:
         """A publisher without rclpy's default QoS-event handlers.
@@ -95,9 +154,9 @@ class TickPublishers:
             event_callbacks=PublisherEventCallbacks(use_default_callbacks=False),
         )  # fmt: skip
 
-    def configure(self, node_params: NodeParameters) -> None:
+    def configure(self, node_params: NodeParameters, model_params: ModelParameters) -> None:
         """Encoders for the frames and joint names, covariances (at start, on a change)."""
-        self._frames = tick_frames(node_params)
+        self._frames = tick_frames(node_params, model_params)
         self._encoders = TickEncoder(self._frames).encoders()
         if self.recorder is not None:
             self.start_recording(self.recorder)
@@ -140,6 +199,7 @@ class TickPublishers:
             f1, f2, f3, f4 = simulator.wheel_forces().longitudinal
             efforts = (f1 * radius, f2 * radius, f3 * radius, f4 * radius)
         state, odometry, seen = simulator.state, simulator.wheel_odometry, simulator.observe()
+        wheels, imu = simulator.measured_wheels(), simulator.imu_reading
         sample = TickSample(
             stamp_ns=stamp_ns,
             pose=(state.x, state.y, state.yaw),
@@ -147,8 +207,8 @@ class TickPublishers:
             slips=(seen.slip_left, seen.slip_right),
             skid=seen.skid,
             icr_y=(seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),
-            wheel_angles=simulator.wheel_angles,
-            wheel_speeds=simulator.wheel_speeds(),
+            wheel_angles=wheels.angles,
+            wheel_speeds=wheels.speeds,
             efforts=efforts,
             wheel_odometry=(
                 odometry.x,
@@ -157,6 +217,7 @@ class TickPublishers:
                 odometry.linear,
                 odometry.angular,
             ),
+            imu=(imu.yaw, *imu.angular_velocity, *imu.linear_acceleration),
         )
         encoders = self._encoders
         for name, publisher in listened:

@@ -198,6 +198,220 @@ class NodeParameters:
                       "right-rear) in joint_states, as the robot's URDF names them.", length=4,
                       allowed_text="4 distinct non-empty names", read_only=True))  # fmt: skip
 
+    publish_tf: bool = declare(
+        True,
+        ParameterSpec(
+            "",
+            "Publish the odom -> base transform on /tf every tick (tf2_msgs/TFMessage), as "
+            "diff_drive_controller's enable_odom_tf. Needs tf2_msgs (a ROS install, or "
+            "tools/build_interfaces.sh); without it the node says once that /tf is off.",
+            allowed_text="true or false",
+            read_only=True,
+        ),
+    )
+    tf_frame_prefix: str = declare(
+        "",
+        ParameterSpec(
+            "",
+            "Prefix of every frame id the node publishes (odom, base, IMU, wheels), as "
+            "diff_drive_controller's tf_frame_prefix; e.g. 'robot1/'. Empty: none.",
+            allowed_text="a string; empty = no prefix",
+        ),
+    )
+    publish_wheel_tf: bool = declare(
+        False,
+        ParameterSpec(
+            "",
+            "Also publish base -> wheel transforms on /tf (the wheel joints of "
+            "robot_description at the encoder angles), so RViz turns the wheels without "
+            "robot_state_publisher. Leave false when robot_state_publisher runs.",
+            allowed_text="true or false",
+            read_only=True,
+        ),
+    )
+    publish_imu: bool = declare(
+        True,
+        ParameterSpec(
+            "",
+            "Publish imu (sensor_msgs/Imu): gyro, accelerometer (with gravity on z) and the "
+            "yaw integrated from the gyro, at the mass centre, every tick.",
+            allowed_text="true or false",
+            read_only=True,
+        ),
+    )
+    imu_frame_id: str = declare(
+        "",
+        ParameterSpec(
+            "",
+            "header.frame_id of imu (prefixed by tf_frame_prefix). Empty: the base frame.",
+            allowed_text="a string; empty = base_frame_id",
+        ),
+    )
+    imu_gyro_noise_density: tuple[float, ...] = declare(
+        (0.0, 0.0, 0.0),
+        ParameterSpec(
+            "rad/s/sqrt(Hz)",
+            "Gyro white-noise density per axis (x, y, z); a sample's standard deviation is "
+            "density * sqrt(update_rate). 0 = noise-free.",
+            minimum=0.0, maximum=10.0, length=3,
+        ),
+    )  # fmt: skip
+    imu_gyro_bias_random_walk: tuple[float, ...] = declare(
+        (0.0, 0.0, 0.0),
+        ParameterSpec(
+            "rad/s^2/sqrt(Hz)",
+            "Gyro bias random walk per axis (x, y, z): the bias drifts by density * "
+            "sqrt(dt) per tick. 0 = no drift.",
+            minimum=0.0, maximum=10.0, length=3,
+        ),
+    )  # fmt: skip
+    imu_accel_noise_density: tuple[float, ...] = declare(
+        (0.0, 0.0, 0.0),
+        ParameterSpec(
+            "m/s^2/sqrt(Hz)",
+            "Accelerometer white-noise density per axis (x, y, z). 0 = noise-free.",
+            minimum=0.0, maximum=100.0, length=3,
+        ),
+    )  # fmt: skip
+    imu_accel_bias_random_walk: tuple[float, ...] = declare(
+        (0.0, 0.0, 0.0),
+        ParameterSpec(
+            "m/s^3/sqrt(Hz)",
+            "Accelerometer bias random walk per axis (x, y, z). 0 = no drift.",
+            minimum=0.0, maximum=100.0, length=3,
+        ),
+    )  # fmt: skip
+    encoder_ticks_per_revolution: int = declare(
+        0,
+        ParameterSpec(
+            "1",
+            "Counts per wheel revolution of the encoders behind joint_states and odom/wheel: "
+            "angles are whole counts, speeds count differences per tick. 0 = ideal encoders.",
+            minimum=0, maximum=10_000_000,
+        ),
+    )  # fmt: skip
+    encoder_speed_noise: float = declare(
+        0.0,
+        ParameterSpec(
+            "rad/s",
+            "Standard deviation of white noise on each measured wheel speed (joint_states "
+            "velocity, and what odom/wheel integrates). 0 = noise-free.",
+            minimum=0.0, maximum=100.0,
+        ),
+    )  # fmt: skip
+    noise_seed: int = declare(
+        0,
+        ParameterSpec(
+            "1",
+            "Seed of the IMU and encoder noise: the same seed and inputs give the same "
+            "messages, run after run.",
+            minimum=0, maximum=2**31 - 1, read_only=True,
+        ),
+    )  # fmt: skip
+    linear_x_max_velocity: float = declare(
+        math.inf,
+        ParameterSpec(
+            "m/s",
+            "cmd_vel limit (diff_drive_controller's name): largest forward speed. inf = no limit.",
+            minimum=0.0,
+            ros_name="linear.x.max_velocity",
+        ),
+    )
+    linear_x_min_velocity: float = declare(
+        -math.inf,
+        ParameterSpec(
+            "m/s",
+            "cmd_vel limit: most negative (reverse) speed. -inf = no limit.",
+            maximum=0.0,
+            ros_name="linear.x.min_velocity",
+        ),
+    )
+    linear_x_max_acceleration: float = declare(
+        math.inf,
+        ParameterSpec(
+            "m/s^2",
+            "cmd_vel limit: largest rate at which the commanded magnitude grows (forward and "
+            "reverse alike). inf = no limit.",
+            minimum=0.0,
+            minimum_exclusive=True,
+            ros_name="linear.x.max_acceleration",
+        ),
+    )
+    linear_x_max_deceleration: float = declare(
+        -math.inf,
+        ParameterSpec(
+            "m/s^2",
+            "cmd_vel limit, negative as diff_drive_controller's: fastest rate at which the "
+            "commanded magnitude shrinks (also after the watchdog). -inf = no limit.",
+            maximum=0.0,
+            maximum_exclusive=True,
+            ros_name="linear.x.max_deceleration",
+        ),
+    )
+    linear_x_max_jerk: float = declare(
+        math.inf,
+        ParameterSpec(
+            "m/s^3",
+            "cmd_vel limit: largest rate of change of the commanded acceleration, both signs. "
+            "inf = no limit.",
+            minimum=0.0,
+            minimum_exclusive=True,
+            ros_name="linear.x.max_jerk",
+        ),
+    )
+    angular_z_max_velocity: float = declare(
+        math.inf,
+        ParameterSpec(
+            "rad/s",
+            "cmd_vel limit (diff_drive_controller's name): largest counter-clockwise yaw rate. "
+            "inf = no limit.",
+            minimum=0.0,
+            ros_name="angular.z.max_velocity",
+        ),
+    )
+    angular_z_min_velocity: float = declare(
+        -math.inf,
+        ParameterSpec(
+            "rad/s",
+            "cmd_vel limit: most negative yaw rate (clockwise). -inf = no limit.",
+            maximum=0.0,
+            ros_name="angular.z.min_velocity",
+        ),
+    )
+    angular_z_max_acceleration: float = declare(
+        math.inf,
+        ParameterSpec(
+            "rad/s^2",
+            "cmd_vel limit: largest rate at which the commanded magnitude grows (forward and "
+            "reverse alike). inf = no limit.",
+            minimum=0.0,
+            minimum_exclusive=True,
+            ros_name="angular.z.max_acceleration",
+        ),
+    )
+    angular_z_max_deceleration: float = declare(
+        -math.inf,
+        ParameterSpec(
+            "rad/s^2",
+            "cmd_vel limit, negative as diff_drive_controller's: fastest rate at which the "
+            "commanded magnitude shrinks (also after the watchdog). -inf = no limit.",
+            maximum=0.0,
+            maximum_exclusive=True,
+            ros_name="angular.z.max_deceleration",
+        ),
+    )
+    angular_z_max_jerk: float = declare(
+        math.inf,
+        ParameterSpec(
+            "rad/s^3",
+            "cmd_vel limit: largest rate of change of the commanded acceleration, both signs. "
+            "inf = no limit.",
+            minimum=0.0,
+            minimum_exclusive=True,
+            ros_name="angular.z.max_jerk",
+        ),
+    )
+
     def __post_init__(self) -> None:
         validate_fields(self)
 

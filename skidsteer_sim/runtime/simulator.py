@@ -22,6 +22,15 @@ from skidsteer_sim.model import (
     observe,
     vehicle_model,
 )
+from skidsteer_sim.model.sensors import (
+    EncoderReading,
+    Imu,
+    ImuReading,
+    NoiseDensities,
+    NoisyTriad,
+    WheelEncoders,
+    sensor_generators,
+)
 from skidsteer_sim.runtime.parameters import NodeParameters
 
 POSITION_LIMIT = 1e9  # m: beyond this a pose is no longer meaningful in a double
@@ -30,6 +39,20 @@ POSITION_LIMIT = 1e9  # m: beyond this a pose is no longer meaningful in a doubl
 def initial_state(node_params: NodeParameters) -> State:
     """At rest at the configured initial pose."""
     return State(x=node_params.initial_x, y=node_params.initial_y, yaw=node_params.initial_yaw)
+
+
+def imu_densities(node_params: NodeParameters) -> tuple[NoiseDensities, NoiseDensities]:
+    """(gyro, accelerometer) noise densities from the node's parameters."""
+    p = node_params
+    return (
+        NoiseDensities(_triple(p.imu_gyro_noise_density), _triple(p.imu_gyro_bias_random_walk)),
+        NoiseDensities(_triple(p.imu_accel_noise_density), _triple(p.imu_accel_bias_random_walk)),
+    )
+
+
+def _triple(values: tuple[float, ...]) -> tuple[float, float, float]:
+    x, y, z = values
+    return x, y, z
 
 
 def speed_limit(model_params: ModelParameters, max_wheel_speed: float) -> float:
@@ -78,19 +101,53 @@ class Simulator:
     wheel_odometry: WheelOdometry = field(default_factory=WheelOdometry)
     commands: tuple[float, float] = (0.0, 0.0)  # in force at the powertrain, after the delay
     delay: CommandDelay = field(default_factory=lambda: CommandDelay(0.0))
+    imu: Imu | None = None  # None: built at rest, noise-free, seed 0
+    encoders: WheelEncoders | None = None
+    imu_reading: ImuReading = field(init=False)
+    encoder_reading: EncoderReading = field(init=False)
 
     def __post_init__(self) -> None:
         self.wheel_odometry.reset(self.state.x, self.state.y, self.state.yaw)
         self.delay = CommandDelay(self.parameters.command_dead_time)
+        imu_stream, encoder_stream = sensor_generators(0)
+        if self.imu is None:
+            silent = NoiseDensities()
+            self.imu = Imu(
+                NoisyTriad(silent, imu_stream), NoisyTriad(silent, imu_stream),
+                self.parameters.gravity,
+            )  # fmt: skip
+        if self.encoders is None:
+            self.encoders = WheelEncoders(0, 0.0, encoder_stream)
+        self.imu_reading = self.imu.at_rest(self.state)
+        self.encoder_reading = EncoderReading((0.0, 0.0), self.wheel_speeds())
 
     @classmethod
     def from_parameters(
         cls, model_params: ModelParameters, node_params: NodeParameters
     ) -> Simulator:
         """At rest at the initial pose, configured from both tables."""
-        simulator = cls(vehicle_model(model_params), initial_state(node_params))
+        imu_stream, encoder_stream = sensor_generators(node_params.noise_seed)
+        gyro, accelerometer = imu_densities(node_params)
+        simulator = cls(
+            vehicle_model(model_params),
+            initial_state(node_params),
+            imu=Imu(
+                NoisyTriad(gyro, imu_stream), NoisyTriad(accelerometer, imu_stream),
+                model_params.gravity,
+            ),
+            encoders=WheelEncoders(
+                node_params.encoder_ticks_per_revolution, node_params.encoder_speed_noise,
+                encoder_stream,
+            ),
+        )  # fmt: skip
         simulator.derive_limits(model_params, node_params)
         return simulator
+
+    @property
+    def sensors(self) -> tuple[Imu, WheelEncoders]:
+        """The IMU and the encoders (always built, see __post_init__)."""
+        assert self.imu is not None and self.encoders is not None
+        return self.imu, self.encoders
 
     @property
     def parameters(self) -> ModelParameters:
@@ -103,6 +160,11 @@ class Simulator:
         if self.delay.dead_time != model_params.command_dead_time:
             self.delay = CommandDelay(model_params.command_dead_time)
         self.derive_limits(model_params, node_params)
+        imu, encoders = self.sensors
+        imu.gyro.densities, imu.accelerometer.densities = imu_densities(node_params)
+        imu.gravity = model_params.gravity
+        encoders.ticks_per_revolution = node_params.encoder_ticks_per_revolution
+        encoders.speed_noise = node_params.encoder_speed_noise
 
     def derive_limits(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
         """What derives from both tables: the guard's speed bound and the odometry's track."""
@@ -126,15 +188,20 @@ class Simulator:
         if problem is not None:
             self.fault = f"numerical guard at tick {self.ticks}: {problem}; halted until reset"
             return self.last_stats
-        self.state = candidate
+        previous, self.state = self.state, candidate
         end = powertrain.wheel_speeds(candidate, self.commands)
         left, right = 0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])  # mean over the tick
         self.wheel_angles = (
             self.wheel_angles[0] + left * duration,
             self.wheel_angles[1] + right * duration,
         )
+        imu, encoders = self.sensors
+        self.imu_reading = imu.measure(previous, candidate, duration)
+        self.encoder_reading = encoders.measure(self.wheel_angles, end, duration)
+        # Ideal encoders: the mean speeds, exact along each arc.
+        measured = (left, right) if encoders.ideal else self.encoder_reading.speeds
         self.wheel_odometry.update(
-            left, right, duration, wheel_radius=self.parameters.wheel_radius,
+            *measured, duration, wheel_radius=self.parameters.wheel_radius,
             track=self.odometry_track,
         )  # fmt: skip
         return self.last_stats
@@ -142,6 +209,12 @@ class Simulator:
     def wheel_speeds(self) -> tuple[float, float]:
         """The wheel speeds now: what the encoders measure (the commands, if ideal), rad/s."""
         return self.model.powertrain.wheel_speeds(self.state, self.commands)
+
+    def measured_wheels(self) -> EncoderReading:
+        """What the encoders report now: angles and speeds of the left and right wheels."""
+        if self.sensors[1].ideal:
+            return EncoderReading(self.wheel_angles, self.wheel_speeds())
+        return self.encoder_reading
 
     def reset(self, state: State) -> None:
         """Back to ``state`` (the initial pose at rest), integrator memory and fault cleared."""
@@ -152,6 +225,10 @@ class Simulator:
         self.fault = None
         self.wheel_angles = (0.0, 0.0)
         self.wheel_odometry.reset(state.x, state.y, state.yaw)
+        imu, encoders = self.sensors
+        self.imu_reading = imu.at_rest(state)
+        encoders.reset()
+        self.encoder_reading = EncoderReading((0.0, 0.0), (0.0, 0.0))
 
     def observe(self) -> Observables:
         """Slips, S and ICRs of the current state at the current wheel speeds."""

@@ -1,0 +1,134 @@
+"""What a ROS stack expects around the simulation, beyond the per-tick topics.
+
+robot_description, initialpose and ~/set_pose, and a warning when cmd_vel is published
+with the other message type.  Wiring only: the URDF comes from
+:mod:`skidsteer_sim.description`, the pose is applied by the node's callback.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from std_msgs.msg import String
+
+from skidsteer_sim.description import robot_description
+from skidsteer_sim.model import ModelParameters
+from skidsteer_sim.runtime import NodeParameters
+
+# What robot_state_publisher offers: one message, kept for late subscribers.
+DESCRIPTION_QOS = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+TYPE_CHECK_PERIOD = 2.0  # s between looks at cmd_vel's publishers in the graph
+
+PlacePose = Callable[[float, float, float], str]  # x, y, yaw -> what was done, or why not
+
+
+class DescriptionPublisher:
+    """robot_description (std_msgs/String, transient local), republished when it changes."""
+
+    def __init__(self, node: Node) -> None:
+        self._publisher = node.create_publisher(String, "robot_description", DESCRIPTION_QOS)
+        self.urdf = ""
+
+    def update(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
+        """Publish the URDF of these parameters if it differs from the last one."""
+        urdf = robot_description(model_params, node_params)
+        if urdf != self.urdf:
+            self.urdf = urdf
+            self._publisher.publish(String(data=urdf))
+
+
+def planar_pose(message: PoseWithCovarianceStamped) -> tuple[float, float, float] | None:
+    """(x, y, yaw) of a pose message, or None when it is not finite or not a rotation."""
+    position, q = message.pose.pose.position, message.pose.pose.orientation
+    values = (position.x, position.y, q.x, q.y, q.z, q.w)
+    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+    if not all(math.isfinite(value) for value in values) or norm < 1e-9:
+        return None
+    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return position.x, position.y, yaw
+
+
+class PoseInputs:
+    """``initialpose`` (Nav2, RViz's 2D Pose Estimate) and ``~/set_pose``.
+
+    ~/set_pose has robot_localization's type ``robot_localization/srv/SetPose``; where that
+    is not importable (tools/build_interfaces.sh builds it) only the topic is offered and
+    ``unavailable`` says why.  Both hand (x, y, yaw) to ``place`` and the robot is put at
+    rest there; a pose in another frame than odom is refused with a warning.
+    """
+
+    def __init__(self, node: Node, place: PlacePose, odom_frame: Callable[[], str]) -> None:
+        self._node, self._place, self._odom_frame = node, place, odom_frame
+        self._log = node.get_logger()
+        node.create_subscription(PoseWithCovarianceStamped, "initialpose", self._on_topic, 10)
+        self.unavailable = ""
+        try:
+            from robot_localization.srv import SetPose  # noqa: PLC0415 (optional interface)
+        except ImportError as error:
+            self.unavailable = (
+                f"~/set_pose is off: robot_localization/srv/SetPose is not importable ({error}); "
+                "initialpose works; tools/build_interfaces.sh builds the type"
+            )
+            return
+        node.create_service(SetPose, "~/set_pose", self._on_service)
+
+    def _apply(self, message: PoseWithCovarianceStamped, source: str) -> None:
+        frame = message.header.frame_id
+        if frame and frame.lstrip("/") != self._odom_frame():
+            self._log.warn(
+                f"{source}: pose in frame '{frame}' ignored: give it in '{self._odom_frame()}'"
+            )
+            return
+        pose = planar_pose(message)
+        if pose is None:
+            self._log.warn(f"{source}: pose ignored: not finite, or a zero quaternion")
+            return
+        self._log.info(f"{source}: {self._place(*pose)}")
+
+    def _on_topic(self, message: PoseWithCovarianceStamped) -> None:
+        self._apply(message, "initialpose")
+
+    def _on_service(self, request: Any, response: Any) -> Any:
+        self._apply(request.pose, "~/set_pose")
+        return response
+
+
+class CmdVelTypeWatch:
+    """Warns (throttled) when a publisher of cmd_vel uses the other Twist type.
+
+    DDS never matches them, so without this the commands are silently lost.
+    """
+
+    def __init__(self, node: Node, topic: str, expected: str, parameter_hint: str) -> None:
+        self._node, self._topic, self._expected = node, topic, expected
+        self._hint = parameter_hint
+        self._log = node.get_logger()
+        self.mismatched: list[str] = []
+        node.create_timer(TYPE_CHECK_PERIOD, self.check)
+
+    def check(self) -> None:
+        """Look at the graph; warn about every publisher of the wrong type."""
+        wrong = [
+            f"{_node_of(info)} ({info.topic_type})"
+            for info in self._node.get_publishers_info_by_topic(self._topic)
+            if info.topic_type != self._expected
+        ]
+        self.mismatched = wrong
+        if wrong:
+            self._log.warn(
+                f"{self._topic}: ignoring {', '.join(wrong)}: this node subscribes "
+                f"{self._expected} ({self._hint})",
+                throttle_duration_sec=10.0,
+            )
+
+
+def _node_of(info: Any) -> str:
+    """The publisher's node, or what is known of it while discovery completes."""
+    if info.node_name == "_NODE_NAME_UNKNOWN_":
+        return "a node not yet discovered"
+    return f"{info.node_namespace.rstrip('/')}/{info.node_name}"
