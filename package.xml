@@ -21,10 +21,14 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>robot_localization</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- rosbags (recording and the analysis tools) has no rosdep key: pip install rosbags.
+       Without it the node runs and refuses bag_path in one line that says so. -->
 
   <test_depend>python3-pytest</test_depend>
 

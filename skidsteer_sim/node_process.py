@@ -7,6 +7,9 @@ no pytest here, so the demo runs from a plain wheel install.  rclpy is imported 
 
 from __future__ import annotations
 
+import collections
+import contextlib
+import fcntl
 import itertools
 import os
 import shutil
@@ -20,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 __all__ = [
+    "DOMAIN_IDS",
     "EXECUTABLE",
     "SimulatorProcess",
     "executable_path",
@@ -30,13 +34,43 @@ __all__ = [
 ]
 
 EXECUTABLE = "skidsteer_sim_node"
+# Jazzy's documentation calls 0-101 safe on every platform; 0 is everyone's default domain
+# (where real robots talk), so the tests take 1-101.
+DOMAIN_IDS = range(1, 102)
 _DOMAIN_COUNTER = itertools.count()
-_DOMAIN_SPAN = 100  # domains 100..199: away from the default 0 and the Makefile's 10..99
+_HELD_DOMAINS: collections.deque[tuple[int, int]] = collections.deque()  # (domain, lock fd)
+_HOLD = 32  # domains this process keeps claimed: a reused one has been idle for 32 others
+_LOCKS = Path(tempfile.gettempdir()) / "skidsteer_sim_domains"
 
 
 def next_domain_id() -> int:
-    """A domain id unlikely to be used by a parallel run (pid-based, distinct per call)."""
-    return 100 + (os.getpid() * 7 + next(_DOMAIN_COUNTER)) % _DOMAIN_SPAN
+    """A domain id in 1-101 that no other process using this function holds right now.
+
+    Each call claims a domain with an advisory lock file (released when the process ends,
+    or after 32 further calls), skipping the domain of this process's ROS_DOMAIN_ID, so test
+    processes running in parallel never share one; calls in one process rotate through the
+    free ones.  If every domain is claimed, the least recently considered one is reused.
+    """
+    avoid = {domain for domain, _fd in _HELD_DOMAINS}
+    with contextlib.suppress(ValueError):
+        avoid.add(int(os.environ.get("ROS_DOMAIN_ID", "")))
+    _LOCKS.mkdir(parents=True, exist_ok=True)
+    start = os.getpid() * 7 + next(_DOMAIN_COUNTER)
+    for offset in range(len(DOMAIN_IDS)):
+        domain = DOMAIN_IDS[(start + offset) % len(DOMAIN_IDS)]
+        if domain in avoid:
+            continue
+        descriptor = os.open(_LOCKS / f"{domain}.lock", os.O_CREAT | os.O_RDWR, 0o666)
+        try:
+            fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(descriptor)
+            continue
+        _HELD_DOMAINS.append((domain, descriptor))
+        if len(_HELD_DOMAINS) > _HOLD:
+            os.close(_HELD_DOMAINS.popleft()[1])  # closing releases the lock
+        return domain
+    return DOMAIN_IDS[start % len(DOMAIN_IDS)]
 
 
 def ros_environment(domain_id: int) -> dict[str, str]:

@@ -4,7 +4,9 @@ Installed with the package (entry point ``pytest11``), so in any project that ha
 skidsteer_sim installed these fixtures are available:
 
 ``ros_domain_id``
-    a ROS_DOMAIN_ID of this test's own (DDS discovery is kept on localhost).
+    ROS_DOMAIN_ID when it is set; otherwise a domain in 1-101 that no parallel test process
+    holds (:func:`~skidsteer_sim.node_process.next_domain_id`).  DDS discovery is kept on
+    localhost either way.
 ``ros_context``
     an rclpy Context initialised on that domain, shut down after the test.
 ``skidsteer_sim``
@@ -37,7 +39,13 @@ __all__ = ["ros_context", "ros_domain_id", "skidsteer_sim"]
 
 @pytest.fixture
 def ros_domain_id() -> int:
-    """A ROS_DOMAIN_ID of this test's own."""
+    """ROS_DOMAIN_ID if set (the user's choice), else a free domain in 1-101."""
+    configured = os.environ.get("ROS_DOMAIN_ID", "").strip()
+    if configured:
+        try:
+            return int(configured)
+        except ValueError:
+            pytest.fail(f"ROS_DOMAIN_ID={configured!r} is not an integer (allowed: 0-232)")
     return next_domain_id()
 
 

@@ -28,7 +28,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from skidsteer_sim.description import frame
-from skidsteer_sim.errors import InputError
+from skidsteer_sim.errors import InputError, MissingDependencyError
 from skidsteer_sim.model import State, wheel_speeds_for_twist
 from skidsteer_sim.parameter_spec import ParameterError
 from skidsteer_sim.ros.parameters import (
@@ -156,9 +156,17 @@ class SkidSteerSimNode(Node):
 
     def _open_bag(self) -> BagWriterProcess:
         """The writer process of ``bag_path``: every publication, command and the parameters."""
-        from skidsteer_sim.bag import PARAMETERS_KEY, BagWriterProcess, bag_spec  # noqa: PLC0415 (rosbags only when recording)
-
         node_params = self._node_params
+        try:
+            from skidsteer_sim.bag import PARAMETERS_KEY, BagWriterProcess, bag_spec  # noqa: PLC0415 (rosbags only when recording)
+        except ModuleNotFoundError as error:
+            if error.name != "rosbags" and not str(error.name).startswith("rosbags."):
+                raise
+            raise MissingDependencyError(
+                f"bag_path '{node_params.bag_path}': recording needs the Python package "
+                "'rosbags', which is not installed; install it with: pip install rosbags "
+                "(rosdep has no key for it)"
+            ) from error
         topics = self._outputs.topic_types()
         topics.update(dict.fromkeys(self._command_topics, "std_msgs/msg/Float64"))
         topics[self._cmd_vel_topic] = (
