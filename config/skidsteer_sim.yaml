@@ -31,6 +31,7 @@
     max_substeps: 200  # [1] 1 <= value <= 100000
     # Node parameters
     update_rate: 100.0  # [Hz] 0 < value <= 10000
+    max_clock_jump: 1.0  # [s] 0.001 <= value <= 3600
     odom_frame_id: "odom"  # a non-empty string
     base_frame_id: "base_link"  # a non-empty string
     pose_covariance_diagonal: [0.001, 0.001, 0.001, 0.001, 0.001, 0.01]  # 6 numbers, each 0 <= value <= 1e+06

@@ -181,6 +181,7 @@ def test_a_late_callback_runs_every_tick_it_missed_and_is_counted() -> None:
 
 def test_catching_up_is_bounded_per_callback_and_finishes_later() -> None:
     ticks = schedule(rate=100.0)
+    ticks.max_jump_ns = 5_000 * MS  # a 3 s stall is load, to be made up
     assert catch_up_limit(100.0) == 100
     now = 5_000 * MS + 3_000 * MS  # 3 s of a stalled process
     assert run_due(ticks, now) == 100
@@ -190,11 +191,26 @@ def test_catching_up_is_bounded_per_callback_and_finishes_later() -> None:
     assert ticks.elapsed_ns() == 3_000 * MS  # no tick skipped in the end
 
 
+def test_lateness_beyond_max_jump_is_a_clock_jump_reanchored_without_catch_up() -> None:
+    ticks = schedule(rate=100.0)  # max_jump_ns: 1 s by default
+    run_due(ticks, 5_000 * MS + 500 * MS)
+    assert ticks.take_jump() == 0  # half a second late: made up, tick by tick
+    assert ticks.elapsed_ns() == 500 * MS
+    hour = 3_600_000 * MS
+    assert run_due(ticks, 5_500 * MS + hour) == 0  # /clock jumped forward an hour
+    assert ticks.take_jump() == hour and ticks.take_jump() == 0
+    assert ticks.clock_jumps == 1
+    assert ticks.tick_time_ns() == 5_500 * MS + hour
+    assert ticks.elapsed_ns() == 500 * MS  # the run goes on where it was
+    assert run_due(ticks, 5_510 * MS + hour) == 1
+
+
 def test_a_clock_that_goes_back_reanchors_instead_of_running_backwards() -> None:
     ticks = schedule()
     run_due(ticks, 5_000 * MS + 200 * MS)
     assert run_due(ticks, 1_000 * MS) == 0  # a restarted /clock
     assert ticks.tick_time_ns() == 1_000 * MS and ticks.tick_index == 0
+    assert ticks.take_jump() == -4_200 * MS and ticks.elapsed_ns() == 200 * MS
     assert run_due(ticks, 1_010 * MS) == 1
 
 
@@ -293,3 +309,11 @@ def test_sliding_and_skidding_are_warnings() -> None:
     health = report(DiagnosticsReporter(), 10**9, 1.0, sim=sim)
     assert health.level is Level.WARN
     assert "right wheels slide" in health.message
+
+
+def test_a_clock_jump_keeps_each_commands_age_for_the_watchdog() -> None:
+    hold = CommandHold()
+    hold.receive("left", 5.0, now=1000.0, max_wheel_speed=50.0)
+    hold.shift(-1000.2)  # the clock restarted at 0.0 s, 0.2 s after the command
+    assert hold.wheel_speeds(now=0.0, timeout=0.5) == (5.0, 0.0)
+    assert hold.wheel_speeds(now=0.31, timeout=0.5) == (0.0, 0.0)  # 0.51 s old

@@ -9,6 +9,7 @@ unimportable.
 from __future__ import annotations
 
 import shutil
+import site as site_module
 import subprocess
 import sys
 import sysconfig
@@ -44,7 +45,10 @@ def wheel_python(tmp_path_factory: pytest.TempPathFactory) -> Path:
     python = venv / "bin" / "python"
     site = Path(run([str(python), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"])
                 .stdout.strip())  # fmt: skip
-    (site / "dependencies_from_the_test_venv.pth").write_text(sysconfig.get_path("purelib") + "\n")
+    # Every site directory of this venv, the system's too where it uses them (a ROS install's
+    # venv takes PyYAML and numpy from the system).
+    directories = [sysconfig.get_path("purelib"), *site_module.getsitepackages()]
+    (site / "dependencies_from_the_test_venv.pth").write_text("\n".join(directories) + "\n")
     wheel = next((root / "dist").glob("skidsteer_sim-*.whl"))
     run([sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet",
          "--no-deps", "--no-index", str(wheel)])  # fmt: skip

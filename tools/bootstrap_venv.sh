@@ -14,7 +14,9 @@ if ! command -v "$python" >/dev/null 2>&1; then
   exit 1
 fi
 
-if "$python" -c "import rclpy" 2>/dev/null; then
+# rclpy of a ROS install, not of some venv that happens to be active (a venv made from a
+# venv's python takes the base interpreter's site packages, not that venv's).
+if "$python" -c "import sys, rclpy; sys.exit(sys.prefix != sys.base_prefix)" 2>/dev/null; then
   echo "bootstrap: using the system's ROS 2 (ROS_DISTRO=${ROS_DISTRO:-unset}) via system site packages"
   "$python" -m venv --system-site-packages "$venv"
 else

@@ -47,6 +47,7 @@ from skidsteer_sim.runtime import (
     CommandOutcome,
     DiagnosticsReporter,
     EventCounts,
+    NodeParameters,
     Simulator,
     TickSchedule,
     catch_up_limit,
@@ -80,7 +81,9 @@ class SkidSteerSimNode(Node):
             load_scenario(node_params.scenario_file) if node_params.scenario_file else None
         )
         rate = node_params.update_rate
-        self._schedule = TickSchedule(period_ns(rate), catch_up_limit(rate))
+        self._schedule = TickSchedule(
+            period_ns(rate), catch_up_limit(rate), max_jump_ns=jump_ns(node_params)
+        )
         self._diagnostics = DiagnosticsReporter()
         self._wall_start = time.monotonic()
         self._recorded_command: tuple[float, float] | None = None
@@ -246,6 +249,7 @@ class SkidSteerSimNode(Node):
         rate_changed = rate != self._node_params.update_rate
         if rate_changed:
             self._schedule.change_period(period_ns(rate), catch_up_limit(rate))
+        self._schedule.max_jump_ns = jump_ns(node_params)
         self._node_params = node_params
         self._simulator.configure(model_params, node_params)
         self._outputs.configure(node_params, model_params)
@@ -330,8 +334,23 @@ class SkidSteerSimNode(Node):
             until_next = self._tick_timer.time_until_next_call() if self._tick_timer else None
             self._start(first_tick_time(now_ns, until_next, self._schedule.period_ns))
             return
-        for _ in range(self._schedule.due(now_ns)):
+        due = self._schedule.due(now_ns)
+        jump = self._schedule.take_jump()
+        if jump:
+            self._clock_jumped(jump)
+        for _ in range(due):
             self._advance()
+
+    def _clock_jumped(self, jump_ns: int) -> None:
+        """The clock jumped: commands keep their age, diagnostics their period; say so."""
+        self._commands.shift(jump_ns / NS_PER_S)
+        self._twist.shift(jump_ns / NS_PER_S)
+        self._diagnostics.shift(jump_ns)
+        self._log.warn(
+            f"the clock jumped by {jump_ns / NS_PER_S:+.3f} s: ticks follow the new time "
+            f"(no catch-up beyond max_clock_jump = {self._node_params.max_clock_jump:g} s)",
+            throttle_duration_sec=1.0,
+        )
 
     def fast_tick(self) -> None:
         """Fast mode: one tick now (the caller spins the executor in between)."""
@@ -399,11 +418,17 @@ class SkidSteerSimNode(Node):
                 commands.clamped,
                 self._schedule.late_callbacks,
                 self._simulator.over_budget_ticks,
+                self._schedule.clock_jumps,
             ),
         )
         if self._diagnostics.escalated:
             self._log.error(health.message)
         self._outputs.publish_diagnostics(stamp_ns, health)
+
+
+def jump_ns(node_params: NodeParameters) -> int:
+    """max_clock_jump in integer nanoseconds."""
+    return round(node_params.max_clock_jump * NS_PER_S)
 
 
 def make_executor() -> Executor:

@@ -55,6 +55,12 @@ class CommandHold:
             return CommandOutcome.CLAMPED
         return CommandOutcome.ACCEPTED
 
+    def shift(self, seconds: float) -> None:
+        """The clock jumped by ``seconds``: each command keeps its age (the watchdog holds)."""
+        for held in self.sides.values():
+            if held.received_at is not None:
+                held.received_at += seconds
+
     def clear(self) -> None:
         """Forget every command: both sides at rest, as before the first command."""
         self.sides = {side: HeldCommand() for side in SIDES}

@@ -37,6 +37,7 @@ class EventCounts:
     clamped_commands: int = 0
     late_ticks: int = 0
     over_budget_ticks: int = 0
+    clock_jumps: int = 0
 
     def __sub__(self, other: EventCounts) -> EventCounts:
         return EventCounts(
@@ -44,6 +45,7 @@ class EventCounts:
             self.clamped_commands - other.clamped_commands,
             self.late_ticks - other.late_ticks,
             self.over_budget_ticks - other.over_budget_ticks,
+            self.clock_jumps - other.clock_jumps,
         )
 
 
@@ -78,6 +80,11 @@ def _reasons(
         )
     if since_last_report.late_ticks:
         reasons.append(f"{since_last_report.late_ticks} tick(s) ran late")
+    if since_last_report.clock_jumps:
+        reasons.append(
+            f"the clock jumped {since_last_report.clock_jumps} time(s): re-anchored on it, "
+            "no catch-up (max_clock_jump)"
+        )
     return reasons
 
 
@@ -101,6 +108,7 @@ def assess(
         ("substeps_last_tick", str(simulator.last_stats.substeps)),
         ("over_budget_ticks", str(totals.over_budget_ticks)),
         ("late_ticks", str(totals.late_ticks)),
+        ("clock_jumps", str(totals.clock_jumps)),
         ("refused_commands", str(totals.refused_commands)),
         ("clamped_commands", str(totals.clamped_commands)),
         ("watchdog", ",".join(watchdog_sides) or "none"),
@@ -134,6 +142,11 @@ class DiagnosticsReporter:
         """The run starts at ``stamp_ns`` (simulated) and ``wall_s`` (monotonic wall clock)."""
         self._next_ns = self._sim_ns = stamp_ns
         self._wall_s = wall_s
+
+    def shift(self, jump_ns: int) -> None:
+        """The clock jumped by ``jump_ns``: the next report is a period after the last tick."""
+        self._next_ns += jump_ns
+        self._sim_ns += jump_ns
 
     def due(self, stamp_ns: int) -> bool:
         """Whether a report is due at simulated time ``stamp_ns``."""

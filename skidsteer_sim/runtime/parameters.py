@@ -27,6 +27,19 @@ class NodeParameters:
             minimum_exclusive=True,
         ),
     )
+    max_clock_jump: float = declare(
+        1.0,
+        ParameterSpec(
+            "s",
+            "Real-time mode: a tick later than this is a clock jump (a /clock restarted or "
+            "moved forward, use_sim_time switched, a suspended machine), not load: the "
+            "schedule re-anchors on the new time instead of catching up, the watchdog keeps "
+            "each command's age, and /diagnostics reports it. Shorter lateness is made up, "
+            "tick by tick. A clock going back always re-anchors.",
+            minimum=0.001,
+            maximum=3600.0,
+        ),
+    )
     odom_frame_id: str = declare(
         "odom",
         ParameterSpec(

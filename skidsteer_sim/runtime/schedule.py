@@ -3,7 +3,11 @@
 Tick k is simulated at ``anchor + k * period``.  A timer callback asks :meth:`TickSchedule.due`
 how many ticks to run now: the ticks whose time has come, rounded to the nearest tick so that
 jitter of up to half a period neither skips nor doubles one, capped at the catch-up limit
-(the rest follow in later callbacks).  A clock that goes back (a restarted /clock) re-anchors.
+(the rest follow in later callbacks).  A clock that jumps — back (a restarted /clock, a
+looping bag player) or forward by more than ``max_jump_ns`` (a /clock jump, use_sim_time
+switched off, a suspended machine) — re-anchors instead: the next tick follows the new
+clock reading, the elapsed simulated time goes on where it was, and :meth:`take_jump` hands
+the caller the jump so that the watchdog and the diagnostics follow the new time base.
 """
 
 from __future__ import annotations
@@ -45,6 +49,9 @@ class TickSchedule:
     run_start_ns: int = 0
     tick_index: int = 0
     late_callbacks: int = 0
+    max_jump_ns: int = NS_PER_S  # lateness beyond this is a clock jump, not load
+    clock_jumps: int = 0
+    pending_jump_ns: int = 0  # clock jumps since the last take_jump(), ns (+ forward)
 
     @property
     def started(self) -> bool:
@@ -72,13 +79,26 @@ class TickSchedule:
             raise RuntimeError("the tick schedule has not started")
         period = self.period_ns
         due = (now_ns - self.anchor_ns + period // 2) // period
-        if due < self.tick_index:  # the clock went back (e.g. a restarted /clock)
-            self.anchor_ns, self.tick_index = now_ns, 0
-            return 0
         behind = due - self.tick_index
+        if behind < 0 or behind * period > self.max_jump_ns:
+            self._jump(now_ns)
+            return 0
         if behind > 1:
             self.late_callbacks += 1
         return min(behind, self.catch_up_limit)
+
+    def _jump(self, now_ns: int) -> None:
+        """Re-anchor on ``now_ns``: the last tick run counts as being at the new time."""
+        jump = now_ns - self.tick_time_ns()
+        self.run_start_ns += jump  # the elapsed simulated time goes on where it was
+        self.anchor_ns, self.tick_index = now_ns, 0
+        self.clock_jumps += 1
+        self.pending_jump_ns += jump
+
+    def take_jump(self) -> int:
+        """The clock jumps (ns) since the last call, 0 if none; the caller shifts by it."""
+        jump, self.pending_jump_ns = self.pending_jump_ns, 0
+        return jump
 
     def advance(self) -> None:
         """One tick has been run."""

@@ -136,6 +136,11 @@ class LimitedTwistCommand:
         linear, angular = (0.0, 0.0) if self.expired(now, timeout) else self.target
         return self.limiter.step(linear, angular, duration)
 
+    def shift(self, seconds: float) -> None:
+        """The clock jumped by ``seconds``: the target keeps its age."""
+        if self.received_at is not None:
+            self.received_at += seconds
+
     def clear(self) -> None:
         """Forget the target and the limiter's memory (reset, or a wheel_speed_cmd)."""
         self.target, self.received_at, self.active = (0.0, 0.0), None, False
