@@ -21,7 +21,7 @@ setup(
     python_requires=">=3.11",
     install_requires=["setuptools", "numpy", "scipy", "pyyaml", "rosbags>=0.10"],
     extras_require={
-        "analysis": ["matplotlib"],
+        "analysis": ["matplotlib", "mcap"],  # figures; recovering an MCAP bag
         # ROS 2 Jazzy's Python stack from PyPI, for machines without a ROS install.
         "ros": ["ros-jazzy-rclpy[fastrtps]==7.1.6", "ros-jazzy-common-interfaces==5.3.6"],
         "test": [
@@ -50,6 +50,7 @@ setup(
             "skidsteer_sim_analyze = skidsteer_sim.cli.analyze:main",
             "skidsteer_sim_track_table = skidsteer_sim.cli.track_table:main",
             "skidsteer_sim_urdf = skidsteer_sim.cli.urdf:main",
+            "skidsteer_sim_recover_bag = skidsteer_sim.cli.recover_bag:main",
         ],
         "pytest11": [
             "skidsteer_sim = skidsteer_sim.testing",

@@ -2,7 +2,10 @@
 
 The node hands over messages already serialised (rclpy's own CDR serializer) to a writer
 process (:class:`BagWriterProcess`), so recording costs the tick loop a list append per
-message and one pipe write per batch.  Durability: every ``flush_period`` seconds
+message; batches go to the process through a bounded queue and a sender thread, so a slow,
+stopped or dead writer never stalls the ticks (batches that do not fit are dropped and
+counted) and a failed one (a full disk, a killed process) stops the recording, never the
+simulation: :attr:`BagWriterProcess.failure` says why.  Durability: every ``flush_period`` seconds
 of simulated time the pending data is made durable (MCAP: the open chunk is closed and the
 file flushed; sqlite3: the transaction is committed), so a hard crash loses at most that much;
 a clean close (SIGINT, SIGTERM, end of scenario) writes the summary and metadata.yaml, and so
@@ -15,7 +18,10 @@ from __future__ import annotations
 import atexit
 import contextlib
 import multiprocessing
+import queue
 import signal
+import threading
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
@@ -231,22 +237,34 @@ def _serve(connection: Connection, spec: BagSpec) -> None:
                     ticks.configure(*payload)
                 else:
                     recorder.write(names[topic_index], stamp_ns, payload)
-    finally:
-        info = recorder.close()
+    except Exception as error:  # a full disk, a bad storage: reported, not raised
         with contextlib.suppress(OSError):
-            connection.send(("closed", info.counts))
+            connection.send(("failed", f"bag_path '{spec.path}': writing failed: {error}"))
+    finally:
+        try:
+            counts = recorder.close().counts
+        except Exception as error:  # the summary on a full disk
+            counts = dict(recorder.counts)
+            with contextlib.suppress(OSError):
+                connection.send(("failed", f"bag_path '{spec.path}': closing failed: {error}"))
+        with contextlib.suppress(OSError):
+            connection.send(("closed", counts))
 
 
 class BagWriterProcess:
     """:class:`BagRecorder` in a process of its own, so writing never stalls the tick loop.
 
-    ``write`` only appends to a batch that is handed over every ``_BATCH`` messages
-    (one pickle and one pipe write), so the node's cost per message is a few microseconds
-    and the rosbags work runs on another core.  Errors at creation (existing path, no
-    permission) are raised here, before the run starts.
+    ``write`` only appends to a batch; every ``_BATCH`` entries the batch goes to a bounded
+    queue (``queue_batches`` batches) that a sender thread pickles into the pipe, so the
+    node's cost per message is a few microseconds and the rosbags work runs on another core.
+    When the writer falls behind (a slow disk, a stopped process) and the queue is full,
+    whole batches are dropped and counted in :attr:`dropped`; when it fails (a full disk,
+    a killed process), :attr:`failure` says why and nothing more is sent.  :meth:`close`
+    finishes within ``timeout`` seconds whatever the writer does.  Errors at creation
+    (existing path, no permission) are raised here, before the run starts.
     """
 
-    def __init__(self, spec: BagSpec) -> None:
+    def __init__(self, spec: BagSpec, *, queue_batches: int = 256) -> None:
         self.path = spec.path
         refuse_existing(self.path)  # before a process is spent on it
         context = multiprocessing.get_context("spawn")  # no fork of the DDS threads
@@ -269,6 +287,15 @@ class BagWriterProcess:
         self._index = {topic: index for index, topic in enumerate(spec.topics)}
         self._batch: list[tuple[int, int, object]] = []
         self._info: BagInfo | None = None
+        self.dropped = 0  # entries (a tick, or one message) lost to a full queue
+        self.failure: str | None = None  # why recording stopped, if it did
+        self._outbox: queue.Queue[list[tuple[int, int, object]] | None] = queue.Queue(
+            maxsize=queue_batches
+        )
+        self._sender = threading.Thread(
+            target=self._send_batches, name="skidsteer_sim_bag_sender", daemon=True
+        )
+        self._sender.start()
         # If the interpreter exits without close() (an exception in the node), end the pipe
         # first: the writer then closes the bag, and multiprocessing's own exit handler,
         # which joins the writer, does not wait forever.  atexit runs this before it.
@@ -291,20 +318,80 @@ class BagWriterProcess:
         self._queue((_CONFIGURE, 0, (frames, topics, clock)))
 
     def _queue(self, entry: tuple[int, int, object]) -> None:
+        if self.failure is not None:
+            return
         self._batch.append(entry)
         if len(self._batch) >= _BATCH:
-            self._connection.send(self._batch)
+            try:
+                self._outbox.put_nowait(self._batch)
+            except queue.Full:
+                self.dropped += len(self._batch)
             self._batch = []
 
-    def close(self) -> BagInfo:
-        """Hand over the rest, let the writer close the bag, wait for it; idempotent."""
-        if self._info is None:
-            if self._batch:
-                self._connection.send(self._batch)
-            self._connection.send(None)
-            status, counts = self._connection.recv()
-            self._process.join()
-            self._connection.close()
-            atexit.unregister(self._abandon)
-            self._info = BagInfo(self.path, counts if status == "closed" else {})
+    def _send_batches(self) -> None:
+        """Sender thread: the queued batches into the pipe, until the end or a failure."""
+        while True:
+            batch = self._outbox.get()
+            if self.failure is None:
+                try:
+                    self._connection.send(batch)
+                    reply = self._reply(0.0)  # the writer only speaks mid-run to fail
+                except (OSError, EOFError) as error:
+                    reply = self._reply(0.0) or (
+                        "failed", f"bag_path '{self.path}': the bag writer process stopped "
+                        f"(exit code {self._process.exitcode}; {type(error).__name__})",
+                    )  # fmt: skip
+                if reply is not None and reply[0] == "failed":
+                    self.failure = str(reply[1])
+            if batch is None:
+                return
+
+    def _reply(self, timeout: float) -> tuple[str, object] | None:
+        """A message from the writer process, if one comes within ``timeout`` s."""
+        with contextlib.suppress(OSError, EOFError):
+            if self._connection.poll(timeout):
+                status, payload = self._connection.recv()
+                return str(status), payload
+        return None
+
+    def close(self, timeout: float = 5.0) -> BagInfo:
+        """Hand over the rest, let the writer close the bag; idempotent, at most ``timeout`` s.
+
+        A writer that has not finished by then (stopped, stuck on a slow disk) is killed;
+        :attr:`failure` then says so, and the bag lacks its summary (README: recovering).
+        """
+        if self._info is not None:
+            return self._info
+        deadline = time.monotonic() + timeout
+
+        def remaining() -> float:
+            return max(0.0, deadline - time.monotonic())
+
+        if self._batch and self.failure is None:
+            with contextlib.suppress(queue.Full):
+                self._outbox.put(self._batch, timeout=remaining())
+        with contextlib.suppress(queue.Full):
+            self._outbox.put(None, timeout=remaining())
+        self._sender.join(remaining())
+        counts: dict[str, int] = {}
+        while not self._sender.is_alive():
+            reply = self._reply(remaining())
+            if reply is None:
+                break
+            if reply[0] == "failed" and self.failure is None:
+                self.failure = str(reply[1])
+            if reply[0] == "closed":
+                counts = dict(reply[1])  # type: ignore[call-overload]
+                break
+        self._process.join(remaining())
+        if self._process.is_alive():
+            self._process.kill()
+            self._process.join(1.0)
+            self.failure = self.failure or (
+                f"bag_path '{self.path}': the bag writer did not finish within {timeout:g} s "
+                "and was killed; the bag has no summary (see README: recovering a bag)"
+            )
+        self._connection.close()
+        atexit.unregister(self._abandon)
+        self._info = BagInfo(self.path, counts)
         return self._info

@@ -118,6 +118,7 @@ class SkidSteerSimNode(Node):
         if self._pose_inputs.unavailable:
             self._log.info(self._pose_inputs.unavailable)
         self._recorder = self._open_bag() if node_params.bag_path else None
+        self._said_failure = False
         if self._recorder is not None:
             self._outputs.start_recording(self._recorder)
         self._tick_timer = (
@@ -231,6 +232,10 @@ class SkidSteerSimNode(Node):
         if self._recorder is not None:
             info = self._recorder.close()
             self._log.info(f"bag closed: {info.path} ({sum(info.counts.values())} messages)")
+            if self._recorder.failure:
+                self._log.error(f"the bag is incomplete: {self._recorder.failure}")
+            if self._recorder.dropped:
+                self._log.warn(f"{self._recorder.dropped} bag entries were dropped")
         super().destroy_node()  # type: ignore[no-untyped-call]
 
     # -- parameters at run time -----------------------------------------------------------
@@ -380,11 +385,19 @@ class SkidSteerSimNode(Node):
             )
         elapsed = self._schedule.elapsed_ns() / NS_PER_S
         speeds = self._scenario.profile.wheel_speeds_at(elapsed)
-        if speeds != self._recorded_command:
+        limit = self._node_params.max_wheel_speed
+        left, right = (max(-limit, min(limit, omega)) for omega in speeds)
+        if speeds != self._recorded_command:  # a new segment: recorded, and checked once
             self._recorded_command = speeds
             for topic, value in zip(self._command_topics, speeds, strict=True):
                 self._record(topic, tick_start_ns, Float64(data=value))
-        return speeds
+            if (left, right) != speeds:
+                self._commands.clamped += 1
+                self._log.warn(
+                    f"scenario_file: segment at {elapsed:.3f} s commands {speeds} rad/s, "
+                    f"clamped to max_wheel_speed = {limit:g} rad/s"
+                )
+        return left, right
 
     def _limited_cmd_vel(self, tick_start_ns: int) -> tuple[float, float]:
         """cmd_vel through the velocity, acceleration and jerk limits, as wheel speeds."""
@@ -401,10 +414,13 @@ class SkidSteerSimNode(Node):
 
     def _publish_tick(self) -> None:
         stamp_ns = self._schedule.tick_time_ns()
+        if self._recorder is not None and self._recorder.failure and not self._said_failure:
+            self._said_failure = True
+            self._log.error(f"recording stopped, the simulation goes on: {self._recorder.failure}")
         self._outputs.publish_tick(stamp_ns, self._simulator)
         if not self._diagnostics.due(stamp_ns):
             return
-        commands = self._commands
+        commands, recorder = self._commands, self._recorder
         health = self._diagnostics.report(
             stamp_ns,
             time.monotonic(),
@@ -419,7 +435,9 @@ class SkidSteerSimNode(Node):
                 self._schedule.late_callbacks,
                 self._simulator.over_budget_ticks,
                 self._schedule.clock_jumps,
+                recorder.dropped if recorder is not None else 0,
             ),
+            recording_failure=recorder.failure if recorder is not None else None,
         )
         if self._diagnostics.escalated:
             self._log.error(health.message)

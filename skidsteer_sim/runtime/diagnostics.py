@@ -38,6 +38,7 @@ class EventCounts:
     late_ticks: int = 0
     over_budget_ticks: int = 0
     clock_jumps: int = 0
+    dropped_bag_entries: int = 0
 
     def __sub__(self, other: EventCounts) -> EventCounts:
         return EventCounts(
@@ -46,6 +47,7 @@ class EventCounts:
             self.late_ticks - other.late_ticks,
             self.over_budget_ticks - other.over_budget_ticks,
             self.clock_jumps - other.clock_jumps,
+            self.dropped_bag_entries - other.dropped_bag_entries,
         )
 
 
@@ -85,6 +87,11 @@ def _reasons(
             f"the clock jumped {since_last_report.clock_jumps} time(s): re-anchored on it, "
             "no catch-up (max_clock_jump)"
         )
+    if since_last_report.dropped_bag_entries:
+        reasons.append(
+            f"{since_last_report.dropped_bag_entries} bag entries dropped: the bag writer "
+            "falls behind (a slow or stopped writer process); the simulation goes on"
+        )
     return reasons
 
 
@@ -96,9 +103,13 @@ def assess(
     totals: EventCounts,
     since_last_report: EventCounts,
     real_time_factor: float,
+    recording_failure: str | None = None,
 ) -> Health:
-    """OK, WARN with every reason, or ERROR (a numerical fault) with the fault first."""
+    """OK, WARN with every reason, or ERROR (a numerical fault, a failed recording) first."""
     reasons = _reasons(simulator, observables, watchdog_sides, since_last_report)
+    errors = [simulator.fault] if simulator.fault is not None else []
+    if recording_failure is not None:
+        errors.append(f"recording stopped (the simulation goes on): {recording_failure}")
     values = (
         ("slip_left", f"{observables.slip_left:.6f}"),
         ("slip_right", f"{observables.slip_right:.6f}"),
@@ -114,9 +125,11 @@ def assess(
         ("watchdog", ",".join(watchdog_sides) or "none"),
         ("real_time_factor", f"{real_time_factor:.2f}"),
         ("fault", simulator.fault or "none"),
+        ("dropped_bag_entries", str(totals.dropped_bag_entries)),
+        ("recording", recording_failure or "ok"),
     )
-    if simulator.fault is not None:
-        return Health(Level.ERROR, "; ".join([simulator.fault, *reasons]), values)
+    if errors:
+        return Health(Level.ERROR, "; ".join([*errors, *reasons]), values)
     if reasons:
         return Health(Level.WARN, "; ".join(reasons), values)
     return Health(Level.OK, "simulating", values)
@@ -161,6 +174,7 @@ class DiagnosticsReporter:
         observables: Observables,
         watchdog_sides: tuple[str, ...],
         totals: EventCounts,
+        recording_failure: str | None = None,
     ) -> Health:
         """The report at ``stamp_ns``; the next one is due a period later."""
         self._next_ns = stamp_ns + self._period_ns
@@ -174,6 +188,7 @@ class DiagnosticsReporter:
             totals=totals,
             since_last_report=totals - self._reported,
             real_time_factor=factor,
+            recording_failure=recording_failure,
         )
         self._reported = totals
         self.escalated = health.level is Level.ERROR and self._last_level is not Level.ERROR

@@ -64,12 +64,37 @@ def speed_limit(model_params: ModelParameters, max_wheel_speed: float) -> float:
     return 2.0 * model_params.wheel_radius * max_wheel_speed + 1.0
 
 
+def contact_speed(state: State, model_params: ModelParameters) -> float:
+    """The fastest a contact point moves in ``state``: |vx|, |vy| or the yaw rate's lever."""
+    lever = 0.5 * math.hypot(model_params.track_width, model_params.wheelbase)
+    return max(abs(state.vx), abs(state.vy), abs(state.yaw_rate) * lever)
+
+
+def bound_after_change(
+    state: State, model_params: ModelParameters, max_wheel_speed: float
+) -> float:
+    """The guard's bound once parameters change with the robot in ``state``.
+
+    A robot faster than a new limit decelerates, which is physics, not a numerical fault:
+    the bound covers the state's own contact and rim speeds (with the new geometry) as well
+    as what the new limits allow, with the same factor 2 and 1 m/s of margin.
+    """
+    return max(
+        speed_limit(model_params, max_wheel_speed), 2.0 * state_speed(state, model_params) + 1.0
+    )
+
+
+def state_speed(state: State, model_params: ModelParameters) -> float:
+    """The fastest contact point or wheel rim of ``state``, m/s."""
+    rim = model_params.wheel_radius * max(abs(state.omega_left), abs(state.omega_right))
+    return max(contact_speed(state, model_params), rim)
+
+
 def violation(state: State, model_params: ModelParameters, limit: float) -> str | None:
     """Why ``state`` is not physical (non-finite, too fast, too far), or None."""
     if not state.is_finite():
         return f"non-finite state {tuple(state)}"
-    lever = 0.5 * math.hypot(model_params.track_width, model_params.wheelbase)
-    speed = max(abs(state.vx), abs(state.vy), abs(state.yaw_rate) * lever)
+    speed = contact_speed(state, model_params)
     if speed > limit:
         return f"contact speed {speed:.3g} m/s beyond the physical bound {limit:.3g} m/s"
     if max(abs(state.x), abs(state.y)) > POSITION_LIMIT:
@@ -91,6 +116,7 @@ class Simulator:
     model: VehicleModel
     state: State
     speed_limit: float = math.inf
+    nominal_limit: float = math.inf  # speed_limit() of the parameters in force
     odometry_track: float = 1.0
     integrator: Integrator = field(default_factory=Integrator)
     ticks: int = 0
@@ -168,7 +194,8 @@ class Simulator:
 
     def derive_limits(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
         """What derives from both tables: the guard's speed bound and the odometry's track."""
-        self.speed_limit = speed_limit(model_params, node_params.max_wheel_speed)
+        self.nominal_limit = speed_limit(model_params, node_params.max_wheel_speed)
+        self.speed_limit = bound_after_change(self.state, model_params, node_params.max_wheel_speed)
         self.odometry_track = model_params.track_width * node_params.wheel_separation_multiplier
 
     def tick(self, commands: tuple[float, float], duration: float) -> TickStats:
@@ -189,6 +216,9 @@ class Simulator:
             self.fault = f"numerical guard at tick {self.ticks}: {problem}; halted until reset"
             return self.last_stats
         previous, self.state = self.state, candidate
+        if self.speed_limit > self.nominal_limit:  # decelerating after a change of limits
+            following = 2.0 * state_speed(candidate, self.parameters) + 1.0
+            self.speed_limit = max(self.nominal_limit, min(self.speed_limit, following))
         end = powertrain.wheel_speeds(candidate, self.commands)
         left, right = 0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])  # mean over the tick
         self.wheel_angles = (
@@ -223,6 +253,9 @@ class Simulator:
         self.delay.reset()
         self.commands = (0.0, 0.0)
         self.fault = None
+        self.speed_limit = max(
+            self.nominal_limit, 2.0 * contact_speed(state, self.parameters) + 1.0
+        )
         self.wheel_angles = (0.0, 0.0)
         self.wheel_odometry.reset(state.x, state.y, state.yaw)
         imu, encoders = self.sensors
