@@ -30,7 +30,7 @@
     substep_tolerance: 0.0001  # [m/s] 1e-09 <= value <= 1
     max_substeps: 200  # [1] 1 <= value <= 100000
     # Node parameters
-    update_rate: 100.0  # [Hz] 0 < value <= 10000
+    update_rate: 100.0  # [Hz] 0.1 <= value <= 10000
     max_clock_jump: 1.0  # [s] 0.001 <= value <= 3600
     odom_frame_id: "odom"  # a non-empty string
     base_frame_id: "base_link"  # a non-empty string

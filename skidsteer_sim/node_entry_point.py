@@ -6,7 +6,9 @@ without the ROS wheels learns the two ways to get them instead of reading a trac
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 
 __all__ = ["main", "missing_ros_message"]
 
@@ -23,7 +25,14 @@ def missing_ros_message(module: str) -> str:
 
 
 def main(args: list[str] | None = None) -> int:
-    """Run the node (see :func:`skidsteer_sim.ros.node.main`); 2 when ROS 2 is missing."""
+    """Run the node (see :func:`skidsteer_sim.ros.node.main`); 2 when ROS 2 is missing.
+
+    The stop signals are caught first, before the imports (rclpy, numpy, scipy take a few
+    tenths of a second): a Ctrl-C then ends the start quietly instead of in a traceback.
+    """
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, lambda _signum, _frame: stop.set())
     try:
         from skidsteer_sim.ros.node import main as run_node  # noqa: PLC0415 (rclpy on demand)
     except ModuleNotFoundError as error:
@@ -32,4 +41,4 @@ def main(args: list[str] | None = None) -> int:
             raise  # the package itself is broken: that is a bug, keep the traceback
         print(missing_ros_message(top_level), file=sys.stderr)
         return 2
-    return run_node(args)
+    return run_node(args, stop=stop)

@@ -317,3 +317,15 @@ def test_a_clock_jump_keeps_each_commands_age_for_the_watchdog() -> None:
     hold.shift(-1000.2)  # the clock restarted at 0.0 s, 0.2 s after the command
     assert hold.wheel_speeds(now=0.0, timeout=0.5) == (5.0, 0.0)
     assert hold.wheel_speeds(now=0.31, timeout=0.5) == (0.0, 0.0)  # 0.51 s old
+
+
+def test_a_two_sided_command_is_refused_or_scaled_as_a_whole() -> None:
+    hold = CommandHold()
+    hold.receive_pair((2.0, 4.0), now=0.0, max_wheel_speed=50.0)
+    assert hold.receive_pair((math.inf, 1.0), now=0.1, max_wheel_speed=50.0).value == "refused"
+    assert hold.wheel_speeds(now=0.1, timeout=0.0) == (2.0, 4.0)  # both sides keep theirs
+    # A left turn (right faster) stays a left turn, with the same ratio.
+    assert hold.receive_pair((1e307, 4.65e307), now=0.2, max_wheel_speed=50.0).value == "clamped"
+    left, right = hold.wheel_speeds(now=0.2, timeout=0.0)
+    assert right == 50.0 and left == pytest.approx(50.0 / 4.65)
+    assert (hold.refused, hold.clamped) == (1, 1)

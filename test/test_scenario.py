@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 import pytest
 
+import skidsteer_sim.runtime.scenario as scenario_module
 from skidsteer_sim.model import rpm
 from skidsteer_sim.runtime import ScenarioError, load_scenario
 
@@ -84,3 +86,59 @@ def test_invalid_scenario_names_file_line_and_reason(
 def test_missing_scenario_file(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError, match="cannot read the scenario file"):
         load_scenario(tmp_path / "nope.yaml")
+
+
+def _write(tmp_path: Path, text: str | bytes) -> Path:
+    path = tmp_path / "scenario.yaml"
+    if isinstance(text, bytes):
+        path.write_bytes(text)
+    else:
+        path.write_text(text)
+    return path
+
+
+def test_yaml_1_2_numbers_and_booleans_are_read_as_json_would() -> None:
+    path = _write(Path(tempfile.mkdtemp()), "segments:\n"
+                  "  - {duration: 1e3, left: 1.0e6, right: -2E-1}\n"
+                  "  - {duration: 1, left: +5, right: .5, ramp: True}\n")  # fmt: skip
+    first, second = load_scenario(path).profile.segments
+    assert (first.duration, first.omega_left, first.omega_right) == (1000.0, 1e6, -0.2)
+    assert (second.omega_left, second.omega_right, second.ramp) == (5.0, 0.5, True)
+
+
+def test_a_quoted_number_is_text_and_refused(tmp_path: Path) -> None:
+    path = _write(tmp_path, "segments:\n  - {duration: 1, left: '5', right: 1}\n")
+    with pytest.raises(ScenarioError, match=r":2: left must be a finite number, not '5'"):
+        load_scenario(path)
+
+
+def test_a_key_given_twice_is_refused_with_both_lines(tmp_path: Path) -> None:
+    path = _write(tmp_path, "segments:\n  - duration: 1\n    left: 1\n    right: 2\n"
+                  "    left: 3\n")  # fmt: skip
+    with pytest.raises(ScenarioError, match=r":5: segment 1: key 'left' given twice "
+                       r"\(first on line 3\)"):  # fmt: skip
+        load_scenario(path)
+
+
+def test_a_file_that_is_not_utf8_is_refused_with_its_line(tmp_path: Path) -> None:
+    path = _write(tmp_path, b"name: caf\xe9\nsegments:\n  - {duration: 1, left: 1, right: 1}\n")
+    with pytest.raises(ScenarioError, match=r"scenario.yaml:1: not UTF-8 text \(byte 0xe9"):
+        load_scenario(path)
+
+
+def test_durations_beyond_thirty_years_are_refused(tmp_path: Path) -> None:
+    path = _write(tmp_path, "segments:\n  - {duration: 1.0e+300, left: 1, right: 1}\n")
+    with pytest.raises(ScenarioError, match=r":2: the segments last 1e\+300 s: at most 1e\+09"):
+        load_scenario(path)
+
+
+def test_too_many_segments_or_bytes_are_refused_before_work(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(scenario_module, "MAX_SEGMENTS", 3)
+    path = _write(tmp_path, "segments:\n" + "  - {duration: 1, left: 1, right: 1}\n" * 4)
+    with pytest.raises(ScenarioError, match=r":2: 4 segments: at most 3 are allowed"):
+        load_scenario(path)
+    monkeypatch.setattr(scenario_module, "MAX_FILE_BYTES", 100)
+    with pytest.raises(ScenarioError, match=r"bytes: scenario files of at most 100 bytes"):
+        load_scenario(path)

@@ -20,6 +20,7 @@ from geometry_msgs.msg import Twist, TwistStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
@@ -35,6 +36,7 @@ from skidsteer_sim.ros.parameters import (
     PARAMETERS,
     Tables,
     declare_tables,
+    start_up_overrides,
     tables_with,
     to_ros_value,
 )
@@ -56,6 +58,11 @@ from skidsteer_sim.runtime import (
     load_scenario,
     period_ns,
 )
+from skidsteer_sim.runtime.ros_arguments import (
+    check_params_files,
+    unknown_parameter,
+    unused_params_files,
+)
 from skidsteer_sim.runtime.velocity_limits import LimitedTwistCommand, TwistLimiter
 
 if TYPE_CHECKING:
@@ -72,6 +79,10 @@ class SkidSteerSimNode(Node):
     def __init__(self, **node_options: Any) -> None:
         super().__init__(NODE_NAME, **node_options)
         self._log = self.get_logger()  # type: ignore[no-untyped-call]
+        for name in start_up_overrides(self):
+            refusal = unknown_parameter(name, PARAMETERS)
+            if refusal is not None:
+                raise ParameterError(refusal)
         model_params, node_params = declare_tables(self)
         self._node_params = node_params
         self._simulator = Simulator.from_parameters(model_params, node_params)
@@ -301,19 +312,20 @@ class SkidSteerSimNode(Node):
             track=simulator.odometry_track,  # the same effective track as the encoders
         )
         now_ns = self._now_ns()
-        for side, omega in zip(SIDES, speeds, strict=True):
-            outcome = self._commands.receive(
-                side, omega, now_ns / NS_PER_S, self._node_params.max_wheel_speed
+        limit = self._node_params.max_wheel_speed
+        outcome = self._commands.receive_pair(speeds, now_ns / NS_PER_S, limit)
+        if outcome is not CommandOutcome.ACCEPTED:
+            what = ("refused as a whole (the last command stays)"
+                    if outcome is CommandOutcome.REFUSED
+                    else f"both sides scaled to max_wheel_speed = {limit:g} rad/s")  # fmt: skip
+            self._log.warn(
+                f"cmd_vel: ({twist.linear.x!r} m/s, {twist.angular.z!r} rad/s) gives "
+                f"({speeds[0]!r}, {speeds[1]!r}) rad/s: {what}",
+                throttle_duration_sec=1.0,
             )
-            if outcome is not CommandOutcome.ACCEPTED:
-                self._log.warn(
-                    f"cmd_vel: ({twist.linear.x!r} m/s, {twist.angular.z!r} rad/s) gives "
-                    f"{omega!r} rad/s on the {side} side: {outcome.value}",
-                    throttle_duration_sec=1.0,
-                )
-        if not self._twist.limiter.unlimited:
+        self._record(self._cmd_vel_topic, now_ns, message)  # every command received
+        if outcome is not CommandOutcome.REFUSED and not self._twist.limiter.unlimited:
             self._twist.receive(twist.linear.x, twist.angular.z, now_ns / NS_PER_S)
-        self._record(self._cmd_vel_topic, now_ns, message)
 
     # -- ticks --------------------------------------------------------------------------
 
@@ -461,14 +473,18 @@ def make_executor() -> Executor:
     return EventsExecutor()
 
 
-def _stop_on_signals() -> threading.Event:
-    """An event that SIGINT and SIGTERM set.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)  # HUP: a closed terminal
+
+
+def stop_on_signals() -> threading.Event:
+    """An event that SIGINT, SIGTERM and SIGHUP set.
 
     rclpy's own handlers would shut the context down under a running callback (and the bag
-    with it); a flag lets the loop end after the callback in progress.
+    with it); a flag lets the loop end after the callback in progress.  SIGHUP (a closed
+    terminal or SSH session) ends the run as cleanly as SIGTERM: the bag is closed.
     """
     stop = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
+    for signum in STOP_SIGNALS:
         signal.signal(signum, lambda _signum, _frame: stop.set())
     return stop
 
@@ -492,23 +508,44 @@ def _spin(node: SkidSteerSimNode, executor: Executor, stop: threading.Event) -> 
         ticks += 1
 
 
-def main(args: list[str] | None = None) -> int:
-    """Entry point of ``skidsteer_sim_node``: spin until SIGINT/SIGTERM; 2 on bad input."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = _stop_on_signals()
+def _refuse(error: object) -> int:
+    """Bad input: one line on stderr (and the log), exit code 2."""
+    rclpy.logging.get_logger(NODE_NAME).fatal(str(error))
+    print(f"{NODE_NAME}: {error}", file=sys.stderr)
+    return 2
+
+
+def main(args: list[str] | None = None, *, stop: threading.Event | None = None) -> int:
+    """Entry point of ``skidsteer_sim_node``: spin until SIGINT/SIGTERM/SIGHUP; 2 on bad input.
+
+    ``stop``: the event the entry point's early signal handlers set (a signal during the
+    imports ends the run without a traceback); without one, handlers are installed here.
+    """
+    stop = stop if stop is not None else stop_on_signals()
+    arguments = sys.argv if args is None else args
+    try:
+        files = check_params_files(arguments)
+    except InputError as error:
+        return _refuse(error)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except rclpy_implementation.RCLError as error:  # what rcl refuses beyond the checks above
+        return _refuse(str(error).split(", at ")[0])
     executor: Executor | None = None
     node = None
     try:
+        if stop.is_set():
+            return 0
         node = SkidSteerSimNode()
+        for warning in unused_params_files(files, node.get_fully_qualified_name()):
+            node.get_logger().warn(warning)  # type: ignore[no-untyped-call]
         executor = make_executor()
         executor.add_node(node)
         _spin(node, executor, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except InputError as error:  # a bad parameter, scenario file or bag path
-        rclpy.logging.get_logger(NODE_NAME).fatal(str(error))
-        print(f"{NODE_NAME}: {error}", file=sys.stderr)
-        return 2
+        return _refuse(error)
     finally:
         if executor is not None:
             executor.shutdown()

@@ -55,6 +55,30 @@ class CommandHold:
             return CommandOutcome.CLAMPED
         return CommandOutcome.ACCEPTED
 
+    def receive_pair(
+        self, speeds: tuple[float, float], now: float, max_wheel_speed: float
+    ) -> CommandOutcome:
+        """Both sides of one command (cmd_vel) at once: accepted or refused as a whole.
+
+        Non-finite on either side refuses it (both sides keep their last command); beyond
+        ``max_wheel_speed`` both sides are scaled by the same factor, so the turn keeps its
+        direction and curvature.
+        """
+        left, right = speeds
+        if not (math.isfinite(left) and math.isfinite(right)):
+            self.refused += 1
+            return CommandOutcome.REFUSED
+        largest = max(abs(left), abs(right))
+        outcome = CommandOutcome.ACCEPTED
+        if largest > max_wheel_speed:
+            scale = max_wheel_speed / largest
+            left, right = left * scale, right * scale
+            self.clamped += 1
+            outcome = CommandOutcome.CLAMPED
+        for side, omega in zip(SIDES, (left, right), strict=True):
+            self.sides[side] = HeldCommand(max(-max_wheel_speed, min(max_wheel_speed, omega)), now)
+        return outcome
+
     def shift(self, seconds: float) -> None:
         """The clock jumped by ``seconds``: each command keeps its age (the watchdog holds)."""
         for held in self.sides.values():

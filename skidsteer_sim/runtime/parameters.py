@@ -21,10 +21,10 @@ class NodeParameters:
         ParameterSpec(
             "Hz",
             "Fixed tick rate of the simulation on the node's clock; every tick integrates "
-            "1/update_rate s and publishes every topic. Higher = finer command sampling, more CPU.",
-            minimum=0.0,
+            "1/update_rate s and publishes every topic. Higher = finer command sampling, more CPU. "
+            "At least 0.1 Hz: a slower tick would outlast every timeout and report.",
+            minimum=0.1,
             maximum=10000.0,
-            minimum_exclusive=True,
         ),
     )
     max_clock_jump: float = declare(
