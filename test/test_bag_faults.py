@@ -85,7 +85,8 @@ def test_a_killed_writer_stops_the_recording_not_the_simulation(
     with probe(ros_context, "fault_check") as check:
         odoms = _collect(check, Odometry, "/odom")
         reports = _collect(check, DiagnosticArray, "/diagnostics")
-        assert _spin_until(check, lambda: len(odoms) > 50)  # > 0.5 s recorded and flushed
+        # 2 s: several batches of 64 ticks handed over, and flushed every 0.2 s.
+        assert _spin_until(check, lambda: len(odoms) > 200)
         os.kill(writer_of(recording), signal.SIGKILL)
         killed = stamp_seconds(odoms[-1])
         assert _spin_until(check, lambda: stamp_seconds(odoms[-1]) > killed + 2.0)
@@ -176,11 +177,11 @@ def test_a_full_disk_stops_the_recording_and_keeps_what_was_flushed(
     code = simulator.process.wait(timeout=120)
     output = simulator.output()
     assert code == 0, output  # the scenario ran to its end
-    assert "recording stopped" in output
+    assert "recording stopped" in output, output
     # MCAP: ENOSPC from the file; sqlite3 says it in its own words.
-    assert "No space left on device" in output or "database or disk is full" in output
+    assert "No space left on device" in output or "database or disk is full" in output, output
     recovered = tmp_path / "recovered"
-    assert recover_main([str(bag), str(recovered)]) == 0
+    assert recover_main([str(bag), str(recovered)]) == 0, output
     run = read_run(recovered)
     assert len(run.series["time"]) > 50
     assert run.message_count > len(TICK_TOPICS) * len(run.series["time"]) * 0.9

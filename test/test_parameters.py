@@ -8,8 +8,13 @@ import re
 import pytest
 
 from skidsteer_sim.model import ModelParameters, model_parameters
-from skidsteer_sim.parameter_spec import ParameterError, declared_parameters
-from skidsteer_sim.runtime import NodeParameters
+from skidsteer_sim.parameter_spec import (
+    DeclaredParameter,
+    ParameterError,
+    declared_parameters,
+    from_mapping,
+)
+from skidsteer_sim.runtime import NodeParameters, Simulator
 
 
 def test_defaults_are_the_papers_robot() -> None:
@@ -89,3 +94,40 @@ def test_every_parameter_has_an_si_unit_a_description_and_a_valid_default(table:
             assert re.search(r"m/?s?\)?\^2 and \(?rad", spec.description), declared.name
         else:
             assert spec.unit == "", f"{declared.name} is not a quantity but has {spec.unit!r}"
+
+
+def _extremes(declared: DeclaredParameter) -> list[float]:
+    """The smallest and largest allowed values of a number parameter (inside open bounds)."""
+    spec, values = declared.spec, []
+    for bound, exclusive, inward in ((spec.minimum, spec.minimum_exclusive, 1.0),
+                                     (spec.maximum, spec.maximum_exclusive, -1.0)):  # fmt: skip
+        if bound is not None:
+            step = max(abs(bound), 1.0) * 1e-6 if exclusive else 0.0
+            values.append(bound + inward * step)
+    return values
+
+
+@pytest.mark.parametrize("table", [ModelParameters, NodeParameters], ids=lambda t: t.__name__)
+def test_every_allowed_extreme_value_runs(table: type) -> None:
+    """An allowed value must run: each number parameter at each end of its range, 20 ticks.
+
+    The one refusal is com_offset_x beyond wheelbase/2, a cross-check with its own message.
+    """
+    for declared in declared_parameters(table):
+        if declared.value_type not in (float, int):
+            continue
+        for value in _extremes(declared):
+            number = int(value) if declared.value_type is int else value
+            model_params, node_params = ModelParameters(), NodeParameters()
+            try:
+                if table is ModelParameters:
+                    model_params = from_mapping(ModelParameters, {declared.name: number})
+                else:
+                    node_params = from_mapping(NodeParameters, {declared.name: number})
+            except ParameterError as error:
+                assert declared.name == "com_offset_x" and "wheelbase/2" in str(error)
+                continue
+            simulator = Simulator.from_parameters(model_params, node_params)
+            for _ in range(20):
+                simulator.tick((10.0, 12.0), node_params.tick_period)
+            assert simulator.fault is None, f"{declared.name} = {number}: {simulator.fault}"

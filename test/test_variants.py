@@ -19,6 +19,7 @@ from skidsteer_sim.model import (
     PaperTyreLaw,
     PlanarRigidBody,
     TyreForceLaw,
+    model_parameters,
     rpm,
     simulate,
     solve_steady_state,
@@ -147,3 +148,17 @@ def test_a_new_law_is_one_class_passed_to_the_vehicle_model() -> None:
     assert ours.yaw_rate[-1] == pytest.approx(papers.yaw_rate[-1], rel=1e-6)
     steady = solve_steady_state(rpm(90), rpm(95), viscous)
     assert steady.yaw_rate == pytest.approx(ours.yaw_rate[-1], rel=1e-6)
+
+
+def test_reduced_model_spin_drift_is_of_order_s_and_the_full_model_has_none() -> None:
+    """docs/model.md §6: the fixed S demands m S r^2 along x, which only a drift vx supplies."""
+    spin = CommandProfile.constant(3.0, 50.0, -50.0)
+    drifts = []
+    for skid in (0.01, 0.001, 0.0001):
+        params = model_parameters(model="reduced", reduced_model_skid=skid)
+        drifts.append(float(simulate(spin, vehicle_model(params)).vx[-1]))
+    assert drifts[0] < 0 and drifts[1] < 0 and drifts[2] < 0
+    assert drifts[0] / drifts[1] == pytest.approx(10.0, rel=0.05)
+    assert drifts[1] / drifts[2] == pytest.approx(10.0, rel=0.05)
+    full = simulate(spin, vehicle_model(model_parameters(model="full")))
+    assert float(full.vx[-1]) == 0.0

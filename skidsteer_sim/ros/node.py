@@ -41,7 +41,12 @@ from skidsteer_sim.ros.parameters import (
     to_ros_value,
 )
 from skidsteer_sim.ros.publishers import TickPublishers, tf_message_type, type_name
-from skidsteer_sim.ros.stack import CmdVelTypeWatch, DescriptionPublisher, PoseInputs
+from skidsteer_sim.ros.stack import (
+    CmdVelTypeWatch,
+    DescriptionPublisher,
+    DuplicateNameWatch,
+    PoseInputs,
+)
 from skidsteer_sim.runtime import (
     NS_PER_S,
     SIDES,
@@ -70,6 +75,7 @@ if TYPE_CHECKING:
 
 NODE_NAME = "skidsteer_sim"
 SPIN_TIMEOUT = 0.1  # s: how long a stop request may wait for the executor
+CLOCK_WAIT_NOTICE = 1.0  # s of wall time without /clock before the node says it waits
 SCENARIO_POLL_PERIOD = 0.2  # s of simulated time between executor polls of a fast scenario
 
 
@@ -97,6 +103,7 @@ class SkidSteerSimNode(Node):
         )
         self._diagnostics = DiagnosticsReporter()
         self._wall_start = time.monotonic()
+        self._said_waiting = False
         self._recorded_command: tuple[float, float] | None = None
         self.finished = False  # the scenario ended and shutdown_after_scenario is set
         self._shutdown_at_ns: float = float("inf")  # elapsed simulated time to finish at
@@ -117,6 +124,7 @@ class SkidSteerSimNode(Node):
                 self, self._cmd_vel_topic, type_name(self._cmd_vel_type),
                 f"cmd_vel_stamped: {str(node_params.cmd_vel_stamped).lower()}",
             )  # fmt: skip
+        self._name_watch = DuplicateNameWatch(self)
         tf_type, tf_off = tf_message_type()
         if tf_off and (node_params.publish_tf or node_params.publish_wheel_tf):
             self._log.warn(tf_off)
@@ -369,6 +377,20 @@ class SkidSteerSimNode(Node):
             throttle_duration_sec=1.0,
         )
 
+    def say_if_waiting_for_clock(self) -> None:
+        """Once, a second after start: use_sim_time is on and no /clock has come."""
+        if self._said_waiting or self._schedule.started:
+            return
+        if time.monotonic() - self._wall_start < CLOCK_WAIT_NOTICE:
+            return
+        self._said_waiting = True
+        if self.get_parameter("use_sim_time").value:
+            self._log.warn(
+                "use_sim_time is true and no /clock message has arrived: waiting for /clock "
+                "before the first tick (publish it, e.g. from a bag player, or set "
+                "use_sim_time:=false)"
+            )
+
     def fast_tick(self) -> None:
         """Fast mode: one tick now (the caller spins the executor in between)."""
         if not self._schedule.started:
@@ -498,6 +520,7 @@ def _spin(node: SkidSteerSimNode, executor: Executor, stop: threading.Event) -> 
     if not node.fast_mode:
         while not stop.is_set() and not node.finished and rclpy.ok():
             executor.spin_once(timeout_sec=SPIN_TIMEOUT)  # the timer runs the ticks
+            node.say_if_waiting_for_clock()
         return
     every = node.fast_poll_ticks
     ticks = 0

@@ -132,3 +132,29 @@ def _node_of(info: Any) -> str:
     if info.node_name == "_NODE_NAME_UNKNOWN_":
         return "a node not yet discovered"
     return f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+
+
+class DuplicateNameWatch:
+    """Warns (throttled) when another node in the graph has this node's full name.
+
+    Two nodes named alike make parameter and service calls ambiguous (ros2 param, ~/reset
+    reach either); the graph shows it, nothing else would.
+    """
+
+    def __init__(self, node: Node) -> None:
+        self._node = node
+        self._log = node.get_logger()
+        self.duplicates = 0
+        node.create_timer(TYPE_CHECK_PERIOD, self.check)
+
+    def check(self) -> None:
+        """Count the nodes with this node's name and namespace; warn if there are others."""
+        me = (self._node.get_name(), self._node.get_namespace())
+        self.duplicates = self._node.get_node_names_and_namespaces().count(me) - 1
+        if self.duplicates > 0:
+            self._log.warn(
+                f"{self._node.get_fully_qualified_name()}: {self.duplicates} other node(s) "
+                "have this name: parameter and service calls may reach either; give each "
+                "its own name (-r __node:=...) or namespace (-r __ns:=...)",
+                throttle_duration_sec=10.0,
+            )
