@@ -8,8 +8,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from skidsteer_sim.parameter_spec import ParameterSpec, declare, validate_fields
+
+
+def _per_axis(unit: str, description: str, maximum: float) -> Any:
+    """An x, y, z noise density of the IMU, 0 by default (noise-free)."""
+    spec = ParameterSpec(unit, description, minimum=0.0, maximum=maximum, length=3)
+    return declare((0.0, 0.0, 0.0), spec)
+
+
+def _limit(ros_name: str, default: float, unit: str, description: str, **bounds: Any) -> Any:
+    """A cmd_vel limit under diff_drive_controller's dotted name; infinite = no limit."""
+    return declare(default, ParameterSpec(unit, description, ros_name=ros_name, **bounds))
 
 
 @dataclass(frozen=True, slots=True)
@@ -260,40 +272,28 @@ class NodeParameters:
             allowed_text="a string; empty = base_frame_id",
         ),
     )
-    imu_gyro_noise_density: tuple[float, ...] = declare(
-        (0.0, 0.0, 0.0),
-        ParameterSpec(
-            "rad/s/sqrt(Hz)",
-            "Gyro white-noise density per axis (x, y, z); a sample's standard deviation is "
-            "density * sqrt(update_rate). 0 = noise-free.",
-            minimum=0.0, maximum=10.0, length=3,
-        ),
-    )  # fmt: skip
-    imu_gyro_bias_random_walk: tuple[float, ...] = declare(
-        (0.0, 0.0, 0.0),
-        ParameterSpec(
-            "rad/s^2/sqrt(Hz)",
-            "Gyro bias random walk per axis (x, y, z): the bias drifts by density * "
-            "sqrt(dt) per tick. 0 = no drift.",
-            minimum=0.0, maximum=10.0, length=3,
-        ),
-    )  # fmt: skip
-    imu_accel_noise_density: tuple[float, ...] = declare(
-        (0.0, 0.0, 0.0),
-        ParameterSpec(
-            "m/s^2/sqrt(Hz)",
-            "Accelerometer white-noise density per axis (x, y, z). 0 = noise-free.",
-            minimum=0.0, maximum=100.0, length=3,
-        ),
-    )  # fmt: skip
-    imu_accel_bias_random_walk: tuple[float, ...] = declare(
-        (0.0, 0.0, 0.0),
-        ParameterSpec(
-            "m/s^3/sqrt(Hz)",
-            "Accelerometer bias random walk per axis (x, y, z). 0 = no drift.",
-            minimum=0.0, maximum=100.0, length=3,
-        ),
-    )  # fmt: skip
+    imu_gyro_noise_density: tuple[float, ...] = _per_axis(
+        "rad/s/sqrt(Hz)",
+        "Gyro white-noise density per axis (x, y, z); a sample's standard deviation is "
+        "density * sqrt(update_rate). 0 = noise-free.",
+        10.0,
+    )
+    imu_gyro_bias_random_walk: tuple[float, ...] = _per_axis(
+        "rad/s^2/sqrt(Hz)",
+        "Gyro bias random walk per axis (x, y, z): the bias drifts by density * sqrt(dt) per "
+        "tick. 0 = no drift.",
+        10.0,
+    )
+    imu_accel_noise_density: tuple[float, ...] = _per_axis(
+        "m/s^2/sqrt(Hz)",
+        "Accelerometer white-noise density per axis (x, y, z). 0 = noise-free.",
+        100.0,
+    )
+    imu_accel_bias_random_walk: tuple[float, ...] = _per_axis(
+        "m/s^3/sqrt(Hz)",
+        "Accelerometer bias random walk per axis (x, y, z). 0 = no drift.",
+        100.0,
+    )
     encoder_ticks_per_revolution: int = declare(
         0,
         ParameterSpec(
@@ -321,108 +321,88 @@ class NodeParameters:
             minimum=0, maximum=2**31 - 1, read_only=True,
         ),
     )  # fmt: skip
-    linear_x_max_velocity: float = declare(
+    linear_x_max_velocity: float = _limit(
+        "linear.x.max_velocity",
         math.inf,
-        ParameterSpec(
-            "m/s",
-            "cmd_vel limit (diff_drive_controller's name): largest forward speed. inf = no limit.",
-            minimum=0.0,
-            ros_name="linear.x.max_velocity",
-        ),
+        "m/s",
+        "cmd_vel limit (diff_drive_controller's name): largest forward speed. inf = no limit.",
+        minimum=0.0,
     )
-    linear_x_min_velocity: float = declare(
+    linear_x_min_velocity: float = _limit(
+        "linear.x.min_velocity",
         -math.inf,
-        ParameterSpec(
-            "m/s",
-            "cmd_vel limit: most negative (reverse) speed. -inf = no limit.",
-            maximum=0.0,
-            ros_name="linear.x.min_velocity",
-        ),
+        "m/s",
+        "cmd_vel limit: most negative (reverse) speed. -inf = no limit.",
+        maximum=0.0,
     )
-    linear_x_max_acceleration: float = declare(
+    linear_x_max_acceleration: float = _limit(
+        "linear.x.max_acceleration",
         math.inf,
-        ParameterSpec(
-            "m/s^2",
-            "cmd_vel limit: largest rate at which the commanded magnitude grows (forward and "
-            "reverse alike). inf = no limit.",
-            minimum=0.0,
-            minimum_exclusive=True,
-            ros_name="linear.x.max_acceleration",
-        ),
+        "m/s^2",
+        "cmd_vel limit: largest rate at which the commanded magnitude grows (forward and "
+        "reverse alike). inf = no limit.",
+        minimum=0.0,
+        minimum_exclusive=True,
     )
-    linear_x_max_deceleration: float = declare(
+    linear_x_max_deceleration: float = _limit(
+        "linear.x.max_deceleration",
         -math.inf,
-        ParameterSpec(
-            "m/s^2",
-            "cmd_vel limit, negative as diff_drive_controller's: fastest rate at which the "
-            "commanded magnitude shrinks (also after the watchdog). -inf = no limit.",
-            maximum=0.0,
-            maximum_exclusive=True,
-            ros_name="linear.x.max_deceleration",
-        ),
+        "m/s^2",
+        "cmd_vel limit, negative as diff_drive_controller's: fastest rate at which the "
+        "commanded magnitude shrinks (also after the watchdog). -inf = no limit.",
+        maximum=0.0,
+        maximum_exclusive=True,
     )
-    linear_x_max_jerk: float = declare(
+    linear_x_max_jerk: float = _limit(
+        "linear.x.max_jerk",
         math.inf,
-        ParameterSpec(
-            "m/s^3",
-            "cmd_vel limit: largest rate of change of the commanded acceleration, both signs. "
-            "inf = no limit.",
-            minimum=0.0,
-            minimum_exclusive=True,
-            ros_name="linear.x.max_jerk",
-        ),
+        "m/s^3",
+        "cmd_vel limit: largest rate of change of the commanded acceleration, both signs. "
+        "inf = no limit.",
+        minimum=0.0,
+        minimum_exclusive=True,
     )
-    angular_z_max_velocity: float = declare(
+    angular_z_max_velocity: float = _limit(
+        "angular.z.max_velocity",
         math.inf,
-        ParameterSpec(
-            "rad/s",
-            "cmd_vel limit (diff_drive_controller's name): largest counter-clockwise yaw rate. "
-            "inf = no limit.",
-            minimum=0.0,
-            ros_name="angular.z.max_velocity",
-        ),
+        "rad/s",
+        "cmd_vel limit (diff_drive_controller's name): largest counter-clockwise yaw rate. "
+        "inf = no limit.",
+        minimum=0.0,
     )
-    angular_z_min_velocity: float = declare(
+    angular_z_min_velocity: float = _limit(
+        "angular.z.min_velocity",
         -math.inf,
-        ParameterSpec(
-            "rad/s",
-            "cmd_vel limit: most negative yaw rate (clockwise). -inf = no limit.",
-            maximum=0.0,
-            ros_name="angular.z.min_velocity",
-        ),
+        "rad/s",
+        "cmd_vel limit: most negative yaw rate (clockwise). -inf = no limit.",
+        maximum=0.0,
     )
-    angular_z_max_acceleration: float = declare(
+    angular_z_max_acceleration: float = _limit(
+        "angular.z.max_acceleration",
         math.inf,
-        ParameterSpec(
-            "rad/s^2",
-            "cmd_vel limit: largest rate at which the commanded magnitude grows (forward and "
-            "reverse alike). inf = no limit.",
-            minimum=0.0,
-            minimum_exclusive=True,
-            ros_name="angular.z.max_acceleration",
-        ),
+        "rad/s^2",
+        "cmd_vel limit: largest rate at which the commanded magnitude grows (forward and "
+        "reverse alike). inf = no limit.",
+        minimum=0.0,
+        minimum_exclusive=True,
     )
-    angular_z_max_deceleration: float = declare(
+    angular_z_max_deceleration: float = _limit(
+        "angular.z.max_deceleration",
         -math.inf,
-        ParameterSpec(
-            "rad/s^2",
-            "cmd_vel limit, negative as diff_drive_controller's: fastest rate at which the "
-            "commanded magnitude shrinks (also after the watchdog). -inf = no limit.",
-            maximum=0.0,
-            maximum_exclusive=True,
-            ros_name="angular.z.max_deceleration",
-        ),
+        "rad/s^2",
+        "cmd_vel limit, negative as diff_drive_controller's: fastest rate at which the "
+        "commanded magnitude shrinks (also after the watchdog). -inf = no limit.",
+        maximum=0.0,
+        maximum_exclusive=True,
     )
-    angular_z_max_jerk: float = declare(
+    angular_z_max_jerk: float = _limit(
+        "angular.z.max_jerk",
         math.inf,
-        ParameterSpec(
-            "rad/s^3",
-            "cmd_vel limit: largest rate of change of the commanded acceleration, both signs. "
-            "inf = no limit.",
-            minimum=0.0,
-            minimum_exclusive=True,
-            ros_name="angular.z.max_jerk",
-        ),
+        "rad/s^3",
+        "cmd_vel limit: largest rate of change of the commanded acceleration, both signs. "
+        "inf = no limit.",
+        minimum=0.0,
+        minimum_exclusive=True,
     )
 
     def __post_init__(self) -> None:
