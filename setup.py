@@ -51,6 +51,7 @@ setup(
             "skidsteer_sim_track_table = skidsteer_sim.cli.track_table:main",
             "skidsteer_sim_urdf = skidsteer_sim.cli.urdf:main",
             "skidsteer_sim_recover_bag = skidsteer_sim.cli.recover_bag:main",
+            "skidsteer_sim_play = skidsteer_sim.cli.play:main",
         ],
         "pytest11": [
             "skidsteer_sim = skidsteer_sim.testing",

@@ -1,6 +1,6 @@
 """A failing bag writer never stops the simulation or loses the run (real processes, signals).
 
-The writer process is killed, stopped, or its disk fills up (a 2 MB tmpfs where this machine
+The writer process is killed, stopped, or its disk fills up (a 1 MB tmpfs where this machine
 allows mounting one, else that case is skipped, saying so); the node keeps simulating,
 reports the cause, exits within a bounded time, and what was written can be recovered.
 """
@@ -150,13 +150,13 @@ def test_a_full_queue_drops_batches_and_write_never_blocks(tmp_path: Path) -> No
 
 @pytest.fixture
 def tiny_disk(tmp_path: Path) -> Iterator[Path]:
-    """A 2 MB tmpfs (root and mount(2) needed; otherwise the test is skipped, saying why)."""
+    """A 1 MB tmpfs (root and mount(2) needed; otherwise the test is skipped, saying why)."""
     mount = tmp_path / "tiny"
     mount.mkdir()
-    result = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mount)],
+    result = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mount)],
                             capture_output=True, text=True, check=False)  # fmt: skip
     if result.returncode != 0:
-        pytest.skip(f"cannot mount a 2 MB tmpfs here ({result.stderr.strip()})")
+        pytest.skip(f"cannot mount a 1 MB tmpfs here ({result.stderr.strip()})")
     try:
         yield mount
     finally:
@@ -177,7 +177,8 @@ def test_a_full_disk_stops_the_recording_and_keeps_what_was_flushed(
     code = simulator.process.wait(timeout=120)
     output = simulator.output()
     assert code == 0, output  # the scenario ran to its end
-    assert "recording stopped" in output, output
+    # Said when it happens, or, when the disk fills in the last batches, when the bag closes.
+    assert "recording stopped" in output or "the bag is incomplete" in output, output
     # MCAP: ENOSPC from the file; sqlite3 says it in its own words.
     assert "No space left on device" in output or "database or disk is full" in output, output
     recovered = tmp_path / "recovered"

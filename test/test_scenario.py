@@ -16,7 +16,7 @@ SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
 
 @pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.yaml")), ids=lambda path: path.stem)
 def test_shipped_scenarios_load(path: Path) -> None:
-    scenario = load_scenario(path)
+    scenario = load_scenario(path, top_speed=10.0)  # the calibration grid is in top_speed
     assert scenario.profile.duration > 0.0 and scenario.name == path.stem
 
 
@@ -46,7 +46,7 @@ def test_units_and_ramps(tmp_path: Path) -> None:
             3,
             "duration must be > 0 s",
         ),
-        ("units: furlongs\nsegments: []\n", 1, "units must be 'rpm' or 'rad/s'"),
+        ("units: furlongs\nsegments: []\n", 1, "units must be 'rpm', 'rad/s' or 'top_speed'"),
         (
             "segments:\n  - {duration: 1, left: fast, right: 1}\n",
             2,
@@ -142,3 +142,12 @@ def test_too_many_segments_or_bytes_are_refused_before_work(
     monkeypatch.setattr(scenario_module, "MAX_FILE_BYTES", 100)
     with pytest.raises(ScenarioError, match=r"bytes: scenario files of at most 100 bytes"):
         load_scenario(path)
+
+
+def test_top_speed_units_need_a_top_speed_and_scale_by_it(tmp_path: Path) -> None:
+    text = "units: top_speed\nsegments:\n  - {duration: 1, left: 0.5, right: -1}\n"
+    path = _write(tmp_path, text)
+    with pytest.raises(ScenarioError, match=r":1: units: top_speed needs a top wheel speed"):
+        load_scenario(path)
+    (segment,) = load_scenario(path, top_speed=20.0).profile.segments
+    assert (segment.omega_left, segment.omega_right) == (10.0, -20.0)

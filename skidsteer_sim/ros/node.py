@@ -95,7 +95,9 @@ class SkidSteerSimNode(Node):
         self._commands = CommandHold()
         self._twist = LimitedTwistCommand(TwistLimiter.from_parameters(node_params))
         self._scenario = (
-            load_scenario(node_params.scenario_file) if node_params.scenario_file else None
+            load_scenario(node_params.scenario_file, top_speed=node_params.max_wheel_speed)
+            if node_params.scenario_file
+            else None
         )
         rate = node_params.update_rate
         self._schedule = TickSchedule(

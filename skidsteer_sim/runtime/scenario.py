@@ -3,7 +3,8 @@
 Format (config/scenarios/ has examples)::
 
     name: paper_left_turn          # optional, for reports
-    units: rpm                     # rpm or rad/s (default rad/s)
+    units: rpm                     # rpm, rad/s (default), or top_speed: fractions of a top
+                                   # wheel speed given when the file is played
     segments:                      # played one after the other from t = 0
       - {duration: 20.0, left: 60, right: 120}
       - {duration: 2.0, left: 0, right: 0, ramp: true}   # linear from the previous speeds
@@ -122,8 +123,27 @@ def _segment(path: Path, node: yaml.Node, scale: float, index: int) -> Segment:
     return Segment(duration, left, right, ramp=ramp)
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and check a scenario file; raises ScenarioError with file, line and reason."""
+def _scale(source: Path, units: yaml.Node | None, top_speed: float | None) -> float:
+    """rad/s per unit of the file's ``units`` (rpm, rad/s, or fractions of ``top_speed``)."""
+    unit = "rad/s" if units is None else str(units.value)
+    if unit not in (*UNITS, "top_speed"):
+        assert units is not None
+        raise _fail(source, units, f"units must be 'rpm', 'rad/s' or 'top_speed', not {unit!r}")
+    if unit == "top_speed":
+        assert units is not None
+        if top_speed is None:
+            reason = ("units: top_speed needs a top wheel speed (skidsteer_sim_play "
+                      "--top-speed; the node uses max_wheel_speed)")  # fmt: skip
+            raise _fail(source, units, reason)
+        return top_speed
+    return UNITS[unit]
+
+
+def load_scenario(path: str | Path, *, top_speed: float | None = None) -> Scenario:
+    """Read and check a scenario file; raises ScenarioError with file, line and reason.
+
+    ``top_speed`` (rad/s) scales a file in ``units: top_speed`` (fractions of it).
+    """
     source = Path(path)
     try:
         size = source.stat().st_size
@@ -157,11 +177,7 @@ def load_scenario(path: str | Path) -> Scenario:
             items[unknown[0]],
             f"unknown key {unknown[0]!r} (allowed: name, units, segments)",
         )
-    units = items.get("units")
-    unit = "rad/s" if units is None else str(units.value)
-    if unit not in UNITS:
-        assert units is not None
-        raise _fail(source, units, f"units must be 'rpm' or 'rad/s', not {unit!r}")
+    scale = _scale(source, items.get("units"), top_speed)
     segments = items.get("segments")
     if segments is None:
         raise _fail(source, root, "missing 'segments'")
@@ -171,9 +187,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise _fail(source, segments, f"{len(segments.value)} segments: at most "
                     f"{MAX_SEGMENTS} are allowed")  # fmt: skip
     profile = CommandProfile(
-        tuple(
-            _segment(source, node, UNITS[unit], index) for index, node in enumerate(segments.value)
-        )
+        tuple(_segment(source, node, scale, index) for index, node in enumerate(segments.value))
     )
     if profile.duration > MAX_DURATION:
         raise _fail(source, segments, f"the segments last {profile.duration:.6g} s: at most "

@@ -1,0 +1,145 @@
+"""skidsteer_sim_play: publish a scenario file's commands in real time, to a robot or the node.
+
+The same file then drives the real robot and the simulator: the wheel speeds go to
+``wheel_speed_cmd/left`` and ``wheel_speed_cmd/right`` (std_msgs/Float64), or with
+``--cmd-vel`` to ``cmd_vel`` (geometry_msgs/Twist, from the no-slip kinematics of
+``--params-file``'s wheel radius and track), at ``--rate`` Hz on the node's clock (with
+``--ros-args -p use_sim_time:=true`` on /clock, for a node in fast mode).  Names are
+relative, so ``--ros-args -r __ns:=/robot1`` and remappings apply.  At the end it sends
+rest once and exits.  A pip-only user drives the node with it without the ros2 CLI::
+
+    skidsteer_sim_play config/scenarios/calibration_grid.yaml --top-speed 10
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from skidsteer_sim.cli.params_file import tables_from_params_file
+from skidsteer_sim.errors import InputError
+from skidsteer_sim.model import ModelParameters, twist_for_wheel_speeds
+from skidsteer_sim.runtime import NodeParameters, Scenario, load_scenario
+
+PROGRAM = "skidsteer_sim_play"
+
+
+def parse(argv: list[str]) -> argparse.Namespace:
+    """The tool's own arguments (the ROS arguments are rclpy's)."""
+    parser = argparse.ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
+    parser.add_argument("scenario", type=Path, help="scenario file (config/scenarios/)")
+    parser.add_argument("--top-speed", type=float, default=None,
+                        help="rad/s that a 'units: top_speed' file's 1.0 means")  # fmt: skip
+    parser.add_argument("--rate", type=float, default=20.0, help="commands per second (20)")
+    parser.add_argument("--cmd-vel", action="store_true",
+                        help="publish cmd_vel (Twist) instead of the per-side topics")  # fmt: skip
+    parser.add_argument("--params-file", type=Path,
+                        help="robot params file: wheel radius and track for --cmd-vel")  # fmt: skip
+    return parser.parse_args(argv)
+
+
+def _checked(arguments: argparse.Namespace) -> tuple[Scenario, ModelParameters, NodeParameters]:
+    if not 0.1 <= arguments.rate <= 1000.0:
+        raise InputError(f"--rate {arguments.rate:g} is invalid: allowed is 0.1 <= value <= 1000")
+    if arguments.top_speed is not None and not arguments.top_speed > 0.0:
+        raise InputError(f"--top-speed {arguments.top_speed:g} is invalid: allowed is > 0 rad/s")
+    scenario = load_scenario(arguments.scenario, top_speed=arguments.top_speed)
+    tables = (
+        tables_from_params_file(arguments.params_file)
+        if arguments.params_file
+        else (ModelParameters(), NodeParameters())
+    )
+    return scenario, *tables
+
+
+class Player:
+    """Publishes the scenario's commands on a timer; ``done`` when it has sent rest."""
+
+    def __init__(self, node: Any, scenario: Scenario, arguments: argparse.Namespace,
+                 track: float, wheel_radius: float) -> None:  # fmt: skip
+        from geometry_msgs.msg import Twist  # noqa: PLC0415 (rclpy's messages on demand)
+        from std_msgs.msg import Float64  # noqa: PLC0415
+
+        self._node, self._scenario = node, scenario
+        self._float, self._twist = Float64, Twist
+        self._track, self._radius = track, wheel_radius
+        if arguments.cmd_vel:
+            self._cmd_vel = node.create_publisher(Twist, "cmd_vel", 10)
+        else:
+            self._sides = [node.create_publisher(Float64, f"wheel_speed_cmd/{side}", 10)
+                           for side in ("left", "right")]  # fmt: skip
+        self._use_cmd_vel = arguments.cmd_vel
+        self._start_ns: int | None = None
+        self.done = False
+        self.sent = 0
+        node.create_timer(1.0 / arguments.rate, self._tick)
+
+    def _send(self, left: float, right: float) -> None:
+        if self._use_cmd_vel:
+            linear, angular = twist_for_wheel_speeds(
+                left, right, wheel_radius=self._radius, track=self._track
+            )
+            message = self._twist()
+            message.linear.x, message.angular.z = linear, angular
+            self._cmd_vel.publish(message)
+        else:
+            for publisher, value in zip(self._sides, (left, right), strict=True):
+                publisher.publish(self._float(data=float(value)))
+        self.sent += 1
+
+    def _tick(self) -> None:
+        now_ns = self._node.get_clock().now().nanoseconds
+        if self.done or now_ns == 0:  # use_sim_time: no /clock yet
+            return
+        if self._start_ns is None:
+            self._start_ns = now_ns
+        elapsed = (now_ns - self._start_ns) * 1e-9
+        if elapsed >= self._scenario.profile.duration:
+            self._send(0.0, 0.0)
+            self.done = True
+            return
+        self._send(*self._scenario.profile.wheel_speeds_at(elapsed))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """CLI entry point: 0 at the scenario's end, 2 and one line on bad input."""
+    raw = list(sys.argv[1:] if argv is None else argv)
+    try:
+        import rclpy  # noqa: PLC0415 (one line, not a traceback, without ROS 2)
+        from rclpy.executors import ExternalShutdownException  # noqa: PLC0415
+        from rclpy.utilities import remove_ros_args  # noqa: PLC0415
+    except ModuleNotFoundError as error:
+        from skidsteer_sim.node_entry_point import missing_ros_message  # noqa: PLC0415
+
+        print(missing_ros_message(error.name or "rclpy").replace("skidsteer_sim_node", PROGRAM),
+              file=sys.stderr)  # fmt: skip
+        return 2
+    arguments = parse(remove_ros_args(["play", *raw])[1:])
+    try:
+        scenario, model_params, node_params = _checked(arguments)
+    except InputError as error:
+        print(f"{PROGRAM}: {error}", file=sys.stderr)
+        return 2
+    rclpy.init(args=["play", *raw])
+    node = rclpy.create_node("skidsteer_sim_play")
+    track = model_params.track_width * node_params.wheel_separation_multiplier
+    player = Player(node, scenario, arguments, track, model_params.wheel_radius)
+    node.get_logger().info(
+        f"playing {scenario.name}: {len(scenario.profile.segments)} segments, "
+        f"{scenario.profile.duration:g} s"
+    )
+    try:
+        while rclpy.ok() and not player.done:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
