@@ -1,19 +1,25 @@
 """skidsteer_sim_play drives the node through the calibration grid, every command in order.
 
-The node runs in fast mode (the 121 s grid in a second or two) and the player on its /clock
-(use_sim_time), as README: fast mode asks of clients; the bag records what the node received.
+The node and the player both run on a /clock the test publishes at five times real time (the
+121 s grid in about 25 s); the bag records what the node received.  (Fast mode would not
+do: it does not wait for its clients, and a player process falls behind its thousands of
+/clock messages a second, skipping the 1.5 s rests.)
 """
 
 from __future__ import annotations
 
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
 import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
+from rosgraph_msgs.msg import Clock
 
 from skidsteer_sim.node_process import SimulatorProcess, ros_environment
 from skidsteer_sim.runtime import load_scenario
@@ -33,16 +39,38 @@ def test_play_drives_the_node_through_the_grid_and_the_bag_has_every_command_in_
 ) -> None:
     bag = tmp_path / "grid"
     simulator = SimulatorProcess(domain_id=ros_domain_id, parameters={
-        "fast_mode": True, "bag_path": str(bag), "powertrain": "ideal"})  # fmt: skip
+        "use_sim_time": True, "bag_path": str(bag), "powertrain": "ideal"})  # fmt: skip
     simulator.start()
-    simulator.wait_for_odom(ros_context)
-    played = subprocess.run(
+    clock = Node("test_clock", context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(clock)
+    publisher = clock.create_publisher(Clock, "/clock", 10)
+    now = [1_000_000_000]
+
+    def advance() -> None:  # 25 ms of simulated time every 5 ms: five times real time
+        now[0] += 25_000_000
+        message = Clock()
+        message.clock.sec, message.clock.nanosec = divmod(now[0], 1_000_000_000)
+        publisher.publish(message)
+
+    clock.create_timer(0.005, advance)
+    player = subprocess.Popen(
         [str(PLAY), str(GRID), "--top-speed", "10", "--ros-args", "-p", "use_sim_time:=true"],
-        capture_output=True, text=True, timeout=300, env=ros_environment(ros_domain_id),
-        check=False,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=ros_environment(ros_domain_id),
     )  # fmt: skip
-    assert played.returncode == 0, played.stderr
-    assert simulator.stop() == 0
+    try:
+        deadline = time.monotonic() + 120.0
+        while player.poll() is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.001)
+        _, errors = player.communicate(timeout=10)
+        for _ in range(40):  # the last commands reach the node and its bag
+            executor.spin_once(timeout_sec=0.005)
+    finally:
+        executor.shutdown()
+        clock.destroy_node()
+        assert simulator.stop() == 0
+    assert player.returncode == 0, errors
     expected = load_scenario(GRID, top_speed=10.0).profile.segments
     received: dict[str, list[float]] = {"/wheel_speed_cmd/left": [], "/wheel_speed_cmd/right": []}
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:

@@ -4,9 +4,10 @@ The same file then drives the real robot and the simulator: the wheel speeds go 
 ``wheel_speed_cmd/left`` and ``wheel_speed_cmd/right`` (std_msgs/Float64), or with
 ``--cmd-vel`` to ``cmd_vel`` (geometry_msgs/Twist, from the no-slip kinematics of
 ``--params-file``'s wheel radius and track), at ``--rate`` Hz on the node's clock (with
-``--ros-args -p use_sim_time:=true`` on /clock, for a node in fast mode).  Names are
-relative, so ``--ros-args -r __ns:=/robot1`` and remappings apply.  At the end it sends
-rest once and exits.  A pip-only user drives the node with it without the ros2 CLI::
+``--ros-args -p use_sim_time:=true`` on /clock).  It starts when every command topic has a
+subscriber, so the first segment reaches the robot.  Names are relative, so ``--ros-args
+-r __ns:=/robot1`` and remappings apply.  At the end it sends rest once and exits.  A
+pip-only user drives the node with it without the ros2 CLI::
 
     skidsteer_sim_play config/scenarios/calibration_grid.yaml --top-speed 10
 """
@@ -74,6 +75,7 @@ class Player:
         self._start_ns: int | None = None
         self.done = False
         self.sent = 0
+        self._said_waiting = False
         node.create_timer(1.0 / arguments.rate, self._tick)
 
     def _send(self, left: float, right: float) -> None:
@@ -89,11 +91,22 @@ class Player:
                 publisher.publish(self._float(data=float(value)))
         self.sent += 1
 
+    def _listened(self) -> bool:
+        """Whether every command topic has a subscriber (said once while it has not)."""
+        publishers = [self._cmd_vel] if self._use_cmd_vel else self._sides
+        waiting = [p.topic_name for p in publishers if p.get_subscription_count() == 0]
+        if waiting and not self._said_waiting:
+            self._said_waiting = True
+            self._node.get_logger().info(f"waiting for a subscriber on {', '.join(waiting)}")
+        return not waiting
+
     def _tick(self) -> None:
         now_ns = self._node.get_clock().now().nanoseconds
         if self.done or now_ns == 0:  # use_sim_time: no /clock yet
             return
         if self._start_ns is None:
+            if not self._listened():  # the first segment must reach the robot
+                return
             self._start_ns = now_ns
         elapsed = (now_ns - self._start_ns) * 1e-9
         if elapsed >= self._scenario.profile.duration:
