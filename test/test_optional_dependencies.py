@@ -43,7 +43,7 @@ def test_track_table_plot_without_matplotlib_names_the_extra(tmp_path: Path) -> 
         f"raise SystemExit(main(['--plot', {str(tmp_path / 'table.png')!r}]))\n"
     )
     result = run_without("matplotlib", code)
-    assert result.returncode == 1 and result.stdout == ""
+    assert result.returncode == 2 and result.stdout == ""
     assert result.stderr.count("\n") == 1 and "skidsteer_sim[analysis]" in result.stderr
 
 

@@ -286,7 +286,7 @@ def test_analysis_refuses_missing_empty_and_foreign_bags(tmp_path: Path) -> None
     foreign.close()
     with pytest.raises(BagReadError, match="not a skidsteer_sim bag"):
         read_run(tmp_path / "foreign")
-    assert analyze([str(tmp_path / "foreign")]) == 1
+    assert analyze([str(tmp_path / "foreign")]) == 2  # not a bag of ours: bad input
 
 
 def test_sigkill_of_the_node_still_leaves_a_closed_bag(

@@ -45,13 +45,13 @@ def test_a_bad_params_file_is_refused_in_one_line(
         path.write_text(text)
     result = start(ros_domain_id, "--params-file", str(path))
     assert result.returncode == 2, result.stderr
-    assert "Traceback" not in result.stderr
+    assert result.stderr.count("\n") == 1, result.stderr  # one line, no traceback
     assert expected in result.stderr and str(path) in result.stderr
 
 
 def test_an_unknown_parameter_is_refused_with_the_closest_name(ros_domain_id: int) -> None:
     result = start(ros_domain_id, "-p", "wheel_raduis:=0.5")
-    assert result.returncode == 2
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
     assert "unknown parameter 'wheel_raduis' — did you mean 'wheel_radius'?" in result.stderr
 
 

@@ -35,7 +35,7 @@ def test_track_table_shows_the_geometric_multiplier(
     )
     output = capsys.readouterr().out
     assert "1 + L^2/W^2 = 1.424" in output and (tmp_path / "t.png").exists()
-    assert track_table(["--speed", "-1"]) == 1
+    assert track_table(["--speed", "-1"]) == 2
 
 
 def test_rows_with_several_stable_equilibria_are_marked(capsys: pytest.CaptureFixture[str]) -> None:

@@ -240,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
         run = read_run(arguments.bag, namespace=arguments.namespace, progress=_progress)
     except BagReadError as error:
         print(f"skidsteer_sim_analyze: {error}", file=sys.stderr)
-        return 1
+        return 2
     if model is None:
         summary = summarize(run)
     else:

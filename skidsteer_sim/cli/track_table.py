@@ -151,13 +151,13 @@ def main(argv: list[str] | None = None) -> int:
         )
     except (OSError, InputError, yaml.YAMLError) as error:
         print(f"skidsteer_sim_track_table: {error}", file=sys.stderr)
-        return 1
+        return 2
     if not (math.isfinite(arguments.speed) and arguments.speed > 0):
         print(
             f"skidsteer_sim_track_table: --speed {arguments.speed} is invalid: allowed is > 0",
             file=sys.stderr,
         )
-        return 1
+        return 2
     rows = sweep(params, mean_rim_speed=arguments.speed)
     print(format_table(params, rows, arguments.speed))
     if arguments.plot:

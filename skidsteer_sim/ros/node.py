@@ -534,8 +534,7 @@ def _spin(node: SkidSteerSimNode, executor: Executor, stop: threading.Event) -> 
 
 
 def _refuse(error: object) -> int:
-    """Bad input: one line on stderr (and the log), exit code 2."""
-    rclpy.logging.get_logger(NODE_NAME).fatal(str(error))
+    """Bad input: one line on stderr, exit code 2 (no log line: it would say it twice)."""
     print(f"{NODE_NAME}: {error}", file=sys.stderr)
     return 2
 
