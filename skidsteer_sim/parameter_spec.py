@@ -89,12 +89,7 @@ class DeclaredParameter:
     name: str  # as ROS, YAML and the README spell it
     default: ParameterValue
     spec: ParameterSpec
-    attribute: str = ""  # the table's field, where it differs from ``name``
-
-    @property
-    def field_name(self) -> str:
-        """The attribute of the table that holds the value."""
-        return self.attribute or self.name
+    field_name: str  # the table's attribute (``name`` but for dotted ROS names)
 
     @property
     def value_type(self) -> type:
@@ -174,13 +169,13 @@ Table = TypeVar("Table")
 
 def declared_parameters(table: type[Any]) -> tuple[DeclaredParameter, ...]:
     """Every declared parameter of a parameter-table dataclass, in declaration order."""
-    declared = []
-    for item in dataclasses.fields(table):
-        spec: ParameterSpec = item.metadata["spec"]
-        name = spec.ros_name or item.name
-        attribute = item.name if spec.ros_name else ""
-        declared.append(DeclaredParameter(name, _default(item), spec, attribute))
-    return tuple(declared)
+    return tuple(
+        DeclaredParameter(
+            item.metadata["spec"].ros_name or item.name, _default(item), item.metadata["spec"],
+            item.name,
+        )
+        for item in dataclasses.fields(table)
+    )  # fmt: skip
 
 
 def _default(item: dataclasses.Field[Any]) -> ParameterValue:

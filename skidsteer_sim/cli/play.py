@@ -126,8 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     except ModuleNotFoundError as error:
         from skidsteer_sim.node_entry_point import missing_ros_message  # noqa: PLC0415
 
-        print(missing_ros_message(error.name or "rclpy").replace("skidsteer_sim_node", PROGRAM),
-              file=sys.stderr)  # fmt: skip
+        print(missing_ros_message(error.name or "rclpy", PROGRAM), file=sys.stderr)
         return 2
     arguments = parse(remove_ros_args(["play", *raw])[1:])
     try:

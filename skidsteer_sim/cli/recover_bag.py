@@ -75,8 +75,10 @@ def _sqlite_records(path: Path) -> Iterator[Record]:
 
 def storage_file(source: Path) -> tuple[Path, str]:
     """The storage file of a bag directory (or the file itself) and its storage id."""
-    candidates = [source] if source.is_file() else sorted(source.glob("*.mcap"))
-    candidates += [] if source.is_file() else sorted(source.glob("*.db3"))
+    if source.is_file():
+        candidates = [source]
+    else:
+        candidates = [*sorted(source.glob("*.mcap")), *sorted(source.glob("*.db3"))]
     if not candidates:
         raise RecoveryError(f"{source}: no .mcap or .db3 file to recover")
     path = candidates[0]

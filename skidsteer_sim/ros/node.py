@@ -8,7 +8,6 @@ and frames are the interface contract in README.md.
 from __future__ import annotations
 
 import gc
-import signal
 import sys
 import threading
 import time
@@ -31,6 +30,7 @@ from std_srvs.srv import Trigger
 from skidsteer_sim.description import frame
 from skidsteer_sim.errors import InputError, MissingDependencyError
 from skidsteer_sim.model import State, wheel_speeds_for_twist
+from skidsteer_sim.node_entry_point import stop_on_signals
 from skidsteer_sim.parameter_spec import ParameterError
 from skidsteer_sim.ros.parameters import (
     PARAMETERS,
@@ -63,6 +63,7 @@ from skidsteer_sim.runtime import (
     load_scenario,
     period_ns,
 )
+from skidsteer_sim.runtime.commands import clamp
 from skidsteer_sim.runtime.ros_arguments import (
     check_params_files,
     unknown_parameter,
@@ -422,7 +423,7 @@ class SkidSteerSimNode(Node):
         elapsed = self._schedule.elapsed_ns() / NS_PER_S
         speeds = self._scenario.profile.wheel_speeds_at(elapsed)
         limit = self._node_params.max_wheel_speed
-        left, right = (max(-limit, min(limit, omega)) for omega in speeds)
+        left, right = (clamp(omega, limit) for omega in speeds)
         if speeds != self._recorded_command:  # a new segment: recorded, and checked once
             self._recorded_command = speeds
             for topic, value in zip(self._command_topics, speeds, strict=True):
@@ -446,7 +447,7 @@ class SkidSteerSimNode(Node):
             track=simulator.odometry_track,
         )  # fmt: skip
         limit = node_params.max_wheel_speed
-        return max(-limit, min(limit, left)), max(-limit, min(limit, right))
+        return clamp(left, limit), clamp(right, limit)
 
     def _publish_tick(self) -> None:
         stamp_ns = self._schedule.tick_time_ns()
@@ -495,22 +496,6 @@ def make_executor() -> Executor:
     callback, which avoids the EventsExecutor's known hangs on Jazzy.
     """
     return EventsExecutor()
-
-
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)  # HUP: a closed terminal
-
-
-def stop_on_signals() -> threading.Event:
-    """An event that SIGINT, SIGTERM and SIGHUP set.
-
-    rclpy's own handlers would shut the context down under a running callback (and the bag
-    with it); a flag lets the loop end after the callback in progress.  SIGHUP (a closed
-    terminal or SSH session) ends the run as cleanly as SIGTERM: the bag is closed.
-    """
-    stop = threading.Event()
-    for signum in STOP_SIGNALS:
-        signal.signal(signum, lambda _signum, _frame: stop.set())
-    return stop
 
 
 def _spin(node: SkidSteerSimNode, executor: Executor, stop: threading.Event) -> None:

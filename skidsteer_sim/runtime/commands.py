@@ -17,6 +17,19 @@ class CommandOutcome(Enum):
     REFUSED = "refused"
 
 
+def clamp(omega: float, limit: float) -> float:
+    """``omega`` within [-limit, limit]."""
+    return max(-limit, min(limit, omega))
+
+
+def stale(received_at: float | None, now: float, timeout: float) -> bool:
+    """Whether a command received at ``received_at`` is older than ``timeout`` at ``now``.
+
+    Never before the first command (``received_at`` None), never with ``timeout`` 0.
+    """
+    return timeout > 0.0 and received_at is not None and now - received_at > timeout
+
+
 @dataclass
 class HeldCommand:
     """The last valid command of one side and when it arrived (simulated time, s)."""
@@ -48,7 +61,7 @@ class CommandHold:
         if not math.isfinite(omega):
             self.refused += 1
             return CommandOutcome.REFUSED
-        limited = max(-max_wheel_speed, min(max_wheel_speed, omega))
+        limited = clamp(omega, max_wheel_speed)
         self.sides[side] = HeldCommand(limited, now)
         if limited != omega:
             self.clamped += 1
@@ -76,7 +89,7 @@ class CommandHold:
             self.clamped += 1
             outcome = CommandOutcome.CLAMPED
         for side, omega in zip(SIDES, (left, right), strict=True):
-            self.sides[side] = HeldCommand(max(-max_wheel_speed, min(max_wheel_speed, omega)), now)
+            self.sides[side] = HeldCommand(clamp(omega, max_wheel_speed), now)
         return outcome
 
     def shift(self, seconds: float) -> None:
@@ -91,8 +104,7 @@ class CommandHold:
 
     def expired(self, side: str, now: float, timeout: float) -> bool:
         """Whether the watchdog has set ``side`` to 0 (never before its first command)."""
-        held = self.sides[side]
-        return timeout > 0.0 and held.received_at is not None and now - held.received_at > timeout
+        return stale(self.sides[side].received_at, now, timeout)
 
     def expired_sides(self, now: float, timeout: float) -> tuple[str, ...]:
         """The sides the watchdog holds at 0 at ``now``."""

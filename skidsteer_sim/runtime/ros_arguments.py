@@ -63,13 +63,21 @@ def load_params_file(path: Path) -> dict[str, dict[str, Any]]:
     except (OSError, UnicodeDecodeError) as error:
         reason = getattr(error, "strerror", None) or str(error)
         raise RosArgumentError(f"--params-file {path}: cannot read it: {reason}") from error
+    loader = yaml.SafeLoader(text)  # one parse: nodes for the checks, values built from them
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = loader.get_single_node()
+        return _sections(path, root, loader)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         line = mark.line + 1 if mark is not None else 1
         problem = getattr(error, "problem", None) or error
         raise RosArgumentError(f"{path}:{line}: not valid YAML: {problem}") from error
+    finally:
+        loader.dispose()
+
+
+def _sections(path: Path, root: yaml.Node | None, loader: yaml.SafeLoader) -> dict[str, Any]:
+    """Node key -> flattened ros__parameters of a composed params file."""
     shape = "a mapping of node names to {ros__parameters: {name: value}}"
     if not isinstance(root, yaml.MappingNode):
         raise RosArgumentError(f"{path}:1: a params file is {shape}")
@@ -84,21 +92,23 @@ def load_params_file(path: Path) -> dict[str, dict[str, Any]]:
         if not isinstance(parameters, yaml.MappingNode):
             raise RosArgumentError(f"{path}:{_line(key)}: '{node_key}' has no ros__parameters "
                                    f"mapping (a params file is {shape})")  # fmt: skip
-        sections[node_key] = _flatten(path, parameters, "")
+        sections[node_key] = _flatten(path, parameters, "", loader)
     return sections
 
 
-def _flatten(path: Path, node: yaml.MappingNode, prefix: str) -> dict[str, Any]:
+def _flatten(
+    path: Path, node: yaml.MappingNode, prefix: str, loader: yaml.SafeLoader
+) -> dict[str, Any]:
     """Nested mappings become dotted names (linear.x.max_velocity), as rcl reads them."""
     values: dict[str, Any] = {}
     for key, value in node.value:
         name = f"{prefix}{key.value}"
         if isinstance(value, yaml.MappingNode):
-            values.update(_flatten(path, value, f"{name}."))
+            values.update(_flatten(path, value, f"{name}.", loader))
             continue
         if isinstance(value, yaml.SequenceNode):
             _check_array(path, name, value)
-        values[name] = yaml.safe_load(yaml.serialize(value))
+        values[name] = loader.construct_object(value, deep=True)
     return values
 
 
@@ -124,19 +134,18 @@ def applying_sections(
             if key_pattern(key).fullmatch(fully_qualified_name)}  # fmt: skip
 
 
-def check_params_files(arguments: Sequence[str]) -> list[Path]:
-    """Every ``--params-file`` of the command line loads (RosArgumentError if one does not)."""
-    files = params_files(arguments)
-    for path in files:
-        load_params_file(path)
-    return files
+ParamsFiles = dict[Path, dict[str, dict[str, Any]]]  # file -> node key -> parameters
 
 
-def unused_params_files(files: Iterable[Path], fully_qualified_name: str) -> list[str]:
+def check_params_files(arguments: Sequence[str]) -> ParamsFiles:
+    """Every ``--params-file`` of the command line, loaded (RosArgumentError if one fails)."""
+    return {path: load_params_file(path) for path in params_files(arguments)}
+
+
+def unused_params_files(files: ParamsFiles, fully_qualified_name: str) -> list[str]:
     """One warning per params file that sets no parameter of this node."""
     warnings = []
-    for path in files:
-        sections = load_params_file(path)
+    for path, sections in files.items():
         applying = applying_sections(sections, fully_qualified_name)
         if not any(applying.values()):
             keys = ", ".join(f"'{key}'" for key in sections) or "none"

@@ -50,6 +50,21 @@ def imu_densities(node_params: NodeParameters) -> tuple[NoiseDensities, NoiseDen
     )
 
 
+def build_imu(node_params: NodeParameters, gravity: float) -> Imu:
+    """The IMU of the node's parameters, on its own seeded stream."""
+    gyro, accelerometer = imu_densities(node_params)
+    stream = sensor_generators(node_params.noise_seed)[0]
+    return Imu(NoisyTriad(gyro, stream), NoisyTriad(accelerometer, stream), gravity)
+
+
+def build_encoders(node_params: NodeParameters) -> WheelEncoders:
+    """The wheel encoders of the node's parameters, on their own seeded stream."""
+    stream = sensor_generators(node_params.noise_seed)[1]
+    return WheelEncoders(
+        node_params.encoder_ticks_per_revolution, node_params.encoder_speed_noise, stream
+    )
+
+
 def _triple(values: tuple[float, ...]) -> tuple[float, float, float]:
     x, y, z = values
     return x, y, z
@@ -127,23 +142,16 @@ class Simulator:
     wheel_odometry: WheelOdometry = field(default_factory=WheelOdometry)
     commands: tuple[float, float] = (0.0, 0.0)  # in force at the powertrain, after the delay
     delay: CommandDelay = field(default_factory=lambda: CommandDelay(0.0))
-    imu: Imu | None = None  # None: built at rest, noise-free, seed 0
-    encoders: WheelEncoders | None = None
+    # Noise-free by default; the gravity of the model is set in __post_init__.
+    imu: Imu = field(default_factory=lambda: build_imu(NodeParameters(), 0.0))
+    encoders: WheelEncoders = field(default_factory=lambda: build_encoders(NodeParameters()))
     imu_reading: ImuReading = field(init=False)
     encoder_reading: EncoderReading = field(init=False)
 
     def __post_init__(self) -> None:
         self.wheel_odometry.reset(self.state.x, self.state.y, self.state.yaw)
         self.delay = CommandDelay(self.parameters.command_dead_time)
-        imu_stream, encoder_stream = sensor_generators(0)
-        if self.imu is None:
-            silent = NoiseDensities()
-            self.imu = Imu(
-                NoisyTriad(silent, imu_stream), NoisyTriad(silent, imu_stream),
-                self.parameters.gravity,
-            )  # fmt: skip
-        if self.encoders is None:
-            self.encoders = WheelEncoders(0, 0.0, encoder_stream)
+        self.imu.gravity = self.parameters.gravity
         self.imu_reading = self.imu.at_rest(self.state)
         self.encoder_reading = EncoderReading((0.0, 0.0), self.wheel_speeds())
 
@@ -152,28 +160,14 @@ class Simulator:
         cls, model_params: ModelParameters, node_params: NodeParameters
     ) -> Simulator:
         """At rest at the initial pose, configured from both tables."""
-        imu_stream, encoder_stream = sensor_generators(node_params.noise_seed)
-        gyro, accelerometer = imu_densities(node_params)
         simulator = cls(
             vehicle_model(model_params),
             initial_state(node_params),
-            imu=Imu(
-                NoisyTriad(gyro, imu_stream), NoisyTriad(accelerometer, imu_stream),
-                model_params.gravity,
-            ),
-            encoders=WheelEncoders(
-                node_params.encoder_ticks_per_revolution, node_params.encoder_speed_noise,
-                encoder_stream,
-            ),
-        )  # fmt: skip
+            imu=build_imu(node_params, model_params.gravity),
+            encoders=build_encoders(node_params),
+        )
         simulator.derive_limits(model_params, node_params)
         return simulator
-
-    @property
-    def sensors(self) -> tuple[Imu, WheelEncoders]:
-        """The IMU and the encoders (always built, see __post_init__)."""
-        assert self.imu is not None and self.encoders is not None
-        return self.imu, self.encoders
 
     @property
     def parameters(self) -> ModelParameters:
@@ -186,7 +180,7 @@ class Simulator:
         if self.delay.dead_time != model_params.command_dead_time:
             self.delay = CommandDelay(model_params.command_dead_time)
         self.derive_limits(model_params, node_params)
-        imu, encoders = self.sensors
+        imu, encoders = self.imu, self.encoders
         imu.gyro.densities, imu.accelerometer.densities = imu_densities(node_params)
         imu.gravity = model_params.gravity
         encoders.ticks_per_revolution = node_params.encoder_ticks_per_revolution
@@ -225,7 +219,7 @@ class Simulator:
             self.wheel_angles[0] + left * duration,
             self.wheel_angles[1] + right * duration,
         )
-        imu, encoders = self.sensors
+        imu, encoders = self.imu, self.encoders
         self.imu_reading = imu.measure(previous, candidate, duration)
         self.encoder_reading = encoders.measure(self.wheel_angles, end, duration)
         # Ideal encoders: the mean speeds, exact along each arc.
@@ -242,7 +236,7 @@ class Simulator:
 
     def measured_wheels(self) -> EncoderReading:
         """What the encoders report now: angles and speeds of the left and right wheels."""
-        if self.sensors[1].ideal:
+        if self.encoders.ideal:
             return EncoderReading(self.wheel_angles, self.wheel_speeds())
         return self.encoder_reading
 
@@ -258,7 +252,7 @@ class Simulator:
         )
         self.wheel_angles = (0.0, 0.0)
         self.wheel_odometry.reset(state.x, state.y, state.yaw)
-        imu, encoders = self.sensors
+        imu, encoders = self.imu, self.encoders
         self.imu_reading = imu.at_rest(state)
         encoders.reset()
         self.encoder_reading = EncoderReading((0.0, 0.0), (0.0, 0.0))

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from skidsteer_sim.runtime.commands import stale
 from skidsteer_sim.runtime.parameters import NodeParameters
 
 
@@ -129,7 +130,7 @@ class LimitedTwistCommand:
 
     def expired(self, now: float, timeout: float) -> bool:
         """Whether the watchdog has replaced the target by rest."""
-        return timeout > 0.0 and self.received_at is not None and now - self.received_at > timeout
+        return stale(self.received_at, now, timeout)
 
     def step(self, now: float, duration: float, timeout: float) -> tuple[float, float]:
         """The limited (linear, angular) command of the tick that starts at ``now``."""
