@@ -23,6 +23,7 @@ from skidsteer_sim.model import (
     rpm,
     simulate,
     solve_steady_state,
+    solve_steady_states,
     vehicle_model,
 )
 from skidsteer_sim.model.tyre import Gradient
@@ -162,3 +163,22 @@ def test_reduced_model_spin_drift_is_of_order_s_and_the_full_model_has_none() ->
     assert drifts[1] / drifts[2] == pytest.approx(10.0, rel=0.05)
     full = simulate(spin, vehicle_model(model_parameters(model="full")))
     assert float(full.vx[-1]) == 0.0
+
+
+def test_a_new_law_gets_array_forms_from_its_scalar_methods() -> None:
+    law = ViscousTyreLaw(FrictionCurve.from_parameters(PARAMS), PARAMS.slip_speed_floor)
+    rims, slides_x, slides_y = (
+        np.array(column) for column in zip(*contacts(50, seed=3), strict=True)
+    )
+    loads = np.full(len(rims), PARAMS.normal_load)
+    force_x, force_y = law.force_of(rims, slides_x, slides_y, loads)
+    gradient = law.gradient_of(rims, slides_x, slides_y, loads, floor_falling=False)
+    for i, (rim, slide_x, slide_y) in enumerate(zip(rims, slides_x, slides_y, strict=True)):
+        load = PARAMS.normal_load
+        assert (force_x[i], force_y[i]) == law.force(rim, slide_x, slide_y, load)
+        assert [part[i] for part in gradient] == list(law.gradient(rim, slide_x, slide_y, load))
+    viscous = PlanarRigidBody(PARAMS, law)
+    steady = solve_steady_states([rpm(90)], [rpm(95)], viscous)
+    assert steady.yaw_rate[0] == pytest.approx(
+        solve_steady_state(rpm(90), rpm(95), viscous).yaw_rate
+    )

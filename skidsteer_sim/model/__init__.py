@@ -9,7 +9,8 @@ but the parameter-spec engine (a test enforces it).  The parts:
   chosen by name once, by :func:`vehicle_model`;
 - :class:`Integrator`: the L-stable Rosenbrock stepper, given a vehicle model;
 - :func:`simulate` (tick by tick, as the node), :func:`simulate_batch` (outputs at a rate of
-  your choice, steps not tied to the tick) and :func:`solve_steady_state`.
+  your choice, steps not tied to the tick) and :func:`solve_steady_state`;
+  :func:`solve_steady_states` solves many operating points at once (numpy, Newton).
 """
 
 from skidsteer_sim.model.commands import RAD_PER_S_PER_RPM, CommandProfile, Segment, rpm
@@ -29,7 +30,10 @@ from skidsteer_sim.model.steady_state import (
     Equilibria,
     SteadyState,
     SteadyStateError,
+    SteadyStates,
+    fit_track_multiplier,
     solve_steady_state,
+    solve_steady_states,
     stable_equilibria,
 )
 from skidsteer_sim.model.trajectory import Trajectory, simulate, simulate_batch
@@ -76,12 +80,14 @@ __all__ = [
     "State",
     "SteadyState",
     "SteadyStateError",
+    "SteadyStates",
     "TickStats",
     "Trajectory",
     "TyreForceLaw",
     "VehicleModel",
     "WheelForces",
     "WheelOdometry",
+    "fit_track_multiplier",
     "longitudinal_slip",
     "model_parameters",
     "observe",
@@ -90,6 +96,7 @@ __all__ = [
     "simulate_batch",
     "sliding_slip",
     "solve_steady_state",
+    "solve_steady_states",
     "stable_equilibria",
     "twist_for_wheel_speeds",
     "vehicle_model",

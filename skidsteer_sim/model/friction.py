@@ -3,7 +3,9 @@
 Notation of docs/model.md: lambda is the longitudinal slip of eq. 2 (+ traction, - braking),
 kappa the *sliding slip* (r*omega - u) / max(|r*omega|, floor), whose sign is the direction
 of the friction force (+ pushes the contact forward).  For omega > 0 they are equal.
-Scalar Python floats throughout: these run in the integrator's inner loop.
+The scalar methods run in the integrator's inner loop (Python floats); the ``*_of`` methods
+are the same curve over numpy arrays, for many operating points at once (a test pins them to
+the scalar ones).
 """
 
 from __future__ import annotations
@@ -11,7 +13,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+import numpy.typing as npt
+
 from skidsteer_sim.model.parameters import ModelParameters
+
+FloatArray = npt.NDArray[np.float64]
 
 
 @dataclass(frozen=True, slots=True)
@@ -83,6 +90,46 @@ class FrictionCurve:
         slope = 0.0 if magnitude >= 1.0 else self.stiffness * self.sigma_2(magnitude)
         even_part = (slope * magnitude - mu) / (magnitude * magnitude)
         return even_part if sliding_slip > 0.0 else -even_part
+
+    def coefficient_of(self, magnitude: FloatArray) -> FloatArray:
+        """mu(|kappa|) of eq. 7 over an array of |kappa| (clamped to 1), >= 0."""
+        clamped = np.minimum(magnitude, 1.0)
+        beyond_1, beyond_2 = self.sigma_1(1.0), self.sigma_2(1.0)  # eq. 8 beyond the peak
+        falling = beyond_1 + beyond_2 * clamped
+        return self.stiffness * np.where(clamped < self.peak_slip, clamped, falling)
+
+    def secant_of(self, sliding_slip: FloatArray) -> FloatArray:
+        """:meth:`secant` over an array of kappa."""
+        magnitude = np.abs(sliding_slip)
+        beyond = magnitude > self.peak_slip
+        safe = np.where(beyond, magnitude, 1.0)
+        return np.where(beyond, self.coefficient_of(safe) / safe, self.stiffness)
+
+    def slope_of(self, sliding_slip: FloatArray, *, floor_falling: bool) -> FloatArray:
+        """D mu / d kappa over an array.
+
+        K below the peak, 0 beyond the clamp, and between them the falling slope K sigma_2,
+        or 0 with ``floor_falling`` (as :meth:`slope`).
+        """
+        magnitude = np.abs(sliding_slip)
+        falling = 0.0 if floor_falling else self.stiffness * self.sigma_2(1.0)
+        inside = np.where(magnitude < 1.0, falling, 0.0)
+        return np.where(magnitude < self.peak_slip, self.stiffness, inside)
+
+    def secant_slope_of(self, sliding_slip: FloatArray) -> FloatArray:
+        """:meth:`secant_slope` over an array of kappa (odd in kappa)."""
+        magnitude = np.abs(sliding_slip)
+        beyond = magnitude > self.peak_slip
+        safe = np.where(beyond, magnitude, 1.0)
+        slope = self.slope_of(safe, floor_falling=False)
+        even_part = (slope * safe - self.coefficient_of(safe)) / (safe * safe)
+        odd = np.where(sliding_slip > 0.0, even_part, -even_part)
+        return np.where(beyond, odd, 0.0)
+
+
+def slip_denominator_of(rim_speed: FloatArray, slip_speed_floor: float) -> FloatArray:
+    """:func:`slip_denominator` over an array of rim speeds."""
+    return np.maximum(np.abs(rim_speed), slip_speed_floor)
 
 
 def slip_denominator(rim_speed: float, slip_speed_floor: float) -> float:

@@ -15,6 +15,9 @@ from abc import ABC, abstractmethod
 from collections import deque
 from typing import TYPE_CHECKING, ClassVar
 
+import numpy as np
+import numpy.typing as npt
+
 from skidsteer_sim.model.integrator import driven_substep, rosenbrock_substep
 from skidsteer_sim.model.parameters import ModelParameters
 from skidsteer_sim.model.registry import Registered, Registry
@@ -24,6 +27,7 @@ if TYPE_CHECKING:
     from skidsteer_sim.model.vehicle import DriveLinearisation, Vector3, VehicleModel
 
 WheelPair = tuple[float, float]
+FloatArray = npt.NDArray[np.float64]
 _NO_COUPLING = (0.0, 0.0, 0.0)
 POWERTRAINS: Registry[Powertrain] = Registry("powertrain")
 
@@ -154,6 +158,24 @@ class MotorPowertrain(Powertrain, name="motor"):
             (max(-limit, min(limit, left)) - load_left) / self.inertia,
             (max(-limit, min(limit, right)) - load_right) / self.inertia,
         )
+
+    def advance_wheels_of(
+        self, commands: FloatArray, omegas: FloatArray, side_forces: FloatArray, duration: float
+    ) -> FloatArray:
+        """Wheel speeds ``duration`` s later over arrays, commands and load held (calibration).
+
+        While the torque suffices, the exact solution of the first-order law,
+        omega_ref + (omega - omega_ref) exp(-duration/tau); at the limit, one explicit step of
+        (T_max - r F)/J, not beyond that solution.  Meant for durations well below tau.
+        """
+        reference = np.clip(commands, -self.max_speed, self.max_speed)
+        load = self.wheel_radius * side_forces
+        wanted = self.inertia * (reference - omegas) / self.time_constant + load
+        limited = np.clip(wanted, -self.max_torque, self.max_torque)
+        free = reference + (omegas - reference) * math.exp(-duration / self.time_constant)
+        driven = omegas + duration * (limited - load) / self.inertia
+        overshoot = (driven - free) * (reference - omegas) > 0.0
+        return np.where((limited != wanted) & ~overshoot, driven, free)
 
     def any_saturated(self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair) -> bool:
         """Whether either drive is at its torque limit."""

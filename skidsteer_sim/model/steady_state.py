@@ -1,7 +1,10 @@
 """Steady motion under constant wheel speeds: the root of the velocity right-hand side.
 
-The solver is given the :class:`~skidsteer_sim.model.vehicle.VehicleModel`; it solves for
-the model's free velocities and imposes the rest through the model's constraint.
+The solvers are given the :class:`~skidsteer_sim.model.vehicle.VehicleModel`; they solve for
+the model's free velocities and impose the rest through the model's constraint.
+:func:`solve_steady_state` solves one pair of commands (with the powertrain's wheel states);
+:func:`solve_steady_states` solves many pairs of wheel speeds at once (numpy, Newton with the
+exact Jacobian), for sweeps and calibration.
 """
 
 from __future__ import annotations
@@ -17,10 +20,18 @@ from skidsteer_sim.model.observables import Observables, observe
 from skidsteer_sim.model.parameters import ModelParameters
 from skidsteer_sim.model.state import State
 from skidsteer_sim.model.trajectory import simulate
+from skidsteer_sim.model.vectorised import VelocityField, advance
 from skidsteer_sim.model.vehicle import Vector3, VehicleModel, vehicle_model
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 
 _RESIDUAL_TOLERANCE = 1e-9
 SETTLE_FROM_REST = 5.0  # s simulated from rest before the root search (tyre time constants < 0.1 s)
+_SETTLE_CHUNK = 0.1  # s: solve_steady_states checks which points have settled this often
+_SETTLED_RATE = 1e-3  # m/s^2 at the contacts: settled enough for Newton to finish the job
+_NEWTON_ITERATIONS = 40
+_SETTLE_TOLERANCE = 10.0  # x substep_tolerance: the path from rest only has to stay in its basin
 
 
 class SteadyStateError(RuntimeError):
@@ -68,6 +79,25 @@ def kinematic_guess(
     rim_left, rim_right = params.wheel_radius * omega_left, params.wheel_radius * omega_right
     effective_track = (params.track_width**2 + params.wheelbase**2) / params.track_width
     return 0.5 * (rim_left + rim_right), (rim_right - rim_left) / effective_track
+
+
+def fit_track_multiplier(
+    omega_left: npt.ArrayLike,
+    omega_right: npt.ArrayLike,
+    yaw_rate: npt.ArrayLike,
+    params: ModelParameters,
+) -> float:
+    """The one wheel_separation_multiplier m that fits these turns best (least squares).
+
+    Diff-drive odometry predicts the yaw rate k / m with k = r (omega_r - omega_l) / W; the m
+    minimising sum (yaw_rate - k/m)^2 is sum k^2 / sum k yaw_rate.  NaN without any turn.
+    """
+    left, right = np.asarray(omega_left, dtype=float), np.asarray(omega_right, dtype=float)
+    kinematic = params.wheel_radius * (right - left) / params.track_width
+    fitted = float(np.sum(kinematic * np.asarray(yaw_rate, dtype=float)))
+    if not fitted > 1e-12 * max(1.0, float(np.sum(kinematic * kinematic))):
+        return math.nan
+    return float(np.sum(kinematic * kinematic)) / fitted
 
 
 def solve_steady_state(
@@ -224,3 +254,161 @@ def _describe(
         *seen.values(), vx=vx, vy=vy, yaw_rate=yaw_rate, turn_radius=turn_radius,
         effective_track_multiplier=multiplier, omega_left=omega_left, omega_right=omega_right,
     )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SteadyStates:
+    """Steady motions of many operating points: one entry per pair of wheel speeds.
+
+    ``converged`` is false where no steady state was found (its velocities are NaN).
+    """
+
+    omega_left: FloatArray
+    omega_right: FloatArray
+    vx: FloatArray
+    vy: FloatArray
+    yaw_rate: FloatArray
+    converged: BoolArray
+    parameters: ModelParameters
+
+    def __len__(self) -> int:
+        return len(self.vx)
+
+    def point(self, index: int) -> SteadyState:
+        """The :class:`SteadyState` of one operating point, with its slips and multiplier."""
+        if not self.converged[index]:
+            left, right = float(self.omega_left[index]), float(self.omega_right[index])
+            message = (f"no steady state found for omega_left = {left!r} rad/s, "
+                       f"omega_right = {right!r} rad/s")  # fmt: skip
+            raise SteadyStateError(message)
+        velocity = (float(self.vx[index]), float(self.vy[index]), float(self.yaw_rate[index]))
+        wheels = (float(self.omega_left[index]), float(self.omega_right[index]))
+        return _describe(velocity, wheels, self.parameters)
+
+
+def solve_steady_states(
+    omega_left: npt.ArrayLike,
+    omega_right: npt.ArrayLike,
+    model: VehicleModel | None = None,
+    *,
+    start: FloatArray | None = None,
+) -> SteadyStates:
+    """The steady motion at each pair of wheel speeds, all at once.
+
+    The wheel speeds are held (the steady state of the velocities at given wheel speeds: the
+    ideal powertrain's, or measured wheels').  As :func:`solve_steady_state`, the motion
+    returned is the one reached from rest where several exist: every point is integrated
+    from rest (the integrator's ROS2 method, vectorised) until it settles or for
+    :data:`SETTLE_FROM_REST` s, then Newton's method with the exact Jacobian and a
+    backtracking line search finishes; points that fail restart from the kinematic guess.
+    ``start``: (N, 3) velocities to start Newton from instead (a continuation in the
+    parameters; it keeps the branch of ``start``).
+    """
+    vehicle = model if model is not None else vehicle_model()
+    params = vehicle.parameters
+    omegas = np.column_stack(np.broadcast_arrays(np.asarray(omega_left, dtype=float),
+                                                 np.asarray(omega_right, dtype=float)))  # fmt: skip
+    field = VelocityField(vehicle)
+    velocity = _settle_from_rest(field, omegas) if start is None else np.array(start, dtype=float)
+    velocity, converged = _newton(field, velocity, omegas)
+    if not converged.all():
+        retry = np.flatnonzero(~converged)
+        guess = np.zeros((len(retry), 3))
+        guess[:, 0], guess[:, 2] = kinematic_guess(omegas[retry, 0], omegas[retry, 1], params)
+        velocity[retry], converged[retry] = _newton(field, guess, omegas[retry])
+    velocity = field.constrain(velocity)
+    velocity[~converged] = np.nan
+    return SteadyStates(omegas[:, 0].copy(), omegas[:, 1].copy(), velocity[:, 0], velocity[:, 1],
+                        velocity[:, 2], converged, params)  # fmt: skip
+
+
+def _settle_from_rest(field: VelocityField, omegas: FloatArray) -> FloatArray:
+    """Velocities after integrating from rest until each point settles (or SETTLE_FROM_REST)."""
+    count = len(omegas)
+    velocity = np.zeros((count, 3))
+    proposal = np.full(count, _SETTLE_CHUNK)
+    moving = np.arange(count)
+    elapsed = 0.0
+    while len(moving) and elapsed < SETTLE_FROM_REST - 1e-12:
+        step = advance(
+            field,
+            velocity[moving],
+            omegas[moving],
+            _SETTLE_CHUNK,
+            proposal[moving],
+            tolerance=_SETTLE_TOLERANCE * field.model.parameters.substep_tolerance,
+        )
+        velocity[moving], proposal[moving] = step.velocity, step.proposal
+        elapsed += _SETTLE_CHUNK
+        rates, _ = field.evaluate(velocity[moving], omegas[moving])
+        contact_rate = np.maximum(
+            np.abs(rates[:, :2]).max(axis=1), field.lever * np.abs(rates[:, 2])
+        )
+        moving = moving[~(contact_rate < _SETTLED_RATE)]
+    return velocity
+
+
+def _newton(
+    field: VelocityField, start: FloatArray, omegas: FloatArray
+) -> tuple[FloatArray, BoolArray]:
+    """Newton's method on the free accelerations, each point with its own line search."""
+    params = field.model.parameters
+    scale = max(1.0, params.gravity * params.friction_stiffness)
+    accept_below, stop_below = _RESIDUAL_TOLERANCE * scale, 1e-14 * scale
+    velocity = start.copy()
+    residual, _ = field.free_residual(velocity, omegas, jacobian=False)
+    norm = np.abs(residual).max(axis=1)
+    norm[~np.isfinite(norm)] = np.inf
+    working = np.flatnonzero(norm > stop_below)
+    for _ in range(_NEWTON_ITERATIONS):
+        if not len(working):
+            break
+        residual, matrix = field.free_residual(velocity[working], omegas[working], jacobian=True)
+        assert matrix is not None  # asked for
+        step = _solve(matrix, residual)
+        improved = _line_search(field, velocity, omegas, norm, working, step)
+        working = working[improved & (norm[working] > stop_below)]
+    converged = norm < accept_below
+    return velocity, converged
+
+
+def _solve(matrix: FloatArray, residual: FloatArray) -> FloatArray:
+    """Newton steps J^-1 f for a stack of small systems (least squares where J is singular)."""
+    try:
+        steps = np.asarray(np.linalg.solve(matrix, residual[..., None])[..., 0], dtype=float)
+    except np.linalg.LinAlgError:
+        steps = np.asarray(np.einsum("nij,nj->ni", np.linalg.pinv(matrix), residual), dtype=float)
+    return steps
+
+
+def _line_search(
+    field: VelocityField,
+    velocity: FloatArray,
+    omegas: FloatArray,
+    norm: FloatArray,
+    working: npt.NDArray[np.intp],
+    step: FloatArray,
+) -> BoolArray:
+    """Take the longest of steps 1, 1/2, 1/4, ... that lowers each point's residual.
+
+    Updates ``velocity`` and ``norm`` in place; returns which points of ``working`` moved.
+    """
+    free = field.free
+    factor = np.ones(len(working))
+    pending = np.arange(len(working))
+    moved = np.zeros(len(working), dtype=bool)
+    for _ in range(30):
+        points = working[pending]
+        trial = velocity[points].copy()
+        trial[:, free] -= factor[pending, None] * step[pending]
+        residual, _ = field.free_residual(trial, omegas[points], jacobian=False)
+        trial_norm = np.abs(residual).max(axis=1)
+        better = np.isfinite(trial_norm) & (trial_norm < norm[points])
+        velocity[points[better]] = trial[better]
+        norm[points[better]] = trial_norm[better]
+        moved[pending[better]] = True
+        pending = pending[~better]
+        if not len(pending):
+            break
+        factor[pending] *= 0.5
+    return moved

@@ -5,7 +5,11 @@ A law is a :class:`TyreForceLaw` subclass registered under the name that the par
 they agree).  Adding a law = one subclass here (or anywhere imported by the model) + its name
 in the choices + its tests.  Every law gives the force in the secant form of docs/model.md,
 F = -C (s_x, s_y), anti-parallel to the sliding velocity s = (u_x - r*omega, u_y), so that it
-stays finite where the paper's slip and angle are 0/0.
+stays finite where the paper's slip and angle are 0/0.  Each law has two forms of the same
+equations: ``force``/``gradient`` on floats (the integrator's inner loop, where numpy's
+per-call cost would dominate) and ``force_of``/``gradient_of`` on numpy arrays (many contacts
+or operating points at once: the steady-state and calibration solvers); a test pins them
+to each other.
 """
 
 from __future__ import annotations
@@ -13,11 +17,17 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 
-from skidsteer_sim.model.friction import FrictionCurve, slip_denominator
+import numpy as np
+import numpy.typing as npt
+
+from skidsteer_sim.model.friction import FrictionCurve, slip_denominator, slip_denominator_of
 from skidsteer_sim.model.parameters import ModelParameters
 from skidsteer_sim.model.registry import Registered, Registry
 
 Gradient = tuple[float, float, float, float]
+FloatArray = npt.NDArray[np.float64]
+GradientArrays = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+Load = float | FloatArray  # N; an array broadcasts against the sliding velocities
 TYRE_FORCE_LAWS: Registry[TyreForceLaw] = Registry("tyre force law")
 
 
@@ -47,6 +57,56 @@ class TyreForceLaw(Registered, ABC):
     ) -> Gradient:
         """d(F, P)/d(s_x, s_y) as (g11, g12, g21, g22), N/(m/s), for the integrator."""
 
+    def force_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray]:
+        """:meth:`force` over arrays (elementwise, ``load`` broadcast).
+
+        This default loops over :meth:`force`; the laws here override it with numpy.
+        """
+        arrays = np.broadcast_arrays(rim_speed, sliding_x, sliding_y, load)
+        columns = [array.ravel().tolist() for array in arrays]
+        pairs = [self.force(*values) for values in zip(*columns, strict=True)]
+        forces = np.array(pairs, dtype=float).reshape((*arrays[0].shape, 2))
+        return forces[..., 0], forces[..., 1]
+
+    def gradient_of(
+        self,
+        rim_speed: FloatArray,
+        sliding_x: FloatArray,
+        sliding_y: FloatArray,
+        load: Load,
+        *,
+        floor_falling: bool,
+    ) -> GradientArrays:
+        """d(F, P)/d(s_x, s_y) over arrays.
+
+        Exact (for Newton), or with ``floor_falling`` the falling slope beyond the peak
+        floored at 0, as :meth:`gradient` (for the integrator).  This default loops over
+        :meth:`gradient` whatever ``floor_falling`` says (Newton then converges, linearly
+        where the gradient is approximate); the laws here override it with numpy.
+        """
+        del floor_falling
+        arrays = np.broadcast_arrays(rim_speed, sliding_x, sliding_y, load)
+        columns = [array.ravel().tolist() for array in arrays]
+        rows = [self.gradient(*values) for values in zip(*columns, strict=True)]
+        parts = np.array(rows, dtype=float).reshape((*arrays[0].shape, 4))
+        return parts[..., 0], parts[..., 1], parts[..., 2], parts[..., 3]
+
+    def secant_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray]:
+        """(c_x, c_y) >= 0 with force ~ -(c_x s_x, c_y s_y): a gradient continuous in the state.
+
+        A W-method given diag(-c_x, -c_y) as the tyre's gradient stays second order, and its
+        result is continuous in the state and the parameters (the tangent jumps at the peak
+        slip); the calibration's finite differences need that.  This default uses the
+        diagonal of the floored gradient; the laws here override it with their secant.
+        """
+        g11, _g12, _g21, g22 = self.gradient_of(rim_speed, sliding_x, sliding_y, load,
+                                                floor_falling=True)  # fmt: skip
+        return -g11, -g22
+
 
 class PaperTyreLaw(TyreForceLaw, name="paper"):
     """Eqs. 10-13 and 15: F = N mu(lambda), P = F tan(theta), in secant form -C (s_x, s_y).
@@ -75,6 +135,39 @@ class PaperTyreLaw(TyreForceLaw, name="paper"):
         # c depends on sliding_x only: dc/dsx = N s'(kappa) / D^2.
         slope = load * self.curve.secant_slope(kappa) / (denominator * denominator)
         return -tangent, 0.0, -sliding_y * slope, -coefficient
+
+    def force_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray]:
+        """:meth:`force` over arrays."""
+        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
+        coefficient = load * self.curve.secant_of(sliding_x / denominator) / denominator
+        return -coefficient * sliding_x, -coefficient * sliding_y
+
+    def gradient_of(
+        self,
+        rim_speed: FloatArray,
+        sliding_x: FloatArray,
+        sliding_y: FloatArray,
+        load: Load,
+        *,
+        floor_falling: bool,
+    ) -> GradientArrays:
+        """:meth:`gradient` over arrays, exact unless ``floor_falling``."""
+        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
+        kappa = sliding_x / denominator
+        coefficient = load * self.curve.secant_of(kappa) / denominator
+        tangent = load * self.curve.slope_of(kappa, floor_falling=floor_falling) / denominator
+        slope = load * self.curve.secant_slope_of(kappa) / (denominator * denominator)
+        return -tangent, np.zeros_like(tangent), -sliding_y * slope, -coefficient
+
+    def secant_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray]:
+        """C on both axes: the force is exactly -C (s_x, s_y)."""
+        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
+        coefficient = load * self.curve.secant_of(sliding_x / denominator) / denominator
+        return coefficient, coefficient
 
 
 class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
@@ -133,3 +226,50 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
             -excess * unit_x * unit_y,
             -coefficient * ratio - excess * unit_y * (ratio * unit_y),
         )
+
+    def force_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray]:
+        """:meth:`force` over arrays."""
+        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
+        lateral = self.lateral_stiffness_ratio * sliding_y
+        kappa = np.hypot(sliding_x, lateral) / denominator
+        coefficient = load * self.curve.secant_of(kappa) / denominator
+        return -coefficient * sliding_x, -coefficient * lateral
+
+    def gradient_of(
+        self,
+        rim_speed: FloatArray,
+        sliding_x: FloatArray,
+        sliding_y: FloatArray,
+        load: Load,
+        *,
+        floor_falling: bool,
+    ) -> GradientArrays:
+        """:meth:`gradient` over arrays, exact unless ``floor_falling``."""
+        ratio = self.lateral_stiffness_ratio
+        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
+        lateral = ratio * sliding_y
+        speed = np.hypot(sliding_x, lateral)
+        kappa = speed / denominator
+        coefficient = load * self.curve.secant_of(kappa) / denominator
+        tangent = load * self.curve.slope_of(kappa, floor_falling=floor_falling) / denominator
+        safe = np.where(speed > 0.0, speed, 1.0)
+        unit_x, unit_y = sliding_x / safe, lateral / safe
+        excess = np.where(kappa > self.curve.peak_slip, tangent - coefficient, 0.0)
+        return (
+            -coefficient - excess * unit_x * unit_x,
+            -excess * unit_x * (ratio * unit_y),
+            -excess * unit_x * unit_y,
+            -coefficient * ratio - excess * unit_y * (ratio * unit_y),
+        )
+
+    def secant_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray]:
+        """(C, k C): the force is exactly -(C s_x, k C s_y)."""
+        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
+        ratio = self.lateral_stiffness_ratio
+        kappa = np.hypot(sliding_x, ratio * sliding_y) / denominator
+        coefficient = load * self.curve.secant_of(kappa) / denominator
+        return coefficient, ratio * coefficient

@@ -1,0 +1,278 @@
+"""The velocity block of a vehicle model over many states at once (numpy arrays).
+
+The integrator and the node step one robot with Python floats; the steady-state solver and the
+calibration need the same dynamics at hundreds of operating points or segments at once.
+:class:`VelocityField` evaluates d(vx, vy, yaw_rate)/dt and its Jacobian for N states with the
+tyre law's array form (``force_of``/``gradient_of``) and the vehicle model's own
+``constrained``/``acceleration``/``acceleration_jacobian`` (plain arithmetic, so they take
+arrays as they are): eqs. 14 and 21 live once, in vehicle.py.  :func:`advance` integrates N
+states over an interval with the integrator's ROS2 method and substep rule, each state with its
+own substep length.  Wheel speeds are inputs here (the ideal powertrain, or measured wheels).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from skidsteer_sim.model.integrator import GAMMA
+from skidsteer_sim.model.vehicle import VehicleModel, WheelForces
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 4.0  # the integrator's substep rule
+_SHORTEST = 1e-9  # of the interval: a substep this short is accepted whatever its error
+
+
+def _matrices(rows: Any, count: int) -> FloatArray:
+    """(N, 3, 3) from three rows of three entries, each an (N,) array or a float."""
+    out = np.empty((count, 3, 3))
+    for i, row in enumerate(rows):
+        for j, entry in enumerate(row):
+            out[:, i, j] = entry
+    return out
+
+
+class VelocityField:
+    """d(vx, vy, yaw_rate)/dt of ``model`` and its Jacobian, for (N, 3) velocities.
+
+    ``omegas`` are (N, 2) wheel speeds (left, right), held as inputs.
+    """
+
+    def __init__(self, model: VehicleModel) -> None:
+        self.model = model
+        # constrained, acceleration, acceleration_jacobian and generalized_force are plain
+        # arithmetic: they take (N,) arrays where their signatures say float.
+        self.arithmetic: Any = model
+        contacts = model.contacts
+        self.contacts = contacts
+        self.law = contacts.tyre_law
+        self.free = list(model.free_velocities)
+        params = model.parameters
+        self.lever = 0.5 * math.hypot(params.track_width, params.wheelbase)
+        positions = np.array(contacts.positions)
+        self.x_wheel, self.y_wheel = positions[:, 0], positions[:, 1]
+        self.loads = np.array(contacts.loads)
+        self.sides = np.array([0, 0, 1, 1])  # wheels 1, 2 on the left, 3, 4 on the right
+
+    def evaluate(
+        self,
+        velocity: FloatArray,
+        omegas: FloatArray,
+        *,
+        jacobian: bool = False,
+        floor_falling: bool = True,
+        secant_jacobian: bool = False,
+    ) -> tuple[FloatArray, FloatArray | None]:
+        """(N, 3) accelerations and, if asked, the (N, 3, 3) Jacobian.
+
+        ``floor_falling``: the integrator's Jacobian (falling friction slope floored at 0);
+        false gives the exact one, for Newton's method.  ``secant_jacobian``: the tyre law's
+        secant coefficients instead (:meth:`TyreForceLaw.secant_of`: continuous in the state
+        and the parameters, so a W-method's result is too; the calibration's finite
+        differences need that).  The four contacts are the columns of (N, 4) arrays.
+        """
+        model, contacts, law = self.arithmetic, self.contacts, self.law
+        vx, vy, yaw_rate = model.constrained(velocity[:, 0], velocity[:, 1], velocity[:, 2])
+        x_wheel, y_wheel, loads = self.x_wheel, self.y_wheel, self.loads
+        rims = contacts.wheel_radius * omegas[:, self.sides]
+        sliding_x = vx[:, None] - yaw_rate[:, None] * y_wheel - rims
+        sliding_y = vy[:, None] + yaw_rate[:, None] * x_wheel
+        longitudinal, lateral = law.force_of(rims, sliding_x, sliding_y, loads)
+        rolling_speed = sliding_x + rims
+        if contacts.rolling_resistance:
+            longitudinal = longitudinal + loads * self._rolling(rolling_speed)
+        forces: Any = WheelForces(tuple(longitudinal.T), tuple(lateral.T))
+        resultant = self.arithmetic.contacts.generalized_force(forces)
+        rates = model.acceleration(resultant, vx, vy, yaw_rate)
+        count = len(vx)
+        derivative = _matrices((rates,), count)[:, 0, :]
+        if not jacobian:
+            return derivative, None
+        if secant_jacobian:
+            along, across = law.secant_of(rims, sliding_x, sliding_y, loads)
+            g11, g22 = -along, -across
+            g12 = g21 = np.zeros_like(along)
+        else:
+            g11, g12, g21, g22 = law.gradient_of(
+                rims, sliding_x, sliding_y, loads, floor_falling=floor_falling
+            )
+        if contacts.rolling_resistance and secant_jacobian:  # its secant, continuous too
+            rolling = np.maximum(np.abs(rolling_speed), contacts.rolling_floor)
+            g11 = g11 - loads * contacts.rolling_resistance / rolling
+        elif contacts.rolling_resistance:
+            g11 = g11 + loads * self._rolling_slope(rolling_speed)
+        # sum over the contacts of B^T G B, B = d(sliding)/d(vx, vy, r) = [[1, 0, -y], [0, 1, x]]
+        g13, g23 = x_wheel * g12 - y_wheel * g11, x_wheel * g22 - y_wheel * g21
+        top, bottom = (g11, g12, g13), (g21, g22, g23)
+        rows = (
+            tuple(column.sum(axis=1) for column in top),
+            tuple(column.sum(axis=1) for column in bottom),
+            tuple((x_wheel * low - y_wheel * high).sum(axis=1)
+                  for high, low in zip(top, bottom, strict=True)),
+        )  # fmt: skip
+        matrix = model.acceleration_jacobian(rows, vx, vy, yaw_rate)
+        return derivative, _matrices(matrix, count)
+
+    def side_traction(self, velocity: FloatArray, omegas: FloatArray) -> FloatArray:
+        """(N, 2) traction of each side's two contacts (tyre forces only: the drive's load).
+
+        As :meth:`VehicleModel.driven_rates`: rolling resistance is the tyre's own loss, not
+        a torque the drive must overcome.
+        """
+        vx, vy, yaw_rate = self.arithmetic.constrained(velocity[:, 0], velocity[:, 1],
+                                                       velocity[:, 2])  # fmt: skip
+        rims = self.contacts.wheel_radius * omegas[:, self.sides]
+        sliding_x = vx[:, None] - yaw_rate[:, None] * self.y_wheel - rims
+        sliding_y = vy[:, None] + yaw_rate[:, None] * self.x_wheel
+        longitudinal, _ = self.law.force_of(rims, sliding_x, sliding_y, self.loads)
+        return np.column_stack([longitudinal[:, 0] + longitudinal[:, 1],
+                                longitudinal[:, 2] + longitudinal[:, 3]])  # fmt: skip
+
+    def constrain(self, velocity: FloatArray) -> FloatArray:
+        """(N, 3) velocities with the model's constraint imposed."""
+        constrained = self.arithmetic.constrained(velocity[:, 0], velocity[:, 1], velocity[:, 2])
+        return _matrices((constrained,), len(velocity))[:, 0, :]
+
+    def _rolling(self, rolling_speed: FloatArray) -> FloatArray:
+        """Rolling resistance per newton of load, as SkidSteerContacts._rolling."""
+        contacts = self.contacts
+        denominator = np.maximum(np.abs(rolling_speed), contacts.rolling_floor)
+        return -contacts.rolling_resistance * rolling_speed / denominator
+
+    def _rolling_slope(self, rolling_speed: FloatArray) -> FloatArray:
+        """Its slope, as SkidSteerContacts._rolling_slope."""
+        contacts = self.contacts
+        slope = -contacts.rolling_resistance / contacts.rolling_floor
+        return np.where(np.abs(rolling_speed) >= contacts.rolling_floor, 0.0, slope)
+
+    def free_residual(
+        self, velocity: FloatArray, omegas: FloatArray, *, jacobian: bool
+    ) -> tuple[FloatArray, FloatArray | None]:
+        """The free accelerations (N, n) and their exact Jacobian over the free velocities."""
+        derivative, matrix = self.evaluate(velocity, omegas, jacobian=jacobian, floor_falling=False)
+        free = self.free
+        residual = derivative[:, free]
+        if matrix is None:
+            return residual, None
+        return residual, matrix[:, free][:, :, free]
+
+
+def rosenbrock_substeps(
+    field: VelocityField,
+    velocity: FloatArray,
+    omegas: FloatArray,
+    duration: FloatArray,
+    *,
+    secant_jacobian: bool = False,
+) -> tuple[FloatArray, FloatArray]:
+    """One ROS2 substep of each state, each of its own ``duration``.
+
+    The integrator's :func:`~skidsteer_sim.model.integrator.rosenbrock_substep` over arrays,
+    velocities only (``secant_jacobian``: see :meth:`VelocityField.evaluate`).
+    """
+    rates, matrix = field.evaluate(velocity, omegas, jacobian=True,
+                                   secant_jacobian=secant_jacobian)  # fmt: skip
+    assert matrix is not None  # asked for
+    scale = (GAMMA * duration)[:, None, None]
+    solver = np.linalg.inv(np.eye(3) - scale * matrix)
+    h = duration[:, None]
+    k1 = np.einsum("nij,nj->ni", solver, rates)
+    f1, _ = field.evaluate(velocity + h * k1, omegas)
+    k2 = np.einsum("nij,nj->ni", solver, f1 - 2.0 * k1)
+    new_velocity = velocity + h * (1.5 * k1 + 0.5 * k2)
+    gap = np.abs(0.5 * h * (k1 + k2))
+    error = np.maximum(np.maximum(gap[:, 0], gap[:, 1]), field.lever * gap[:, 2])
+    return new_velocity, error
+
+
+def next_lengths(
+    length: FloatArray, proposal: FloatArray, ratio: FloatArray, finite: BoolArray
+) -> FloatArray:
+    """The integrator's substep rule (integrator._next_length) over arrays."""
+    with np.errstate(divide="ignore"):
+        optimum = np.where(ratio > 0.0, _SAFETY * length / np.sqrt(ratio), np.inf)
+    ceiling = _MAX_FACTOR * np.where(ratio <= 1.0, np.maximum(length, proposal), length)
+    chosen = np.minimum(ceiling, np.maximum(_MIN_FACTOR * length, optimum))
+    return np.where(finite, chosen, _MIN_FACTOR * length)
+
+
+@dataclass
+class Advance:
+    """N states after an interval, and the substep length each proposes for the next one."""
+
+    velocity: FloatArray
+    proposal: FloatArray
+    substeps: int
+
+
+def advance(
+    field: VelocityField,
+    velocity: FloatArray,
+    omegas: FloatArray,
+    duration: float,
+    proposal: FloatArray | None = None,
+    *,
+    tolerance: float | None = None,
+) -> Advance:
+    """Each of N states ``duration`` s later at its constant wheel speeds.
+
+    Every substep is kept within ``tolerance`` (default ``substep_tolerance``: the
+    integrator's rule), each state with its own substep lengths; a state that turns
+    non-finite stays so (the caller sees it).
+    """
+    count = len(velocity)
+    if tolerance is None:
+        tolerance = field.model.parameters.substep_tolerance
+    shortest = _SHORTEST * duration
+    state = velocity.copy()
+    remaining = np.full(count, duration)
+    lengths = np.full(count, duration) if proposal is None else proposal.copy()
+    substeps = 0
+    while True:
+        active = np.flatnonzero(remaining > 0.0)
+        if not len(active):
+            return Advance(state, np.minimum(lengths, duration), substeps)
+        substeps += 1
+        left, proposed = remaining[active], lengths[active]
+        length = np.minimum(proposed, left)
+        length = np.where(left - length <= 1e-9 * duration, left, length)
+        candidate, error = rosenbrock_substeps(field, state[active], omegas[active], length)
+        ratio = error / tolerance
+        finite = np.asarray(np.isfinite(candidate).all(axis=1), dtype=bool)
+        accept = ((ratio <= 1.0) & finite) | (length <= shortest)
+        taken = active[accept]
+        state[taken] = candidate[accept]
+        remaining[taken] -= length[accept]
+        remaining[active[accept & ~finite]] = 0.0  # beyond repair: the caller decides
+        lengths[active] = np.maximum(shortest, next_lengths(length, proposed, ratio, finite))
+
+
+def simulate_segments(
+    field: VelocityField,
+    initial: FloatArray,
+    wheel_speeds: FloatArray,
+    interval: float,
+    *,
+    tolerance: float | None = None,
+) -> FloatArray:
+    """Many segments at once, each from its own initial velocity under its own wheel speeds.
+
+    ``initial``: (S, 3); ``wheel_speeds``: (S, T, 2), held over each of the T intervals of
+    ``interval`` s.  Returns the (S, T + 1, 3) velocities at the interval boundaries, the
+    first being ``initial``.  Each segment keeps its own substep lengths from one interval to
+    the next, as the integrator does from one tick to the next.
+    """
+    count, intervals = wheel_speeds.shape[0], wheel_speeds.shape[1]
+    out = np.empty((count, intervals + 1, 3))
+    out[:, 0] = initial
+    velocity, proposal = initial.copy(), np.full(count, interval)
+    for k in range(intervals):
+        step = advance(field, velocity, wheel_speeds[:, k], interval, proposal, tolerance=tolerance)
+        velocity, proposal = step.velocity, step.proposal
+        out[:, k + 1] = velocity
+    return out

@@ -1,0 +1,263 @@
+"""The array forms of the dynamics against the scalar ones, and the vectorised steady states."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from skidsteer_sim.cli.params_file import model_from_params_file
+from skidsteer_sim.model import (
+    FrictionCircleTyreLaw,
+    Integrator,
+    ModelParameters,
+    MotorPowertrain,
+    PaperTyreLaw,
+    State,
+    SteadyStateError,
+    TyreForceLaw,
+    fit_track_multiplier,
+    rpm,
+    solve_steady_state,
+    solve_steady_states,
+    vehicle_model,
+)
+from skidsteer_sim.model.integrator import rosenbrock_substep
+from skidsteer_sim.model.vectorised import (
+    VelocityField,
+    advance,
+    rosenbrock_substeps,
+    simulate_segments,
+)
+
+ROBOTS = Path(__file__).resolve().parents[1] / "config" / "robots"
+RNG_SEED = 20261212
+ROUGH = ModelParameters(rolling_resistance=0.03, com_offset_x=0.04, lateral_stiffness_ratio=1.4)
+
+
+def _laws() -> list[TyreForceLaw]:
+    return [
+        PaperTyreLaw.from_parameters(ModelParameters()),
+        FrictionCircleTyreLaw.from_parameters(ModelParameters(lateral_stiffness_ratio=1.3)),
+    ]
+
+
+def _contacts(count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rim speeds and sliding velocities from standstill to full slide, both signs."""
+    rng = np.random.default_rng(RNG_SEED)
+    rim = rng.normal(0.0, 1.0, count)
+    rim[:20] = 0.0
+    return rim, rng.normal(0.0, 0.4, count), rng.normal(0.0, 0.4, count)
+
+
+@pytest.mark.parametrize("law", _laws(), ids=lambda law: law.name)
+def test_array_tyre_law_is_the_scalar_law(law: TyreForceLaw) -> None:
+    rim, sliding_x, sliding_y = _contacts(2000)
+    force_x, force_y = law.force_of(rim, sliding_x, sliding_y, 120.0)
+    floored = law.gradient_of(rim, sliding_x, sliding_y, 120.0, floor_falling=True)
+    for i in range(len(rim)):
+        scalar = law.force(rim[i], sliding_x[i], sliding_y[i], 120.0)
+        assert (force_x[i], force_y[i]) == pytest.approx(scalar, rel=1e-13, abs=1e-10)
+        gradient = law.gradient(rim[i], sliding_x[i], sliding_y[i], 120.0)
+        assert [part[i] for part in floored] == pytest.approx(gradient, rel=1e-12, abs=1e-8)
+
+
+@pytest.mark.parametrize("law", _laws(), ids=lambda law: law.name)
+def test_exact_gradient_is_the_derivative_of_the_force(law: TyreForceLaw) -> None:
+    rim, sliding_x, sliding_y = _contacts(500)
+    rim = rim + np.sign(rim) * 0.2  # away from the floor's kink
+    step = 1e-7
+    exact = law.gradient_of(rim, sliding_x, sliding_y, 80.0, floor_falling=False)
+    plus_x = law.force_of(rim, sliding_x + step, sliding_y, 80.0)
+    minus_x = law.force_of(rim, sliding_x - step, sliding_y, 80.0)
+    plus_y = law.force_of(rim, sliding_x, sliding_y + step, 80.0)
+    minus_y = law.force_of(rim, sliding_x, sliding_y - step, 80.0)
+    numeric = (
+        (plus_x[0] - minus_x[0]) / (2 * step),
+        (plus_y[0] - minus_y[0]) / (2 * step),
+        (plus_x[1] - minus_x[1]) / (2 * step),
+        (plus_y[1] - minus_y[1]) / (2 * step),
+    )
+    kappa = np.abs(sliding_x) / np.maximum(np.abs(rim), 0.01)
+    smooth = np.abs(kappa - 0.15) > 1e-3  # not on the peak's kink
+    for got, want in zip(exact, numeric, strict=True):
+        assert got[smooth] == pytest.approx(want[smooth], rel=1e-5, abs=1e-3)
+
+
+def _states(count: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(RNG_SEED + 1)
+    velocity = rng.normal(0.0, [0.5, 0.1, 0.8], (count, 3))
+    return velocity, rng.uniform(-12.0, 12.0, (count, 2))
+
+
+@pytest.mark.parametrize("params", [ModelParameters(), ROUGH, ModelParameters(model="reduced"),
+                                    ModelParameters(tyre_force_law="paper")],
+                         ids=["default", "rough", "reduced", "paper"])  # fmt: skip
+def test_velocity_field_is_the_models_derivative_and_jacobian(params: ModelParameters) -> None:
+    model = vehicle_model(params)
+    velocity, omegas = _states(300)
+    rates, matrix = VelocityField(model).evaluate(velocity, omegas, jacobian=True)
+    assert matrix is not None
+    for i in range(len(velocity)):
+        args = (*velocity[i], *omegas[i])
+        assert rates[i] == pytest.approx(model.velocity_derivative(*args), rel=1e-12, abs=1e-9)
+        scalar = np.array(model.velocity_jacobian(*args))
+        assert matrix[i] == pytest.approx(scalar, rel=1e-12, abs=1e-8)
+
+
+def test_exact_jacobian_is_the_derivative_of_the_field() -> None:
+    field = VelocityField(vehicle_model(ROUGH))
+    velocity, omegas = _states(200)
+    omegas = omegas + np.sign(omegas) * 2.0  # rims beyond the rolling and slip floors
+    _, exact = field.evaluate(velocity, omegas, jacobian=True, floor_falling=False)
+    assert exact is not None
+    step = 1e-7
+    for column in range(3):
+        offset = np.zeros(3)
+        offset[column] = step
+        plus, _ = field.evaluate(velocity + offset, omegas)
+        minus, _ = field.evaluate(velocity - offset, omegas)
+        numeric = (plus - minus) / (2 * step)
+        close = np.isclose(exact[:, :, column], numeric, rtol=1e-4, atol=1e-3).all(axis=1)
+        assert close.mean() > 0.97  # the rest sit within a step of the peak's kink
+
+
+def test_vectorised_substeps_and_interval_are_the_integrators() -> None:
+    model = vehicle_model(ROUGH)
+    field = VelocityField(model)
+    velocity, omegas = _states(40)
+    lengths = np.full(len(velocity), 0.004)
+    stepped, errors = rosenbrock_substeps(field, velocity, omegas, lengths)
+    advanced = advance(field, velocity, omegas, 0.05).velocity
+    for i in range(len(velocity)):
+        state = State(vx=velocity[i, 0], vy=velocity[i, 1], yaw_rate=velocity[i, 2])
+        wheels = (float(omegas[i, 0]), float(omegas[i, 1]))
+        scalar, error = rosenbrock_substep(state, wheels, 0.004, model)
+        assert stepped[i] == pytest.approx((scalar.vx, scalar.vy, scalar.yaw_rate), abs=1e-12)
+        assert errors[i] == pytest.approx(error, rel=1e-9, abs=1e-15)
+        tick, _ = Integrator().step(state, wheels, 0.05, model)
+        assert advanced[i] == pytest.approx((tick.vx, tick.vy, tick.yaw_rate), abs=1e-10)
+
+
+def _same_as_scalar(model_params: ModelParameters, left: np.ndarray, right: np.ndarray) -> None:
+    model = vehicle_model(model_params)
+    solved = solve_steady_states(left, right, model)
+    assert solved.converged.all()
+    for i in range(len(left)):
+        scalar = solve_steady_state(float(left[i]), float(right[i]), model)
+        point = solved.point(i)
+        assert (point.vx, point.vy, point.yaw_rate) == pytest.approx(
+            (scalar.vx, scalar.vy, scalar.yaw_rate), abs=1e-9
+        )
+        assert point.slip_left == pytest.approx(scalar.slip_left, abs=1e-9)
+
+
+def test_vectorised_steady_states_are_the_solvers_where_history_decides() -> None:
+    # Under the paper's law these all have several stable equilibria; the one from rest wins.
+    left = np.array([1.775, rpm(60), -4.0, 7.5, 2.0, -9.0])
+    right = np.array([8.225, rpm(-30), 9.0, -3.0, 9.5, 1.0])
+    _same_as_scalar(ModelParameters(tyre_force_law="paper"), left, right)
+
+
+@pytest.mark.parametrize("preset", ["husky", "jackal", "warthog"])
+def test_vectorised_steady_states_of_the_presets(preset: str) -> None:
+    params = dataclasses.replace(model_from_params_file(ROBOTS / f"{preset}.yaml"),
+                                 powertrain="ideal")  # fmt: skip
+    top = params.motor_max_speed
+    rng = np.random.default_rng(RNG_SEED + 2)
+    left = np.concatenate([[0.0, top, -top, 0.3 * top], rng.uniform(-top, top, 8)])
+    right = np.concatenate([[top, 0.0, top, 0.3 * top], rng.uniform(-top, top, 8)])
+    _same_as_scalar(params, left, right)
+
+
+def test_reduced_model_steady_states_keep_the_constraint() -> None:
+    left, right = np.array([rpm(60), 3.0]), np.array([rpm(120), -2.0])
+    _same_as_scalar(ModelParameters(model="reduced"), left, right)
+
+
+def test_a_warm_start_keeps_its_branch_and_bad_input_is_reported() -> None:
+    model = vehicle_model(ModelParameters(tyre_force_law="paper"))
+    from_rest = solve_steady_states([1.775], [8.225], model)
+    again = solve_steady_states([1.775], [8.225], model,
+                                start=np.array([[from_rest.vx[0], from_rest.vy[0],
+                                                 from_rest.yaw_rate[0]]]))  # fmt: skip
+    assert again.yaw_rate[0] == pytest.approx(from_rest.yaw_rate[0], abs=1e-12)
+    broken = solve_steady_states([np.nan, 2.0], [1.0, 2.0], model)
+    assert broken.converged.tolist() == [False, True]
+    assert np.isnan(broken.vx[0])
+    with pytest.raises(SteadyStateError, match="omega_left = nan"):
+        broken.point(0)
+
+
+@pytest.mark.parametrize("law", _laws(), ids=lambda law: law.name)
+def test_secant_coefficients_give_the_force_and_are_continuous(law: TyreForceLaw) -> None:
+    rim, sliding_x, sliding_y = _contacts(1000)
+    along, across = law.secant_of(rim, sliding_x, sliding_y, 90.0)
+    force_x, force_y = law.force_of(rim, sliding_x, sliding_y, 90.0)
+    assert (along >= 0).all() and (across >= 0).all()
+    assert -along * sliding_x == pytest.approx(force_x, rel=1e-12, abs=1e-12)
+    assert -across * sliding_y == pytest.approx(force_y, rel=1e-12, abs=1e-12)
+    peak = np.array([0.15 * 0.5])  # kappa at the peak for a rim speed of 0.5 m/s
+    below = law.secant_of(np.array([0.5]), peak * (1 - 1e-9), np.zeros(1), 90.0)[0]
+    above = law.secant_of(np.array([0.5]), peak * (1 + 1e-9), np.zeros(1), 90.0)[0]
+    assert below == pytest.approx(above, rel=1e-6)  # where the tangent jumps
+
+
+def test_side_traction_is_the_drives_load() -> None:
+    model = vehicle_model(ROUGH)
+    velocity, omegas = _states(50)
+    traction = VelocityField(model).side_traction(velocity, omegas)
+    for i in range(len(velocity)):
+        wheels = (float(omegas[i, 0]), float(omegas[i, 1]))
+        _rates, _wheel_rates, sides = model.driven_rates(tuple(velocity[i]), wheels, wheels,
+                                                         model.powertrain)  # fmt: skip
+        assert traction[i] == pytest.approx(sides, rel=1e-12, abs=1e-9)
+
+
+def test_segments_are_integrated_as_the_integrator_ticks() -> None:
+    model = vehicle_model(ModelParameters())
+    velocity, omegas = _states(6)
+    wheels = np.repeat(omegas[:, None, :], 5, axis=1)
+    wheels[:, 3:] *= -0.5  # a command change mid-way
+    run = simulate_segments(VelocityField(model), velocity, wheels, 0.01)
+    for i in range(len(velocity)):
+        integrator = Integrator()
+        state = State(vx=velocity[i, 0], vy=velocity[i, 1], yaw_rate=velocity[i, 2])
+        for k in range(5):
+            commands = (float(wheels[i, k, 0]), float(wheels[i, k, 1]))
+            state, _ = integrator.step(state, commands, 0.01, model)
+            assert run[i, k + 1] == pytest.approx((state.vx, state.vy, state.yaw_rate), abs=1e-10)
+
+
+def test_motor_wheels_follow_the_exponential_within_the_torque_and_its_limit_beyond() -> None:
+    motor = MotorPowertrain(time_constant=0.1, max_torque=5.0, max_speed=8.0, inertia=0.2,
+                            wheel_radius=0.1)  # fmt: skip
+    commands = np.array([[2.0, 20.0]])  # the right side asks beyond the top speed
+    omegas = np.array([[1.9, 7.9]])
+    free = motor.advance_wheels_of(commands, omegas, np.zeros((1, 2)), 0.01)
+    assert free[0, 0] == pytest.approx(2.0 - 0.1 * math.exp(-0.1))  # exact solution
+    assert free[0, 1] == pytest.approx(8.0 - 0.1 * math.exp(-0.1))  # towards the top speed
+    # From rest with a heavy load: the torque limit holds, (T_max - r F)/J.
+    limited = motor.advance_wheels_of(np.array([[8.0, -8.0]]), np.zeros((1, 2)),
+                                      np.array([[20.0, -20.0]]), 0.001)  # fmt: skip
+    rate = (5.0 - 0.1 * 20.0) / 0.2
+    assert limited[0] == pytest.approx([rate * 0.001, -rate * 0.001])
+    scalar = motor.wheel_rates((8.0, -8.0), (0.0, 0.0), (20.0, -20.0))
+    assert limited[0] / 0.001 == pytest.approx(scalar)
+    # Never past the speed the loop tracks, however long the step.
+    assert motor.advance_wheels_of(np.array([[8.0, 0.0]]), np.array([[7.99, 0.0]]),
+                                   np.zeros((1, 2)), 1.0)[0, 0] <= 8.0  # fmt: skip
+
+
+def test_one_multiplier_fits_turns_by_least_squares() -> None:
+    params = ModelParameters()
+    left, right = np.array([1.0, -2.0, 0.0, 3.0]), np.array([2.0, 2.0, 5.0, 3.0])
+    kinematic = params.wheel_radius * (right - left) / params.track_width
+    assert fit_track_multiplier(left, right, kinematic / 1.5, params) == pytest.approx(1.5)
+    noisy = kinematic / 1.5 + np.array([0.01, -0.01, 0.005, 0.0])
+    by_hand = float(np.sum(kinematic**2) / np.sum(kinematic * noisy))
+    assert fit_track_multiplier(left, right, noisy, params) == pytest.approx(by_hand)
+    assert math.isnan(fit_track_multiplier([1.0], [1.0], [0.0], params))
