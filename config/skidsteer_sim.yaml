@@ -61,6 +61,7 @@
     imu_accel_bias_random_walk: [0.0, 0.0, 0.0]  # [m/s^3/sqrt(Hz)] 3 numbers, each 0 <= value <= 100
     encoder_ticks_per_revolution: 0  # [1] 0 <= value <= 1e+07
     encoder_speed_noise: 0.0  # [rad/s] 0 <= value <= 100
+    odom_twist_noise: [0.0, 0.0, 0.0]  # [m/s, m/s, rad/s] 3 numbers, each 0 <= value <= 10
     noise_seed: 0  # [1] 0 <= value <= 2.14748e+09
     linear.x.max_velocity: .inf  # [m/s] 0 <= value
     linear.x.min_velocity: -.inf  # [m/s] value <= 0

@@ -87,7 +87,9 @@ def test_every_parameter_has_an_si_unit_a_description_and_a_valid_default(table:
         assert declared.coerce(declared.default) == declared.default, declared.name
         if declared.value_type in (float, int):
             assert spec.unit in SI_UNITS, f"{declared.name}: unit {spec.unit!r}"
-        elif spec.unit in NOISE_DENSITY_UNITS:  # per-axis noise densities (IMU)
+        elif (
+            spec.unit in NOISE_DENSITY_UNITS or spec.unit == "m/s, m/s, rad/s"
+        ):  # per-axis noise densities (IMU)
             assert spec.length == 3, declared.name
         elif declared.value_type is tuple and not declared.is_string_array:
             # Mixed units (covariances): the description names them.

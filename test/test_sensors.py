@@ -7,11 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from skidsteer_sim.model import State, model_parameters
+from skidsteer_sim.model import ModelParameters, State, model_parameters
 from skidsteer_sim.model.sensors import (
     Imu,
     NoiseDensities,
     NoisyTriad,
+    TwistNoise,
     WheelEncoders,
     body_acceleration,
     sensor_generators,
@@ -22,7 +23,7 @@ DT = 0.01
 
 
 def _imu(gyro: NoiseDensities, accel: NoiseDensities, seed: int = 0) -> Imu:
-    stream, _ = sensor_generators(seed)
+    stream = sensor_generators(seed)[0]
     return Imu(NoisyTriad(gyro, stream), NoisyTriad(accel, stream), gravity=9.81)
 
 
@@ -72,7 +73,7 @@ def test_noise_is_deterministic_per_seed_and_streams_are_independent() -> None:
 
     assert run(3) == run(3)
     assert run(3) != run(4)
-    imu_stream, encoder_stream = sensor_generators(3)
+    imu_stream, encoder_stream, _twist = sensor_generators(3)
     assert imu_stream.standard_normal() != encoder_stream.standard_normal()
 
 
@@ -130,3 +131,41 @@ def test_simulator_sensors_are_reproducible_and_ideal_by_default() -> None:
     quiet = _run(NodeParameters())
     assert quiet.imu_reading.angular_velocity == (0.0, 0.0, quiet.state.yaw_rate)
     assert quiet.measured_wheels().speeds == quiet.wheel_speeds()
+
+
+def test_twist_noise_has_its_deviations_and_is_exact_when_off() -> None:
+    noise = TwistNoise((0.02, 0.01, 0.05), sensor_generators(5)[2])
+    samples = np.array([noise.measure((1.0, 0.0, -0.5)) for _ in range(20000)])
+    assert samples.mean(axis=0) == pytest.approx([1.0, 0.0, -0.5], abs=2e-3)
+    assert samples.std(axis=0) == pytest.approx([0.02, 0.01, 0.05], rel=0.03)
+    exact = TwistNoise((0.0, 0.0, 0.0), sensor_generators(5)[2])
+    assert exact.measure((1.0, 0.2, 0.3)) == (1.0, 0.2, 0.3)
+
+
+def test_a_third_stream_leaves_the_first_two_as_they_were() -> None:
+    imu, encoders = (np.random.default_rng(child) for child in np.random.SeedSequence(9).spawn(2))
+    new_imu, new_encoders, _twist = sensor_generators(9)
+    assert new_imu.standard_normal(4).tolist() == imu.standard_normal(4).tolist()
+    assert new_encoders.standard_normal(4).tolist() == encoders.standard_normal(4).tolist()
+
+
+def test_odom_twist_noise_is_on_the_reported_twist_only_and_seeded() -> None:
+    def run(seed: int) -> tuple[Simulator, list[tuple[float, float, float]]]:
+        node_params = NodeParameters(odom_twist_noise=(0.01, 0.01, 0.02), noise_seed=seed)
+        simulator = Simulator.from_parameters(ModelParameters(), node_params)
+        reported = []
+        for _ in range(200):
+            simulator.tick((5.0, 6.0), DT)
+            reported.append(simulator.reported_twist)
+        return simulator, reported
+
+    simulator, first = run(1)
+    assert first == run(1)[1]
+    assert first != run(2)[1]
+    exact = Simulator.from_parameters(ModelParameters(), NodeParameters())
+    for _ in range(200):
+        exact.tick((5.0, 6.0), DT)
+    assert simulator.state == exact.state  # the dynamics never see the noise
+    assert exact.reported_twist == (exact.state.vx, exact.state.vy, exact.state.yaw_rate)
+    gap = np.array(first[-100:]) - (exact.state.vx, exact.state.vy, exact.state.yaw_rate)
+    assert gap.std(axis=0) == pytest.approx([0.01, 0.01, 0.02], rel=0.3)

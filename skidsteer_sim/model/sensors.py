@@ -182,10 +182,31 @@ class WheelEncoders:
         self.counted = (self.quantise(angles[0]), self.quantise(angles[1]))
 
 
-def sensor_generators(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
-    """Independent streams for the IMU and the encoders from one seed.
+@dataclass
+class TwistNoise:
+    """White noise on a reported body twist, as a motion-capture or lidar reference has.
 
-    Switching one sensor's noise on or off does not change the other's numbers.
+    ``deviation``: standard deviations of (vx, vy, yaw rate), m/s, m/s, rad/s (0 = exact).
     """
-    imu, encoders = np.random.SeedSequence(seed).spawn(2)
-    return np.random.default_rng(imu), np.random.default_rng(encoders)
+
+    deviation: Vector3
+    generator: np.random.Generator
+
+    def measure(self, twist: Vector3) -> Vector3:
+        """``twist`` with this tick's noise (no random numbers drawn when exact)."""
+        if not any(self.deviation):
+            return twist
+        noise = self.generator.standard_normal(3) * np.asarray(self.deviation)
+        return twist[0] + float(noise[0]), twist[1] + float(noise[1]), twist[2] + float(noise[2])
+
+
+def sensor_generators(
+    seed: int,
+) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
+    """Independent streams for the IMU, the encoders and the odom twist from one seed.
+
+    Switching one sensor's noise on or off does not change the others' numbers (a spawned
+    child depends on its index only, so adding a stream kept the first two).
+    """
+    imu, encoders, twist = np.random.SeedSequence(seed).spawn(3)
+    return np.random.default_rng(imu), np.random.default_rng(encoders), np.random.default_rng(twist)

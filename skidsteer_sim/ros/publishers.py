@@ -203,7 +203,7 @@ class TickPublishers:
         sample = TickSample(
             stamp_ns=stamp_ns,
             pose=(state.x, state.y, state.yaw),
-            twist=(state.vx, state.vy, state.yaw_rate),
+            twist=simulator.reported_twist,
             slips=(seen.slip_left, seen.slip_right),
             skid=seen.skid,
             icr_y=(seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),

@@ -312,11 +312,21 @@ class NodeParameters:
             minimum=0.0, maximum=100.0,
         ),
     )  # fmt: skip
+    odom_twist_noise: tuple[float, ...] = declare(
+        (0.0, 0.0, 0.0),
+        ParameterSpec(
+            "m/s, m/s, rad/s",
+            "Standard deviations of white noise on odom's twist (vx, vy, yaw rate), for a "
+            "reference that measures like motion capture or lidar odometry (calibration "
+            "studies). The pose, /tf and the dynamics stay exact. 0 = the true twist.",
+            minimum=0.0, maximum=10.0, length=3,
+        ),
+    )  # fmt: skip
     noise_seed: int = declare(
         0,
         ParameterSpec(
             "1",
-            "Seed of the IMU and encoder noise: the same seed and inputs give the same "
+            "Seed of the IMU, encoder and odom twist noise: the same seed and inputs give the same "
             "messages, run after run.",
             minimum=0, maximum=2**31 - 1, read_only=True,
         ),

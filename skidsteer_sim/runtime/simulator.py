@@ -28,6 +28,7 @@ from skidsteer_sim.model.sensors import (
     ImuReading,
     NoiseDensities,
     NoisyTriad,
+    TwistNoise,
     WheelEncoders,
     sensor_generators,
 )
@@ -63,6 +64,12 @@ def build_encoders(node_params: NodeParameters) -> WheelEncoders:
     return WheelEncoders(
         node_params.encoder_ticks_per_revolution, node_params.encoder_speed_noise, stream
     )
+
+
+def build_twist_noise(node_params: NodeParameters) -> TwistNoise:
+    """The odom twist noise of the node's parameters, on its own seeded stream."""
+    stream = sensor_generators(node_params.noise_seed)[2]
+    return TwistNoise(_triple(node_params.odom_twist_noise), stream)
 
 
 def _triple(values: tuple[float, ...]) -> tuple[float, float, float]:
@@ -145,6 +152,8 @@ class Simulator:
     # Noise-free by default; the gravity of the model is set in __post_init__.
     imu: Imu = field(default_factory=lambda: build_imu(NodeParameters(), 0.0))
     encoders: WheelEncoders = field(default_factory=lambda: build_encoders(NodeParameters()))
+    twist_noise: TwistNoise = field(default_factory=lambda: build_twist_noise(NodeParameters()))
+    reported_twist: tuple[float, float, float] = (0.0, 0.0, 0.0)  # odom's: the twist + noise
     imu_reading: ImuReading = field(init=False)
     encoder_reading: EncoderReading = field(init=False)
 
@@ -154,6 +163,7 @@ class Simulator:
         self.imu.gravity = self.parameters.gravity
         self.imu_reading = self.imu.at_rest(self.state)
         self.encoder_reading = EncoderReading((0.0, 0.0), self.wheel_speeds())
+        self.reported_twist = (self.state.vx, self.state.vy, self.state.yaw_rate)
 
     @classmethod
     def from_parameters(
@@ -165,6 +175,7 @@ class Simulator:
             initial_state(node_params),
             imu=build_imu(node_params, model_params.gravity),
             encoders=build_encoders(node_params),
+            twist_noise=build_twist_noise(node_params),
         )
         simulator.derive_limits(model_params, node_params)
         return simulator
@@ -185,6 +196,7 @@ class Simulator:
         imu.gravity = model_params.gravity
         encoders.ticks_per_revolution = node_params.encoder_ticks_per_revolution
         encoders.speed_noise = node_params.encoder_speed_noise
+        self.twist_noise.deviation = _triple(node_params.odom_twist_noise)
 
     def derive_limits(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
         """What derives from both tables: the guard's speed bound and the odometry's track."""
@@ -222,6 +234,8 @@ class Simulator:
         imu, encoders = self.imu, self.encoders
         self.imu_reading = imu.measure(previous, candidate, duration)
         self.encoder_reading = encoders.measure(self.wheel_angles, end, duration)
+        twist = (candidate.vx, candidate.vy, candidate.yaw_rate)
+        self.reported_twist = self.twist_noise.measure(twist)
         # Ideal encoders: the mean speeds, exact along each arc.
         measured = (left, right) if encoders.ideal else self.encoder_reading.speeds
         self.wheel_odometry.update(
@@ -256,6 +270,7 @@ class Simulator:
         self.imu_reading = imu.at_rest(state)
         encoders.reset()
         self.encoder_reading = EncoderReading((0.0, 0.0), (0.0, 0.0))
+        self.reported_twist = (state.vx, state.vy, state.yaw_rate)
 
     def observe(self) -> Observables:
         """Slips, S and ICRs of the current state at the current wheel speeds."""
