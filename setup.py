@@ -52,6 +52,7 @@ setup(
             "skidsteer_sim_urdf = skidsteer_sim.cli.urdf:main",
             "skidsteer_sim_recover_bag = skidsteer_sim.cli.recover_bag:main",
             "skidsteer_sim_play = skidsteer_sim.cli.play:main",
+            "skidsteer_sim_calibrate = skidsteer_sim.cli.calibrate:main",
         ],
         "pytest11": [
             "skidsteer_sim = skidsteer_sim.testing",

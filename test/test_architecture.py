@@ -13,12 +13,15 @@ import pytest
 import skidsteer_sim
 
 PACKAGE = Path(skidsteer_sim.__file__).parent
-PARTS = ("model", "runtime", "ros", "bag", "cli")
+PARTS = ("model", "calibration", "runtime", "ros", "bag", "cli")
 THIRD_PARTY_GUIS_AND_ROS = ("rclpy", "rosbags", "matplotlib")
 # What each part must never import: third-party packages and other parts of skidsteer_sim.
 FORBIDDEN: dict[str, tuple[str, ...]] = {
     "model": (*THIRD_PARTY_GUIS_AND_ROS, "yaml", "skidsteer_sim.runtime", "skidsteer_sim.ros",
               "skidsteer_sim.bag", "skidsteer_sim.cli", "skidsteer_sim.testing"),
+    "calibration": (*THIRD_PARTY_GUIS_AND_ROS, "yaml", "skidsteer_sim.runtime",
+                    "skidsteer_sim.ros", "skidsteer_sim.bag", "skidsteer_sim.cli",
+                    "skidsteer_sim.testing"),
     "runtime": (*THIRD_PARTY_GUIS_AND_ROS, "skidsteer_sim.ros", "skidsteer_sim.bag",
                 "skidsteer_sim.cli", "skidsteer_sim.testing"),
     "bag": ("rclpy", "matplotlib", "skidsteer_sim.ros", "skidsteer_sim.cli",
@@ -76,7 +79,7 @@ def modules_of(part: str) -> list[str]:
     )
 
 
-@pytest.mark.parametrize("part", ["model", "runtime", "bag"])
+@pytest.mark.parametrize("part", ["model", "calibration", "runtime", "bag"])
 def test_importing_a_part_loads_nothing_beyond_its_wall(part: str) -> None:
     loaded = loaded_modules(modules_of(part))
     offending = sorted(

@@ -8,7 +8,12 @@ import pytest
 
 from skidsteer_sim.cli.track_table import format_table, sweep
 from skidsteer_sim.cli.track_table import main as track_table
-from skidsteer_sim.model import ModelParameters
+from skidsteer_sim.model import (
+    ModelParameters,
+    fit_track_multiplier,
+    solve_steady_state,
+    vehicle_model,
+)
 
 RESOURCES = Path(__file__).parent / "resources"
 
@@ -47,3 +52,19 @@ def test_rows_with_several_stable_equilibria_are_marked(capsys: pytest.CaptureFi
     table = format_table(paper, rows, 0.5)
     assert table.splitlines()[4].endswith(" *")  # the k = 1.50 row
     assert "k = 1.50: also stable at yaw rate" in table
+
+
+def test_given_operating_points_get_their_steady_states_and_one_multiplier(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert track_table(["--wheel-speeds=-2,4 1,3 0,5 3,3"]) == 0
+    output = capsys.readouterr().out
+    params = ModelParameters()
+    left, right = [-2.0, 1.0, 0.0, 3.0], [4.0, 3.0, 5.0, 3.0]
+    rates = [solve_steady_state(a, b, vehicle_model(params)).yaw_rate for a, b in zip(left, right,
+             strict=True)]  # fmt: skip
+    expected = fit_track_multiplier(left, right, rates, params)
+    assert f"(least squares on the yaw rate): {expected:.4f}" in output
+    assert len(output.strip().splitlines()) == 6  # header, four points, the multiplier
+    assert track_table(["--wheel-speeds", "1,x"]) == 2
+    assert "--wheel-speeds: '1,x' is invalid" in capsys.readouterr().err

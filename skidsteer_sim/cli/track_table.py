@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 import yaml
 
 from skidsteer_sim.cli.figures import require_matplotlib
@@ -26,9 +27,13 @@ from skidsteer_sim.model import (
     Equilibria,
     ModelParameters,
     SteadyStateError,
+    fit_track_multiplier,
+    solve_steady_states,
     stable_equilibria,
     vehicle_model,
 )
+
+FloatArray = npt.NDArray[np.float64]
 
 DEFAULT_RATIOS = (0.02, 0.05, 0.1, 0.2, 0.33, 0.5, 0.75, 1.0, 1.5, 2.0)
 
@@ -97,6 +102,48 @@ def format_table(params: ModelParameters, rows: list[Row], speed: float) -> str:
             "the one reached from rest:"
         )
         lines.extend(several)
+    # At the wheel speeds reached: a drive may cap them at its top speed.
+    states = [found.reached for _ratio, found in rows if found is not None]
+    reached = np.array([(state.omega_left, state.omega_right, state.yaw_rate) for state in states])
+    if len(reached):
+        one = fit_track_multiplier(reached[:, 0], reached[:, 1], reached[:, 2], params)
+        lines.append(f"one multiplier for all these turns (least squares on yaw rate): {one:.4f}")
+    return "\n".join(lines)
+
+
+def parse_wheel_speeds(pairs: list[str]) -> tuple[FloatArray, FloatArray]:
+    """(omega_left, omega_right) arrays of 'LEFT,RIGHT' pairs (InputError naming a bad one)."""
+    left, right = [], []
+    if not pairs:
+        raise InputError("--wheel-speeds is empty: allowed is 'LEFT,RIGHT ...' in rad/s")
+    for pair in pairs:
+        parts = pair.split(",")
+        try:
+            values = [float(part) for part in parts]
+        except ValueError:
+            values = []
+        if len(values) != 2 or not all(math.isfinite(value) for value in values):
+            raise InputError(f"--wheel-speeds: '{pair}' is invalid: allowed is LEFT,RIGHT in rad/s")
+        left.append(values[0])
+        right.append(values[1])
+    return np.array(left), np.array(right)
+
+
+def format_points(params: ModelParameters, left: FloatArray, right: FloatArray) -> str:
+    """Steady states of the given wheel speeds (vectorised solver) and their one multiplier."""
+    solved = solve_steady_states(left, right, vehicle_model(params))
+    lines = [f"{'omega_l':>8} {'omega_r':>8} {'vx':>8} {'yaw_rate':>9} {'multiplier':>10}"]
+    for index in range(len(solved)):
+        if not solved.converged[index]:
+            lines.append(f"{left[index]:>8.3f} {right[index]:>8.3f}  (no steady state found)")
+            continue
+        steady = solved.point(index)
+        multiplier = steady.effective_track_multiplier
+        values = f"{steady.vx:>8.4f} {steady.yaw_rate:>9.4f} {multiplier:>10.4f}"
+        lines.append(f"{left[index]:>8.3f} {right[index]:>8.3f} {values}")
+    found = solved.converged
+    one = fit_track_multiplier(left[found], right[found], solved.yaw_rate[found], params)
+    lines.append(f"one multiplier for these points (least squares on the yaw rate): {one:.4f}")
     return "\n".join(lines)
 
 
@@ -140,6 +187,12 @@ def main(argv: list[str] | None = None) -> int:
         "--speed", type=float, default=0.5, help="mean rim speed, m/s (default 0.5)"
     )
     parser.add_argument("--plot", type=Path, help="write the figure to this PNG")
+    parser.add_argument(
+        "--wheel-speeds", metavar="'L,R L,R ...'",
+        help="instead of the sweep: these operating points, rad/s, e.g. the steady windows of "
+        "a calibration (write --wheel-speeds='-3,3 2,5' when the first is negative), and the "
+        "one multiplier that fits them",
+    )  # fmt: skip
     arguments = parser.parse_args(argv)
     try:
         if arguments.plot:  # before the sweep, not after the table
@@ -148,6 +201,11 @@ def main(argv: list[str] | None = None) -> int:
             model_from_params_file(arguments.params_file)
             if arguments.params_file
             else ModelParameters()
+        )
+        points = (
+            parse_wheel_speeds(arguments.wheel_speeds.replace(";", " ").split())
+            if arguments.wheel_speeds is not None
+            else None
         )
     except (OSError, InputError, yaml.YAMLError) as error:
         print(f"skidsteer_sim_track_table: {error}", file=sys.stderr)
@@ -158,6 +216,9 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
+    if points is not None:
+        print(format_points(params, *points))
+        return 0
     rows = sweep(params, mean_rim_speed=arguments.speed)
     print(format_table(params, rows, arguments.speed))
     if arguments.plot:

@@ -1,0 +1,232 @@
+"""Read the calibration's streams from a rosbag2 (MCAP or sqlite3): wheels, reference, commands.
+
+Any bag, not only the simulator's: the topics are named by the caller.  Messages are read one
+at a time and only their numbers kept, so memory grows with the samples, not the messages.
+Stamped messages are placed at their header stamp (the log time if the stamps are all zero);
+commands at their log time.  A sample with a non-finite value is skipped and counted.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.typesys import Stores, get_typestore
+
+from skidsteer_sim.bag.reader import BagReadError
+from skidsteer_sim.calibration.recording import Streams
+from skidsteer_sim.model import wheel_speeds_for_twist
+
+JOINT_STATE = "sensor_msgs/msg/JointState"
+ODOMETRY = "nav_msgs/msg/Odometry"
+FLOAT64 = "std_msgs/msg/Float64"
+TWISTS = ("geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped")
+NS = 1e-9
+
+
+@dataclass(frozen=True)
+class Topics:
+    """What to read: topic names (with or without the leading slash) and the robot's facts.
+
+    ``commands`` is a prefix with ``/left`` and ``/right`` Float64 topics, or a Twist /
+    TwistStamped topic (then ``wheel_radius`` and ``track`` turn it into wheel speeds).
+    """
+
+    wheels: str
+    reference: str
+    joint_names: Sequence[str]
+    commands: str | None = None
+    wheel_radius: float = 1.0
+    track: float = 1.0
+
+
+def absolute(topic: str) -> str:
+    """The topic with exactly one leading slash."""
+    return "/" + topic.strip().lstrip("/")
+
+
+def read_streams(path: Path, topics: Topics) -> Streams:
+    """The streams of ``topics`` in the bag at ``path`` (BagReadError naming what is wrong)."""
+    if not path.exists():
+        raise BagReadError(f"BAG '{path}' does not exist")
+    try:
+        reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY))
+        reader.open()
+    except (AnyReaderError, OSError, ValueError, KeyError) as error:
+        raise BagReadError(f"BAG '{path}' is not a readable rosbag2: {error}") from error
+    try:
+        return _read(reader, path, topics)
+    finally:
+        reader.close()
+
+
+def _types(reader: AnyReader) -> dict[str, str]:
+    return {connection.topic: connection.msgtype for connection in reader.connections}
+
+
+def _require(
+    types: dict[str, str], path: Path, option: str, topic: str, wanted: Sequence[str]
+) -> None:
+    if topic not in types:
+        raise BagReadError(
+            f"BAG '{path}' has no topic {topic} ({option}); its topics: "
+            f"{', '.join(sorted(types)) or 'none'}"
+        )
+    if types[topic] not in wanted:
+        raise BagReadError(
+            f"BAG '{path}': {topic} ({option}) is {types[topic]}, expected {' or '.join(wanted)}"
+        )
+
+
+class _Collected:
+    """Times and values per stream, as read."""
+
+    def __init__(self) -> None:
+        self.wheels: list[tuple[float, ...]] = []  # stamp, log time, left, right
+        self.twist: list[tuple[float, ...]] = []  # stamp, log time, vx, vy, yaw rate
+        self.left: list[tuple[float, float]] = []
+        self.right: list[tuple[float, float]] = []
+        self.skipped = 0
+
+
+def _read(reader: AnyReader, path: Path, topics: Topics) -> Streams:
+    types = _types(reader)
+    wheels, reference = absolute(topics.wheels), absolute(topics.reference)
+    _require(types, path, "--wheels", wheels, (JOINT_STATE,))
+    _require(types, path, "--reference", reference, (ODOMETRY,))
+    command_topics = _command_topics(types, path, topics.commands)
+    names = {wheels, reference, *command_topics}
+    connections = [connection for connection in reader.connections if connection.topic in names]
+    collected = _Collected()
+    indices: list[int] | None = None
+    for connection, timestamp, raw in reader.messages(connections=connections):
+        message: Any = reader.deserialize(raw, connection.msgtype)
+        topic, log_time = connection.topic, timestamp * NS
+        if topic == wheels:
+            if indices is None:
+                indices = _joint_indices(list(message.name), topics.joint_names, wheels)
+            _wheel_sample(collected, message, indices, log_time)
+        elif topic == reference:
+            _reference_sample(collected, message, log_time)
+        else:
+            _command_sample(collected, message, command_topics[topic], log_time, topics)
+    return _streams(path, collected, topics.commands is not None, (wheels, reference))
+
+
+def _command_topics(types: dict[str, str], path: Path, prefix: str | None) -> dict[str, str]:
+    """Topic -> 'left', 'right' or 'twist' for the commands (empty without them)."""
+    if prefix is None:
+        return {}
+    base = absolute(prefix)
+    if types.get(base) in TWISTS:
+        return {base: "twist"}
+    if base in types:
+        raise BagReadError(f"BAG '{path}': {base} (--commands) is {types[base]}, expected a "
+                           f"prefix of {base}/left and {base}/right or a Twist topic")  # fmt: skip
+    sides = {f"{base}/left": "left", f"{base}/right": "right"}
+    for topic in sides:
+        _require(types, path, "--commands", topic, (FLOAT64,))
+    return sides
+
+
+def _joint_indices(names: list[str], wanted: Sequence[str], topic: str) -> list[int]:
+    unknown = [name for name in wanted if name not in names]
+    if unknown:
+        raise BagReadError(
+            f"{topic} has no joint {', '.join(unknown)} (wheel_joint_names in the params file: "
+            f"{list(wanted)}); its joints: {names}"
+        )
+    return [names.index(name) for name in wanted]
+
+
+def _stamp(message: Any) -> float:
+    return float(message.header.stamp.sec) + NS * float(message.header.stamp.nanosec)
+
+
+def _wheel_sample(collected: _Collected, message: Any, indices: list[int], log_time: float) -> None:
+    velocity = message.velocity
+    if len(velocity) <= max(indices):
+        collected.skipped += 1
+        return
+    left = 0.5 * (float(velocity[indices[0]]) + float(velocity[indices[1]]))
+    right = 0.5 * (float(velocity[indices[2]]) + float(velocity[indices[3]]))
+    if not (math.isfinite(left) and math.isfinite(right)):
+        collected.skipped += 1
+        return
+    collected.wheels.append((_stamp(message), log_time, left, right))
+
+
+def _reference_sample(collected: _Collected, message: Any, log_time: float) -> None:
+    twist = message.twist.twist
+    values = (float(twist.linear.x), float(twist.linear.y), float(twist.angular.z))
+    if not all(math.isfinite(value) for value in values):
+        collected.skipped += 1
+        return
+    collected.twist.append((_stamp(message), log_time, *values))
+
+
+def _command_sample(
+    collected: _Collected, message: Any, kind: str, log_time: float, topics: Topics
+) -> None:
+    if kind == "twist":
+        twist = message.twist if hasattr(message, "header") else message
+        linear, angular = float(twist.linear.x), float(twist.angular.z)
+        if not (math.isfinite(linear) and math.isfinite(angular)):
+            collected.skipped += 1
+            return
+        left, right = wheel_speeds_for_twist(linear, angular, wheel_radius=topics.wheel_radius,
+                                             track=topics.track)  # fmt: skip
+        collected.left.append((log_time, left))
+        collected.right.append((log_time, right))
+        return
+    value = float(message.data)
+    if not math.isfinite(value):
+        collected.skipped += 1
+        return
+    (collected.left if kind == "left" else collected.right).append((log_time, value))
+
+
+def _series(rows: list[tuple[float, ...]], topic: str, path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(times, values) sorted by time: the header stamps, or the log times if all are zero."""
+    if len(rows) < 2:
+        raise BagReadError(f"BAG '{path}': {topic} has {len(rows)} usable messages, too few")
+    array = np.array(rows, dtype=float)
+    column = 0 if np.any(array[:, 0] != 0.0) else 1
+    order = np.argsort(array[:, column], kind="stable")
+    return array[order, column], array[order, 2:]
+
+
+def _streams(
+    path: Path, collected: _Collected, with_commands: bool, names: tuple[str, str]
+) -> Streams:
+    wheel_time, wheel_speeds = _series(collected.wheels, names[0], path)
+    reference_time, twist = _series(collected.twist, names[1], path)
+    command_time = commands = None
+    if with_commands:
+        command_time, commands = _merge_sides(collected.left, collected.right)
+    return Streams(path.name, wheel_time, wheel_speeds, reference_time, twist, command_time,
+                   commands, collected.skipped)  # fmt: skip
+
+
+def _merge_sides(
+    left: list[tuple[float, float]], right: list[tuple[float, float]]
+) -> tuple[np.ndarray, np.ndarray]:
+    """One (time, left, right) row per command message of either side, the other side held."""
+    events = sorted([(time, 0, value) for time, value in left]
+                    + [(time, 1, value) for time, value in right])  # fmt: skip
+    held = [0.0, 0.0]
+    times: list[float] = []
+    values: list[tuple[float, ...]] = []
+    for time, side, value in events:
+        held[side] = value
+        if times and time == times[-1]:
+            values[-1] = tuple(held)
+        else:
+            times.append(time)
+            values.append(tuple(held))
+    return np.array(times, dtype=float).reshape(-1), np.array(values, dtype=float).reshape(-1, 2)

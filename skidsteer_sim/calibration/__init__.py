@@ -1,0 +1,58 @@
+"""Calibration: fit the model to a recorded run (numpy and scipy; no ROS, bags or plots).
+
+- :mod:`~skidsteer_sim.calibration.recording`: the streams on one clock, segments of constant
+  command, their steady windows, the held-out split;
+- :mod:`~skidsteer_sim.calibration.fitting`: the two least-squares problems (ground, drive);
+- :mod:`~skidsteer_sim.calibration.workflow`: the whole calibration and its held-out scores.
+
+The bag part reads the streams (:func:`skidsteer_sim.bag.streams.read_streams`); the
+``skidsteer_sim_calibrate`` tool prints, writes and draws the outcome.
+"""
+
+from skidsteer_sim.calibration.fitting import (
+    DEFAULT_GROUND,
+    GROUND_PARAMETERS,
+    POWERTRAIN_PARAMETERS,
+    CalibrationError,
+    FitOutcome,
+)
+from skidsteer_sim.calibration.recording import (
+    SAMPLE_RATE,
+    Recording,
+    Segment,
+    SteadyWindow,
+    Streams,
+    resample,
+    segments_of,
+    steady_windows,
+)
+from skidsteer_sim.calibration.workflow import (
+    FITTABLE,
+    PREDICTORS,
+    Calibration,
+    Request,
+    Scores,
+    calibrate,
+)
+
+__all__ = [
+    "DEFAULT_GROUND",
+    "FITTABLE",
+    "GROUND_PARAMETERS",
+    "POWERTRAIN_PARAMETERS",
+    "PREDICTORS",
+    "SAMPLE_RATE",
+    "Calibration",
+    "CalibrationError",
+    "FitOutcome",
+    "Recording",
+    "Request",
+    "Scores",
+    "Segment",
+    "SteadyWindow",
+    "Streams",
+    "calibrate",
+    "resample",
+    "segments_of",
+    "steady_windows",
+]

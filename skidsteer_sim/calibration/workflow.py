@@ -1,0 +1,323 @@
+"""The whole calibration: segments and windows, the split, both fits, and the held-out scores."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from skidsteer_sim.calibration.fitting import (
+    DEFAULT_GROUND,
+    EXCITATION_HINTS,
+    GROUND_PARAMETERS,
+    POORLY_IDENTIFIED,
+    POWERTRAIN_PARAMETERS,
+    CalibrationError,
+    FitOutcome,
+    GroundProblem,
+    PowertrainProblem,
+    SegmentBatch,
+    SteadyData,
+    fit,
+    lever,
+    sensitivities,
+    simulate_batch_segments,
+    steady_prediction,
+    unexcited,
+)
+from skidsteer_sim.calibration.recording import (
+    FINE,
+    SAMPLE_PERIOD,
+    Recording,
+    Segment,
+    SteadyWindow,
+    held_out,
+    segments_of,
+    steady_windows,
+)
+from skidsteer_sim.model import ModelParameters, fit_track_multiplier
+
+FloatArray = npt.NDArray[np.float64]
+FITTABLE = (*GROUND_PARAMETERS, *POWERTRAIN_PARAMETERS)
+PREDICTORS = ("ideal diff-drive", "diff-drive, fitted multiplier", "model, start parameters",
+              "model, fitted parameters")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Request:
+    """What to fit: ``names`` (None: the default set), the held-out fraction."""
+
+    start: ModelParameters
+    names: tuple[str, ...] | None = None
+    holdout: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.holdout < 1.0:
+            raise CalibrationError(
+                f"--holdout {self.holdout!r} is invalid: allowed is 0 <= value < 1"
+            )
+        for name in self.names or ():
+            if name not in FITTABLE:
+                raise CalibrationError(
+                    f"--fit: '{name}' cannot be fitted; allowed: {', '.join(FITTABLE)}"
+                )
+
+
+@dataclass(frozen=True)
+class Scores:
+    """RMSE of (vx, vy, yaw rate) per predictor, over ``count`` held-out windows or samples."""
+
+    count: int
+    rmse: dict[str, tuple[float, float, float]]
+
+
+@dataclass
+class Calibration:
+    """The outcome: fitted parameters, what was kept and why, the scores, the figure's data."""
+
+    start: ModelParameters
+    fitted: ModelParameters
+    ground: FitOutcome | None
+    powertrain: FitOutcome | None
+    kept: dict[str, str]
+    multiplier: float
+    windows: int
+    held_out_windows: int
+    segments: int
+    held_out_segments: int
+    rejected: Counter[str]
+    skipped: int
+    steady_scores: Scores
+    sample_scores: Scores
+    wheel_rmse: tuple[float, float] | None  # start, fitted: rim speed, m/s
+    figure: dict[str, FloatArray] = field(default_factory=dict)
+
+
+def _steady_data(windows: list[SteadyWindow]) -> SteadyData:
+    return SteadyData(
+        np.array([window.wheel_speeds for window in windows]).reshape(-1, 2),
+        np.array([window.twist for window in windows]).reshape(-1, 3),
+        np.array([window.samples for window in windows], dtype=float),
+    )
+
+
+def segment_batch(recordings: list[Recording], segments: list[Segment]) -> SegmentBatch:
+    """The segments padded to the longest (the padding repeats the last sample, masked out)."""
+    longest = max((segment.samples for segment in segments), default=0)
+    count = len(segments)
+    wheels, twist = np.zeros((count, longest, 2)), np.zeros((count, longest, 3))
+    fine = np.zeros((count, max(longest - 1, 0) * FINE + 1, 2))
+    mask = np.zeros((count, longest), dtype=bool)
+    have_commands = all(recordings[s.recording].commands is not None for s in segments)
+    commands = np.zeros((count, longest, 2)) if have_commands and count else None
+    for row, segment in enumerate(segments):
+        recording, span = recordings[segment.recording], slice(segment.start, segment.stop)
+        size = segment.samples
+        wheels[row, :size], twist[row, :size] = recording.wheel_speeds[span], recording.twist[span]
+        wheels[row, size:], twist[row, size:] = wheels[row, size - 1], twist[row, size - 1]
+        mask[row, :size] = True
+        first, last = segment.start * FINE, (segment.stop - 1) * FINE + 1
+        fine[row, : last - first] = recording.fine_wheels[first:last]
+        fine[row, last - first :] = fine[row, last - first - 1]
+        if commands is not None:
+            assert recording.commands is not None
+            commands[row, :size] = recording.commands[span]
+            commands[row, size:] = commands[row, size - 1]
+    return SegmentBatch(wheels, twist, commands, mask, SAMPLE_PERIOD, fine)
+
+
+def kinematic_twist(wheels: FloatArray, params: ModelParameters, multiplier: float) -> FloatArray:
+    """Diff-drive odometry's twist for wheel speeds (..., 2) with track W * multiplier."""
+    radius = params.wheel_radius
+    out = np.zeros((*wheels.shape[:-1], 3))
+    out[..., 0] = 0.5 * radius * (wheels[..., 0] + wheels[..., 1])
+    out[..., 2] = radius * (wheels[..., 1] - wheels[..., 0]) / (params.track_width * multiplier)
+    return out
+
+
+def _rmse(predicted: FloatArray, measured: FloatArray) -> tuple[float, float, float]:
+    if not len(measured):
+        return math.nan, math.nan, math.nan
+    gap = (predicted - measured).reshape(-1, 3)
+    value = np.sqrt(np.mean(gap * gap, axis=0))
+    return float(value[0]), float(value[1]), float(value[2])
+
+
+def calibrate(recordings: list[Recording], request: Request) -> Calibration:
+    """Fit the request's parameters to the recordings and score the fit on the held-out part."""
+    segments = segments_of(recordings)
+    if not segments:
+        raise CalibrationError("the recordings hold no segment of valid samples to fit")
+    windows, rejected = steady_windows(recordings, segments)
+    if not windows:
+        reasons = ", ".join(f"{count} {why}" for why, count in rejected.items()) or "none"
+        raise CalibrationError(f"no steady window found in {len(segments)} segments ({reasons}); "
+                               "record constant commands held for 3 s or more")  # fmt: skip
+    held = held_out(recordings, segments, request.holdout)
+    train_windows = [w for w in windows if not held[w.segment]]
+    # Without a held-out part (--holdout 0) the scores are on the training data.
+    test_windows = [w for w in windows if held[w.segment]] if held.any() else train_windows
+    if not train_windows:
+        raise CalibrationError(
+            f"--holdout {request.holdout:g} leaves no steady window to fit; lower it"
+        )
+    train = segment_batch(recordings, [s for s, h in zip(segments, held, strict=True) if not h])
+    test_segments = (
+        [s for s, h in zip(segments, held, strict=True) if h] if held.any() else segments
+    )
+    test = segment_batch(recordings, test_segments)
+    steady_train, steady_test = _steady_data(train_windows), _steady_data(test_windows)
+    commands = all(recording.commands is not None for recording in recordings)
+    kept: dict[str, str] = {}
+    ground_names, drive_names = _chosen(request, commands, kept)
+    start = request.start
+    fitted, ground = start, None
+    if ground_names:
+        problem = GroundProblem(start, ground_names, steady_train, train)
+        ground_names = _excited(problem, ground_names, request, kept)
+        if ground_names:
+            problem = GroundProblem(start, ground_names, steady_train, train)
+            values = np.array([getattr(start, name) for name in ground_names])
+            ground = fit(problem, values)
+            _check_identified(ground, request, kept)
+            fitted = problem.parameters(ground.values)
+    powertrain, wheel_rmse = None, None
+    if drive_names:
+        drive_start = dataclasses.replace(fitted, powertrain="motor")
+        drive = PowertrainProblem(drive_start, drive_names, train)
+        drive_names = _excited(drive, drive_names, request, kept)
+        if drive_names:
+            drive = PowertrainProblem(drive_start, drive_names, train)
+            powertrain = fit(drive, np.array([getattr(fitted, name) for name in drive_names]))
+            _check_identified(powertrain, request, kept)
+            fitted = drive.parameters(powertrain.values)
+            wheel_rmse = _wheel_rmse(test, drive_start, fitted, start)
+    multiplier = fit_track_multiplier(steady_train.wheels[:, 0], steady_train.wheels[:, 1],
+                                      steady_train.twist[:, 2], start)  # fmt: skip
+    steady_scores, sample_scores, figure = _scores(start, fitted, multiplier, steady_test, test)
+    figure["window_wheels"], figure["window_twist"] = steady_train.wheels, steady_train.twist
+    return Calibration(
+        start=start, fitted=fitted, ground=ground, powertrain=powertrain, kept=kept,
+        multiplier=multiplier, windows=len(train_windows), held_out_windows=len(test_windows),
+        segments=len(segments), held_out_segments=int(held.sum()), rejected=rejected,
+        skipped=sum(recording.skipped for recording in recordings),
+        steady_scores=steady_scores, sample_scores=sample_scores, wheel_rmse=wheel_rmse,
+        figure=figure,
+    )  # fmt: skip
+
+
+def _chosen(request: Request, commands: bool, kept: dict[str, str]) -> tuple[list[str], list[str]]:
+    """(ground names, powertrain names) to fit; the defaults' omissions noted in ``kept``."""
+    if request.names is not None:
+        drive = [name for name in request.names if name in POWERTRAIN_PARAMETERS]
+        if drive and not commands:
+            raise CalibrationError(f"--fit {', '.join(drive)} needs the commands: add --commands")
+        return [name for name in request.names if name in GROUND_PARAMETERS], drive
+    drive_names: list[str] = []
+    if not commands:
+        reason = "no --commands: the drive is not fitted"
+    elif request.start.powertrain != "motor":
+        reason = "powertrain 'ideal' in the params file (set it to 'motor' to fit the drive)"
+    else:
+        drive_names, reason = list(POWERTRAIN_PARAMETERS), ""
+    if reason:
+        kept.update(dict.fromkeys(POWERTRAIN_PARAMETERS, reason))
+    return list(DEFAULT_GROUND), drive_names
+
+
+def _excited(
+    problem: GroundProblem | PowertrainProblem,
+    names: list[str],
+    request: Request,
+    kept: dict[str, str],
+) -> list[str]:
+    """The names the data move; a requested one that it does not is an error."""
+    values = np.array([getattr(problem.start, name) for name in names])
+    _base, jacobian = sensitivities(problem, values)
+    weak = unexcited(jacobian, values, names)
+    if weak and request.names is not None:
+        name = weak[0]
+        raise CalibrationError(
+            f"too little excitation to identify {name}: the recording does not depend on it "
+            f"({EXCITATION_HINTS[name]})"
+        )
+    for name in weak:
+        kept[name] = f"not excited, kept at the start value ({EXCITATION_HINTS[name]})"
+    return [name for name in names if name not in weak]
+
+
+def _check_identified(outcome: FitOutcome, request: Request, kept: dict[str, str]) -> None:
+    for index, name in enumerate(outcome.names):
+        relative = outcome.relative(index)
+        if relative <= POORLY_IDENTIFIED:
+            continue
+        if request.names is not None:
+            raise CalibrationError(
+                f"too little excitation to identify {name}: fitted {outcome.values[index]:.4g} "
+                f"+/- {relative:.0%} ({EXCITATION_HINTS[name]})"
+            )
+        kept[name] = f"poorly identified (+/- {relative:.0%}): {EXCITATION_HINTS[name]}"
+
+
+def _wheel_rmse(
+    test: SegmentBatch,
+    drive_start: ModelParameters,
+    fitted: ModelParameters,
+    start: ModelParameters,
+) -> tuple[float, float] | None:
+    """Held-out rim-speed RMSE of the drive with the start and with the fitted values."""
+    if not len(test) or test.commands is None:
+        return None
+    names = POWERTRAIN_PARAMETERS
+    drive = PowertrainProblem(drive_start, names, test)
+    mask = test.mask.copy()
+    mask[:, 0] = False
+    result = []
+    for params in (start, fitted):
+        values = np.array([getattr(params, name) for name in names])
+        gap = (drive.simulate(drive.parameters(values)) - test.wheels)[mask] * start.wheel_radius
+        result.append(float(np.sqrt(np.mean(gap * gap))))
+    return result[0], result[1]
+
+
+def _scores(
+    start: ModelParameters,
+    fitted: ModelParameters,
+    multiplier: float,
+    steady: SteadyData,
+    test: SegmentBatch,
+) -> tuple[Scores, Scores, dict[str, FloatArray]]:
+    usable = multiplier if math.isfinite(multiplier) else 1.0
+    steady_predictions = {
+        PREDICTORS[0]: kinematic_twist(steady.wheels, start, 1.0),
+        PREDICTORS[1]: kinematic_twist(steady.wheels, start, usable),
+        PREDICTORS[2]: steady_prediction(start, steady) if len(steady) else steady.twist,
+        PREDICTORS[3]: steady_prediction(fitted, steady) if len(steady) else steady.twist,
+    }
+    mask = test.mask.copy()
+    if mask.size:
+        mask[:, 0] = False
+    sample_predictions = {
+        PREDICTORS[0]: kinematic_twist(test.wheels, start, 1.0),
+        PREDICTORS[1]: kinematic_twist(test.wheels, start, usable),
+        PREDICTORS[2]: simulate_batch_segments(start, test) if len(test) else test.twist,
+        PREDICTORS[3]: simulate_batch_segments(fitted, test) if len(test) else test.twist,
+    }
+    steady_rmse = {name: _rmse(value, steady.twist) for name, value in steady_predictions.items()}
+    sample_rmse = {name: _rmse(value[mask], test.twist[mask])
+                   for name, value in sample_predictions.items()}  # fmt: skip
+    steady_scores = Scores(len(steady), steady_rmse)
+    sample_scores = Scores(int(mask.sum()), sample_rmse)
+    figure: dict[str, FloatArray] = {
+        "test_wheels": steady.wheels, "test_twist": steady.twist,
+        "test_fitted": steady_predictions[PREDICTORS[3]],
+        "test_multiplier": steady_predictions[PREDICTORS[1]],
+        "sample_measured": test.twist, "sample_fitted": sample_predictions[PREDICTORS[3]],
+        "sample_multiplier": sample_predictions[PREDICTORS[1]], "sample_mask": mask.astype(float),
+        "lever": np.array([lever(start)]),
+    }  # fmt: skip
+    return steady_scores, sample_scores, figure

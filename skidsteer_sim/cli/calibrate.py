@@ -1,0 +1,243 @@
+"""``skidsteer_sim_calibrate``: fit the model to a recorded run of a real robot (or the node).
+
+Reads the measured wheel speeds (JointState), a reference odometry of the true motion and,
+optionally, the commands from rosbag2 files; fits the ground's friction (and the drive, with
+the commands) by least squares; prints the held-out RMSE of ideal diff-drive odometry, of
+diff-drive with the fitted ``wheel_separation_multiplier``, of the model with the start
+parameters and of the fitted model; writes a params file the node loads as it is, and a
+figure.  docs/calibration.md has the workflow and a worked example.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from skidsteer_sim.bag.reader import BagReadError
+from skidsteer_sim.bag.streams import Topics, read_streams
+from skidsteer_sim.calibration import (
+    FITTABLE,
+    PREDICTORS,
+    SAMPLE_RATE,
+    Calibration,
+    Recording,
+    Request,
+    calibrate,
+    resample,
+)
+from skidsteer_sim.cli.figures import require_matplotlib
+from skidsteer_sim.cli.params_file import tables_from_params_file
+from skidsteer_sim.errors import InputError
+from skidsteer_sim.model import ModelParameters
+from skidsteer_sim.parameter_spec import declared_parameters
+
+PROGRAM = "skidsteer_sim_calibrate"
+
+
+def parser() -> argparse.ArgumentParser:
+    """The command line of the issue, exactly."""
+    command = argparse.ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
+    command.add_argument("bags", nargs="+", type=Path, metavar="BAG",
+                         help="rosbag2 directories (MCAP or sqlite3)")  # fmt: skip
+    command.add_argument("--params-file", type=Path, required=True, metavar="ROBOT.yaml",
+                         help="ROS params file: start values, all else")  # fmt: skip
+    command.add_argument("--wheels", default="joint_states",
+                         help="sensor_msgs/JointState topic: measured wheel speeds")  # fmt: skip
+    command.add_argument("--reference", default="odom",
+                         help="nav_msgs/Odometry topic of the true motion")  # fmt: skip
+    command.add_argument("--commands", metavar="PREFIX",
+                         help="PREFIX/left and PREFIX/right (Float64), or a Twist topic; "
+                         "fits the powertrain too")  # fmt: skip
+    command.add_argument("--fit", metavar="NAMES",
+                         help="comma-separated parameters to fit (default: friction_stiffness, "
+                         f"peak_slip, sliding_ratio; with --commands the drive too); any of: "
+                         f"{', '.join(FITTABLE)}")  # fmt: skip
+    command.add_argument("--holdout", type=float, default=0.5,
+                         help="share of whole segments held out (default 0.5)")  # fmt: skip
+    command.add_argument("--output", type=Path, metavar="fitted.yaml",
+                         help="write the fitted params file here")  # fmt: skip
+    command.add_argument("--plot", type=Path, metavar="fit.png", help="write the figure here")
+    return command
+
+
+def _names(text: str | None) -> tuple[str, ...] | None:
+    if text is None:
+        return None
+    names = tuple(name.strip() for name in text.split(",") if name.strip())
+    if not names:
+        raise InputError("--fit is empty: give comma-separated parameter names")
+    return names
+
+
+def main(argv: list[str] | None = None) -> int:
+    """CLI entry point: 0 on success, 2 with one line on bad input."""
+    arguments = parser().parse_args(argv)
+    began = time.perf_counter()
+    try:
+        if arguments.plot:
+            require_matplotlib("--plot")
+        start, node = tables_from_params_file(arguments.params_file)
+        request = Request(start, _names(arguments.fit), arguments.holdout)
+        topics = Topics(
+            wheels=arguments.wheels, reference=arguments.reference,
+            joint_names=node.wheel_joint_names, commands=arguments.commands,
+            wheel_radius=start.wheel_radius,
+            track=start.track_width * node.wheel_separation_multiplier,
+        )  # fmt: skip
+        recordings = [resample(read_streams(bag, topics)) for bag in arguments.bags]
+        outcome = calibrate(recordings, request)
+    except (InputError, BagReadError, OSError, yaml.YAMLError) as error:
+        print(f"{PROGRAM}: {error}", file=sys.stderr)
+        return 2
+    elapsed = time.perf_counter() - began
+    print(report(outcome, recordings, elapsed))
+    if arguments.output:
+        write_params_file(arguments.output, arguments.params_file, outcome, arguments.bags)
+        print(f"wrote {arguments.output}")
+    if arguments.plot:
+        plot(outcome, arguments.plot)
+        print(f"wrote {arguments.plot}")
+    return 0
+
+
+def _unit(name: str) -> str:
+    return next(item.spec.unit for item in declared_parameters(ModelParameters)
+                if item.name == name)  # fmt: skip
+
+
+def report(outcome: Calibration, recordings: list[Recording], elapsed: float) -> str:
+    """The text the tool prints: the data, the fitted values, the held-out table."""
+    samples = sum(len(recording.time) for recording in recordings)
+    seconds = sum(recording.duration for recording in recordings)
+    rejected = ", ".join(f"{count} {why}" for why, count in sorted(outcome.rejected.items()))
+    lines = [
+        f"data: {len(recordings)} bag(s), {samples} samples at {SAMPLE_RATE:g} Hz "
+        f"({seconds:.1f} s), {outcome.skipped} non-finite samples skipped",
+        f"segments: {outcome.segments} ({outcome.held_out_segments} held out); steady windows: "
+        f"{outcome.windows} fitted, {outcome.held_out_windows} held out; segments without a "
+        f"steady window: {sum(outcome.rejected.values())}" + (f" ({rejected})" if rejected else ""),
+        "",
+        f"{'parameter':<24} {'start':>10} {'fitted':>10} {'+/- 1 sigma':>12}  unit",
+    ]
+    for fitted in (outcome.ground, outcome.powertrain):
+        if fitted is None:
+            continue
+        for index, name in enumerate(fitted.names):
+            lines.append(
+                f"{name:<24} {getattr(outcome.start, name):>10.4g} {fitted.values[index]:>10.4g} "
+                f"{fitted.uncertainties[index]:>12.2g}  {_unit(name)}"
+            )
+    for name, why in outcome.kept.items():
+        lines.append(f"{name:<24} {getattr(outcome.start, name):>10.4g} {'(kept)':>10}  {why}")
+    evaluations = sum(fit.evaluations for fit in (outcome.ground, outcome.powertrain) if fit)
+    lines += [
+        f"({evaluations} model evaluations, {elapsed:.1f} s)",
+        "",
+        f"wheel_separation_multiplier fitted on the {outcome.windows} training windows: "
+        f"{outcome.multiplier:.4f}",
+        "",
+        _score_table(outcome),
+    ]
+    if outcome.wheel_rmse is not None:
+        lines.append(
+            f"drive, held-out rim speed RMSE: start {outcome.wheel_rmse[0]:.4f} m/s, fitted "
+            f"{outcome.wheel_rmse[1]:.4f} m/s"
+        )
+    return "\n".join(lines)
+
+
+def _score_table(outcome: Calibration) -> str:
+    steady, samples = outcome.steady_scores, outcome.sample_scores
+    head = (f"held-out RMSE{'':<21} steady windows ({steady.count}){'':<8} "
+            f"all samples ({samples.count})")  # fmt: skip
+    columns = f"{'vx m/s':>8} {'vy m/s':>8} {'r rad/s':>8}"
+    units = f"{'':<34} {columns}   {columns}"
+    rows = [head, units]
+    for letter, name in zip("abcd", PREDICTORS, strict=True):
+        first, second = steady.rmse[name], samples.rmse[name]
+        rows.append(f"({letter}) {name:<30} " + " ".join(f"{v:>8.4f}" for v in first) + "   "
+                    + " ".join(f"{v:>8.4f}" for v in second))  # fmt: skip
+    return "\n".join(rows)
+
+
+def _source_section(path: Path) -> dict[str, Any]:
+    document = yaml.safe_load(path.read_text())
+    for node in document.values():
+        if isinstance(node, dict) and "ros__parameters" in node:
+            section: dict[str, Any] = dict(node["ros__parameters"])
+            return section
+    return {}
+
+
+def write_params_file(path: Path, source: Path, outcome: Calibration, bags: list[Path]) -> None:
+    """The start params file with the fitted values: the node loads it as it is."""
+    values = _source_section(source)
+    lines = [f"# Fitted by {PROGRAM} from {', '.join(str(bag) for bag in bags)},",
+             f"# starting from {source}. One standard deviation:"]  # fmt: skip
+    for fitted in (outcome.ground, outcome.powertrain):
+        if fitted is None:
+            continue
+        for index, name in enumerate(fitted.names):
+            values[name] = float(fitted.values[index])
+            lines.append(f"#   {name}: {fitted.values[index]:.6g} +/- "
+                         f"{fitted.uncertainties[index]:.2g} {_unit(name)}")  # fmt: skip
+    if outcome.powertrain is not None:
+        values["powertrain"] = "motor"
+    lines.append("# Load with: skidsteer_sim_node --ros-args --params-file " + str(path))
+    document = {"/**": {"ros__parameters": values}}
+    text = yaml.safe_dump(document, sort_keys=False, default_flow_style=None)
+    path.write_text("\n".join(lines) + "\n" + text)
+
+
+def plot(outcome: Calibration, path: Path) -> None:
+    """Measured vs predicted yaw rate and vx over the command space; residuals over time."""
+    import matplotlib.pyplot as plt  # noqa: PLC0415  (after require_matplotlib)
+
+    params, figure_data = outcome.start, outcome.figure
+    radius, track = params.wheel_radius, params.track_width
+    figure, (turns, speeds, residuals) = plt.subplots(1, 3, figsize=(15, 4.5))
+    for key, style, label in (("window", "o", "training windows, measured"),
+                              ("test", "s", "held-out windows, measured")):  # fmt: skip
+        wheels, twist = figure_data[f"{key}_wheels"], figure_data[f"{key}_twist"]
+        kinematic = radius * (wheels[:, 1] - wheels[:, 0]) / track
+        turns.plot(kinematic, twist[:, 2], style, mfc="none", label=label)
+        speeds.plot(0.5 * radius * (wheels[:, 0] + wheels[:, 1]), twist[:, 0], style, mfc="none",
+                    label=label)  # fmt: skip
+    wheels = figure_data["test_wheels"]
+    kinematic = radius * (wheels[:, 1] - wheels[:, 0]) / track
+    turns.plot(kinematic, figure_data["test_fitted"][:, 2], "x", color="C3", label="fitted model")
+    if math.isfinite(outcome.multiplier):
+        low, high = turns.get_xlim()
+        line = np.linspace(low, high, 2)
+        turns.plot(line, line / outcome.multiplier, "--", color="grey",
+                   label=f"diff-drive, multiplier {outcome.multiplier:.3f}")  # fmt: skip
+    speeds.plot(0.5 * radius * (wheels[:, 0] + wheels[:, 1]), figure_data["test_fitted"][:, 0],
+                "x", color="C3", label="fitted model")  # fmt: skip
+    turns.set(xlabel="r (ω_r − ω_l) / W, rad/s", ylabel="yaw rate, rad/s",
+              title="steady yaw rate over the command space")  # fmt: skip
+    speeds.set(xlabel="r (ω_l + ω_r) / 2, m/s", ylabel="vx, m/s", title="steady forward speed")
+    mask = figure_data["sample_mask"] > 0.5
+    measured = figure_data["sample_measured"][..., 2][mask]
+    steps = np.arange(len(measured)) / SAMPLE_RATE
+    for key, label in (("sample_multiplier", "diff-drive, fitted multiplier"),
+                       ("sample_fitted", "fitted model")):  # fmt: skip
+        residuals.plot(steps, measured - figure_data[key][..., 2][mask], lw=0.7, label=label)
+    residuals.set(xlabel="held-out samples, s (segments end to end)",
+                  ylabel="yaw rate residual, rad/s", title="held-out residuals")  # fmt: skip
+    for axis in (turns, speeds, residuals):
+        axis.grid(True, alpha=0.3)
+        axis.legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,153 @@
+"""Bags for the calibration tests: written with rosbags from a simulated run, as a robot's.
+
+A real robot's bag holds JointState, an Odometry reference and the commands; these are written
+from :func:`skidsteer_sim.model.simulate` of a command profile, with seeded noise and, where
+asked, non-finite samples, so the tests know the truth and run without the node.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from skidsteer_sim.model import CommandProfile, ModelParameters, simulate, vehicle_model
+
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+JOINTS = ("front_left_wheel", "rear_left_wheel", "front_right_wheel", "rear_right_wheel")
+NS = 1_000_000_000
+
+
+def _header(stamp_ns: int, frame: str) -> Any:
+    types = TYPESTORE.types
+    sec, nanosec = divmod(stamp_ns, NS)
+    return types["std_msgs/msg/Header"](
+        stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec), frame_id=frame
+    )
+
+
+def _joint_state(stamp_ns: int, left: float, right: float) -> Any:
+    message = TYPESTORE.types["sensor_msgs/msg/JointState"]
+    return message(
+        header=_header(stamp_ns, ""),
+        name=list(JOINTS),
+        position=np.zeros(4),
+        velocity=np.array([left, left, right, right]),
+        effort=np.zeros(0),
+    )
+
+
+def _odometry(stamp_ns: int, twist: tuple[float, float, float]) -> Any:
+    types = TYPESTORE.types
+    vector = types["geometry_msgs/msg/Vector3"]
+    pose = types["geometry_msgs/msg/PoseWithCovariance"](
+        pose=types["geometry_msgs/msg/Pose"](
+            position=types["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
+            orientation=types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+        ),
+        covariance=np.zeros(36),
+    )
+    moving = types["geometry_msgs/msg/TwistWithCovariance"](
+        twist=types["geometry_msgs/msg/Twist"](
+            linear=vector(x=twist[0], y=twist[1], z=0.0), angular=vector(x=0.0, y=0.0, z=twist[2])
+        ),
+        covariance=np.zeros(36),
+    )
+    return types["nav_msgs/msg/Odometry"](
+        header=_header(stamp_ns, "odom"), child_frame_id="base_link", pose=pose, twist=moving
+    )
+
+
+def write_robot_bag(
+    path: Path,
+    profile: CommandProfile,
+    params: ModelParameters,
+    *,
+    noise: float = 0.0,
+    seed: int = 0,
+    commands: str | None = "wheel_speed_cmd",
+    twist_commands: bool = False,
+    track: float | None = None,
+    non_finite: int = 0,
+    storage: str = "mcap",
+) -> Path:
+    """A bag of ``profile`` run on ``params`` at 50 Hz: joint_states, odom and the commands.
+
+    ``noise``: standard deviation on the reference twist and on the wheel speeds (rad/s times
+    5); ``twist_commands`` writes the commands as a Twist on ``commands`` (converted with
+    ``track``); ``non_finite`` JointState messages get a NaN velocity.
+    """
+    run = simulate(profile, vehicle_model(params), tick=0.02)
+    rng = np.random.default_rng(seed)
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    writer = Writer(path, version=9, storage_plugin=plugin)
+    writer.open()
+    try:
+        joint = writer.add_connection(
+            "/joint_states", "sensor_msgs/msg/JointState", typestore=TYPESTORE
+        )
+        odom = writer.add_connection("/odom", "nav_msgs/msg/Odometry", typestore=TYPESTORE)
+        sides = _command_connections(writer, commands, twist_commands)
+        broken = set(rng.choice(len(run.time), size=non_finite, replace=False).tolist())
+        last_command: tuple[float, float] | None = None
+        for index, time in enumerate(run.time):
+            stamp = round(time * NS)
+            command = (float(run.command_left[index]), float(run.command_right[index]))
+            if sides and command != last_command:
+                _write_command(writer, sides, stamp, command, params, track)
+                last_command = command
+            left = run.omega_left[index] + 5 * noise * rng.standard_normal()
+            right = run.omega_right[index] + 5 * noise * rng.standard_normal()
+            if index in broken:
+                left = float("nan")
+            twist = (
+                run.vx[index] + noise * rng.standard_normal(),
+                run.vy[index] + noise * rng.standard_normal(),
+                run.yaw_rate[index] + 2 * noise * rng.standard_normal(),
+            )
+            writer.write(joint, stamp, _serialize(_joint_state(stamp, left, right)))
+            writer.write(odom, stamp, _serialize(_odometry(stamp, twist)))
+    finally:
+        writer.close()
+    return path
+
+
+def _serialize(message: Any) -> bytes:
+    return bytes(TYPESTORE.serialize_cdr(message, message.__msgtype__))
+
+
+def _command_connections(writer: Writer, prefix: str | None, twist: bool) -> list[Any]:
+    if prefix is None:
+        return []
+    if twist:
+        return [writer.add_connection(f"/{prefix}", "geometry_msgs/msg/Twist", typestore=TYPESTORE)]
+    return [
+        writer.add_connection(f"/{prefix}/{side}", "std_msgs/msg/Float64", typestore=TYPESTORE)
+        for side in ("left", "right")
+    ]
+
+
+def _write_command(
+    writer: Writer,
+    sides: list[Any],
+    stamp: int,
+    command: tuple[float, float],
+    params: ModelParameters,
+    track: float | None,
+) -> None:
+    types = TYPESTORE.types
+    if len(sides) == 1:
+        radius, width = params.wheel_radius, track if track is not None else params.track_width
+        linear = 0.5 * radius * (command[0] + command[1])
+        angular = radius * (command[1] - command[0]) / width
+        vector = types["geometry_msgs/msg/Vector3"]
+        message = types["geometry_msgs/msg/Twist"](
+            linear=vector(x=linear, y=0.0, z=0.0), angular=vector(x=0.0, y=0.0, z=angular)
+        )
+        writer.write(sides[0], stamp, _serialize(message))
+        return
+    for connection, value in zip(sides, command, strict=True):
+        writer.write(connection, stamp, _serialize(types["std_msgs/msg/Float64"](data=value)))
