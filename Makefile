@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= $(shell echo $$(( $$$$ % 90 + 10 )))
 
-.PHONY: venv test lint typecheck pytest soak demo run reproduce bench docs clean
+.PHONY: venv test lint typecheck pytest soak demo run reproduce bench docs calibration-example clean
 
 venv: $(STAMP)
 
@@ -43,6 +43,9 @@ reproduce: $(STAMP)
 
 bench: $(STAMP)
 	$(VPY) bench/run_all.py
+
+calibration-example: $(STAMP)
+	VENV_BIN=$(VENV)/bin bash tools/calibration_example.sh
 
 docs: $(STAMP)
 	$(VPY) -m skidsteer_sim.cli.parameter_docs yaml > config/skidsteer_sim.yaml

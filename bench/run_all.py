@@ -1,7 +1,8 @@
 """``make bench``: one table, every figure beside its baseline measured in the same run.
 
 The machine is noisy (2 cores): read the ratios.  Sections: dynamics core (bench_dynamics),
-fast mode (bench_fast_mode), the node in real time (bench_node).
+fast mode (bench_fast_mode), the node in real time (bench_node), the calibration
+(bench_calibration).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import bench_calibration
 import bench_dynamics
 import bench_fast_mode
 import bench_node
@@ -18,6 +20,7 @@ import bench_node
 
 def main() -> None:
     rows = [*bench_dynamics.summary_rows(), *bench_fast_mode.summary_rows()]
+    rows += bench_calibration.summary_rows()
     rows += [
         (r.name, r.value, r.unit, r.baseline_name, r.baseline, r.target) for r in bench_node.rows()
     ]

@@ -28,9 +28,11 @@ BoolArray = npt.NDArray[np.bool_]
 
 _RESIDUAL_TOLERANCE = 1e-9
 SETTLE_FROM_REST = 5.0  # s simulated from rest before the root search (tyre time constants < 0.1 s)
+SETTLE_AT_MOST = 60.0  # s: solve_steady_states goes on this long where Newton failed at 5 s
 _SETTLE_CHUNK = 0.1  # s: solve_steady_states checks which points have settled this often
 _SETTLED_RATE = 1e-3  # m/s^2 at the contacts: settled enough for Newton to finish the job
 _NEWTON_ITERATIONS = 40
+_SLOW_LIMIT = 4  # Newton iterations that do not halve the residual before giving up
 _SETTLE_TOLERANCE = 10.0  # x substep_tolerance: the path from rest only has to stay in its basin
 
 
@@ -300,7 +302,10 @@ def solve_steady_states(
     returned is the one reached from rest where several exist: every point is integrated
     from rest (the integrator's ROS2 method, vectorised) until it settles or for
     :data:`SETTLE_FROM_REST` s, then Newton's method with the exact Jacobian and a
-    backtracking line search finishes; points that fail restart from the kinematic guess.
+    backtracking line search finishes.  A point where Newton fails there is still on its way
+    (a slow passage by a vanished equilibrium can take seconds): it is integrated on, up to
+    :data:`SETTLE_AT_MOST` s, and solved again; what still fails restarts from the kinematic
+    guess.
     ``start``: (N, 3) velocities to start Newton from instead (a continuation in the
     parameters; it keeps the branch of ``start``).
     """
@@ -309,8 +314,15 @@ def solve_steady_states(
     omegas = np.column_stack(np.broadcast_arrays(np.asarray(omega_left, dtype=float),
                                                  np.asarray(omega_right, dtype=float)))  # fmt: skip
     field = VelocityField(vehicle)
-    velocity = _settle_from_rest(field, omegas) if start is None else np.array(start, dtype=float)
+    if start is None:
+        velocity = _settle(field, omegas, np.zeros((len(omegas), 3)), SETTLE_FROM_REST)
+    else:
+        velocity = np.array(start, dtype=float)
     velocity, converged = _newton(field, velocity, omegas)
+    if start is None and not converged.all():  # still on its way (a slow passage): go on
+        late = np.flatnonzero(~converged)
+        settled = _settle(field, omegas[late], velocity[late], SETTLE_AT_MOST - SETTLE_FROM_REST)
+        velocity[late], converged[late] = _newton(field, settled, omegas[late])
     if not converged.all():
         retry = np.flatnonzero(~converged)
         guess = np.zeros((len(retry), 3))
@@ -322,28 +334,24 @@ def solve_steady_states(
                         velocity[:, 2], converged, params)  # fmt: skip
 
 
-def _settle_from_rest(field: VelocityField, omegas: FloatArray) -> FloatArray:
-    """Velocities after integrating from rest until each point settles (or SETTLE_FROM_REST)."""
+def _settle(
+    field: VelocityField, omegas: FloatArray, start: FloatArray, duration: float
+) -> FloatArray:
+    """Velocities after integrating from ``start`` until each point settles (or ``duration``)."""
     count = len(omegas)
-    velocity = np.zeros((count, 3))
+    velocity = start.copy()
     proposal = np.full(count, _SETTLE_CHUNK)
     moving = np.arange(count)
-    elapsed = 0.0
-    while len(moving) and elapsed < SETTLE_FROM_REST - 1e-12:
-        step = advance(
-            field,
-            velocity[moving],
-            omegas[moving],
-            _SETTLE_CHUNK,
-            proposal[moving],
-            tolerance=_SETTLE_TOLERANCE * field.model.parameters.substep_tolerance,
-        )
+    tolerance = _SETTLE_TOLERANCE * field.model.parameters.substep_tolerance
+    for _chunk in range(round(duration / _SETTLE_CHUNK)):
+        if not len(moving):
+            break
+        step = advance(field, velocity[moving], omegas[moving], _SETTLE_CHUNK, proposal[moving],
+                       tolerance=tolerance)  # fmt: skip
         velocity[moving], proposal[moving] = step.velocity, step.proposal
-        elapsed += _SETTLE_CHUNK
         rates, _ = field.evaluate(velocity[moving], omegas[moving])
-        contact_rate = np.maximum(
-            np.abs(rates[:, :2]).max(axis=1), field.lever * np.abs(rates[:, 2])
-        )
+        sliding = np.abs(rates[:, :2]).max(axis=1)
+        contact_rate = np.maximum(sliding, field.lever * np.abs(rates[:, 2]))
         moving = moving[~(contact_rate < _SETTLED_RATE)]
     return velocity
 
@@ -354,20 +362,25 @@ def _newton(
     """Newton's method on the free accelerations, each point with its own line search."""
     params = field.model.parameters
     scale = max(1.0, params.gravity * params.friction_stiffness)
-    accept_below, stop_below = _RESIDUAL_TOLERANCE * scale, 1e-14 * scale
+    # Stop near 1e-13 of the velocity (well below the 1e-9 asked); accept as the scalar solver.
+    accept_below, stop_below = _RESIDUAL_TOLERANCE * scale, 1e-12 * scale
     velocity = start.copy()
     residual, _ = field.free_residual(velocity, omegas, jacobian=False)
     norm = np.abs(residual).max(axis=1)
     norm[~np.isfinite(norm)] = np.inf
     working = np.flatnonzero(norm > stop_below)
+    slow = np.zeros(len(velocity), dtype=int)  # iterations that did not halve the residual
     for _ in range(_NEWTON_ITERATIONS):
         if not len(working):
             break
         residual, matrix = field.free_residual(velocity[working], omegas[working], jacobian=True)
         assert matrix is not None  # asked for
         step = _solve(matrix, residual)
+        before = norm[working].copy()
         improved = _line_search(field, velocity, omegas, norm, working, step)
-        working = working[improved & (norm[working] > stop_below)]
+        slow[working] += norm[working] > 0.5 * before
+        # Far from a root (a slow passage, no root near): the caller continues or restarts.
+        working = working[improved & (norm[working] > stop_below) & (slow[working] < _SLOW_LIMIT)]
     converged = norm < accept_below
     return velocity, converged
 
@@ -397,7 +410,7 @@ def _line_search(
     factor = np.ones(len(working))
     pending = np.arange(len(working))
     moved = np.zeros(len(working), dtype=bool)
-    for _ in range(30):
+    for _ in range(12):  # beyond a 1/4096 step this point is not converging: give up on it
         points = working[pending]
         trial = velocity[points].copy()
         trial[:, free] -= factor[pending, None] * step[pending]
