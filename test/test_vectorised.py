@@ -11,6 +11,7 @@ import pytest
 
 from skidsteer_sim.cli.params_file import model_from_params_file
 from skidsteer_sim.model import (
+    CommandProfile,
     FrictionCircleTyreLaw,
     Integrator,
     ModelParameters,
@@ -21,6 +22,7 @@ from skidsteer_sim.model import (
     TyreForceLaw,
     fit_track_multiplier,
     rpm,
+    simulate,
     solve_steady_state,
     solve_steady_states,
     vehicle_model,
@@ -261,3 +263,15 @@ def test_one_multiplier_fits_turns_by_least_squares() -> None:
     by_hand = float(np.sum(kinematic**2) / np.sum(kinematic * noisy))
     assert fit_track_multiplier(left, right, noisy, params) == pytest.approx(by_hand)
     assert math.isnan(fit_track_multiplier([1.0], [1.0], [0.0], params))
+
+
+def test_a_slow_passage_is_followed_to_the_equilibrium_the_robot_reaches() -> None:
+    # The spin lingers near r = 1.8 rad/s (a vanished equilibrium) for seconds, then settles
+    # at 2.12: Newton at 5 s has no root nearby; the solver integrates on.
+    model = vehicle_model(ModelParameters(friction_stiffness=4.0, peak_slip=0.2,
+                                          sliding_ratio=0.6))  # fmt: skip
+    run = simulate(CommandProfile.constant(20.0, -5.931, 7.361), model)
+    assert abs(run.yaw_rate[500] - run.yaw_rate[-1]) > 0.1  # still on its way at 5 s
+    solved = solve_steady_states([-5.931], [7.361], model)
+    assert solved.converged[0]
+    assert solved.yaw_rate[0] == pytest.approx(run.yaw_rate[-1], abs=1e-6)
