@@ -114,13 +114,7 @@ def read_run(
 ) -> Run:
     """Read a skidsteer_sim bag into per-tick series; BagReadError if missing/empty/foreign."""
     bag = Path(path)
-    if not bag.exists():
-        raise BagReadError(f"BAG '{bag}' does not exist")
-    try:
-        reader = AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY))
-        reader.open()
-    except (AnyReaderError, OSError, ValueError, KeyError) as error:
-        raise BagReadError(f"BAG '{bag}' is not a readable rosbag2: {error}") from error
+    reader = open_bag(bag)
     try:
         topics = {connection.topic: connection.msgtype for connection in reader.connections}
         if not topics:  # topics are declared with their first message
@@ -134,6 +128,18 @@ def read_run(
     if not collector.odom:
         raise _empty_run(bag)
     return Run(_join(collector), parameters, prefix, message_count)
+
+
+def open_bag(bag: Path) -> AnyReader:
+    """An opened reader of the rosbag2 at ``bag`` (Jazzy types), or BagReadError saying why."""
+    if not bag.exists():
+        raise BagReadError(f"BAG '{bag}' does not exist")
+    try:
+        reader = AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY))
+        reader.open()
+    except (AnyReaderError, OSError, ValueError, KeyError) as error:
+        raise BagReadError(f"BAG '{bag}' is not a readable rosbag2: {error}") from error
+    return reader
 
 
 def _empty_run(bag: Path) -> BagReadError:

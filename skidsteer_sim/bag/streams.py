@@ -15,10 +15,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rosbags.highlevel import AnyReader, AnyReaderError
-from rosbags.typesys import Stores, get_typestore
+from rosbags.highlevel import AnyReader
 
-from skidsteer_sim.bag.reader import BagReadError
+from skidsteer_sim.bag.reader import BagReadError, open_bag
 from skidsteer_sim.calibration.recording import Streams
 from skidsteer_sim.model import wheel_speeds_for_twist
 
@@ -52,13 +51,7 @@ def absolute(topic: str) -> str:
 
 def read_streams(path: Path, topics: Topics) -> Streams:
     """The streams of ``topics`` in the bag at ``path`` (BagReadError naming what is wrong)."""
-    if not path.exists():
-        raise BagReadError(f"BAG '{path}' does not exist")
-    try:
-        reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY))
-        reader.open()
-    except (AnyReaderError, OSError, ValueError, KeyError) as error:
-        raise BagReadError(f"BAG '{path}' is not a readable rosbag2: {error}") from error
+    reader = open_bag(path)
     try:
         return _read(reader, path, topics)
     finally:

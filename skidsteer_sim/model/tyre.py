@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -219,13 +220,9 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
             return -coefficient, 0.0, 0.0, -coefficient * ratio
         tangent = load * self.curve.slope(kappa) / denominator
         unit_x, unit_y = sliding_x / speed, lateral / speed
-        excess = tangent - coefficient  # along the normalised sliding direction
-        return (
-            -coefficient - excess * unit_x * unit_x,
-            -excess * unit_x * (ratio * unit_y),
-            -excess * unit_x * unit_y,
-            -coefficient * ratio - excess * unit_y * (ratio * unit_y),
-        )
+        gradient: Gradient = _circle_gradient(coefficient, tangent - coefficient, unit_x, unit_y,
+                                              ratio)  # fmt: skip
+        return gradient
 
     def force_of(
         self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
@@ -257,12 +254,8 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         safe = np.where(speed > 0.0, speed, 1.0)
         unit_x, unit_y = sliding_x / safe, lateral / safe
         excess = np.where(kappa > self.curve.peak_slip, tangent - coefficient, 0.0)
-        return (
-            -coefficient - excess * unit_x * unit_x,
-            -excess * unit_x * (ratio * unit_y),
-            -excess * unit_x * unit_y,
-            -coefficient * ratio - excess * unit_y * (ratio * unit_y),
-        )
+        gradient: GradientArrays = _circle_gradient(coefficient, excess, unit_x, unit_y, ratio)
+        return gradient
 
     def secant_of(
         self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
@@ -273,3 +266,16 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         kappa = np.hypot(sliding_x, ratio * sliding_y) / denominator
         coefficient = load * self.curve.secant_of(kappa) / denominator
         return coefficient, ratio * coefficient
+
+
+def _circle_gradient(coefficient: Any, excess: Any, unit_x: Any, unit_y: Any, ratio: float) -> Any:
+    """-C A - (T - C) u (A u)^T as (g11, g12, g21, g22): floats or arrays alike.
+
+    ``excess`` is T - C along the normalised sliding direction u (0 below the peak).
+    """
+    return (
+        -coefficient - excess * unit_x * unit_x,
+        -excess * unit_x * (ratio * unit_y),
+        -excess * unit_x * unit_y,
+        -coefficient * ratio - excess * unit_y * (ratio * unit_y),
+    )
