@@ -31,6 +31,7 @@ from skidsteer_sim.model.integrator import rosenbrock_substep
 from skidsteer_sim.model.vectorised import (
     VelocityField,
     advance,
+    inverse3_of,
     rosenbrock_substeps,
     simulate_segments,
 )
@@ -275,3 +276,9 @@ def test_a_slow_passage_is_followed_to_the_equilibrium_the_robot_reaches() -> No
     solved = solve_steady_states([-5.931], [7.361], model)
     assert solved.converged[0]
     assert solved.yaw_rate[0] == pytest.approx(run.yaw_rate[-1], abs=1e-6)
+
+
+def test_the_adjugate_inverse_is_the_inverse() -> None:
+    rng = np.random.default_rng(RNG_SEED + 3)
+    matrices = np.eye(3) + 0.3 * rng.normal(size=(50, 3, 3))
+    assert inverse3_of(matrices) == pytest.approx(np.linalg.inv(matrices), rel=1e-10, abs=1e-12)

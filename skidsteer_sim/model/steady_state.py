@@ -33,7 +33,7 @@ _SETTLE_CHUNK = 0.1  # s: solve_steady_states checks which points have settled t
 _SETTLED_RATE = 1e-3  # m/s^2 at the contacts: settled enough for Newton to finish the job
 _NEWTON_ITERATIONS = 40
 _SLOW_LIMIT = 4  # Newton iterations that do not halve the residual before giving up
-_SETTLE_TOLERANCE = 10.0  # x substep_tolerance: the path from rest only has to stay in its basin
+_SETTLE_TOLERANCE = 30.0  # x substep_tolerance: the path from rest only has to stay in its basin
 
 
 class SteadyStateError(RuntimeError):

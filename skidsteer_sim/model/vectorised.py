@@ -162,6 +162,21 @@ class VelocityField:
         return residual, matrix[:, free][:, :, free]
 
 
+def inverse3_of(matrix: FloatArray) -> FloatArray:
+    """Inverses of (N, 3, 3) matrices by their adjugates (faster than LAPACK at this size)."""
+    a, b, c = matrix[:, 0, 0], matrix[:, 0, 1], matrix[:, 0, 2]
+    d, e, f = matrix[:, 1, 0], matrix[:, 1, 1], matrix[:, 1, 2]
+    g, h, i = matrix[:, 2, 0], matrix[:, 2, 1], matrix[:, 2, 2]
+    co_a, co_b, co_c = e * i - f * h, f * g - d * i, d * h - e * g
+    scale = 1.0 / (a * co_a + b * co_b + c * co_c)
+    rows = (
+        (co_a, c * h - b * i, b * f - c * e),
+        (co_b, a * i - c * g, c * d - a * f),
+        (co_c, b * g - a * h, a * e - b * d),
+    )
+    return _matrices(rows, len(matrix)) * scale[:, None, None]
+
+
 def rosenbrock_substeps(
     field: VelocityField,
     velocity: FloatArray,
@@ -179,7 +194,7 @@ def rosenbrock_substeps(
                                    secant_jacobian=secant_jacobian)  # fmt: skip
     assert matrix is not None  # asked for
     scale = (GAMMA * duration)[:, None, None]
-    solver = np.linalg.inv(np.eye(3) - scale * matrix)
+    solver = inverse3_of(np.eye(3) - scale * matrix)
     h = duration[:, None]
     k1 = np.einsum("nij,nj->ni", solver, rates)
     f1, _ = field.evaluate(velocity + h * k1, omegas)
