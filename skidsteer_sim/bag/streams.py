@@ -9,6 +9,7 @@ commands at their log time.  A sample with a non-finite value is skipped and cou
 from __future__ import annotations
 
 import math
+from array import array
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -80,8 +81,9 @@ class _Collected:
     """Times and values per stream, as read."""
 
     def __init__(self) -> None:
-        self.wheels: list[tuple[float, ...]] = []  # stamp, log time, left, right
-        self.twist: list[tuple[float, ...]] = []  # stamp, log time, vx, vy, yaw rate
+        # Flat arrays of doubles (8 bytes a number): stamp, log time, then the values.
+        self.wheels = array("d")  # ..., left, right
+        self.twist = array("d")  # ..., vx, vy, yaw rate
         self.left: list[tuple[float, float]] = []
         self.right: list[tuple[float, float]] = []
         self.skipped = 0
@@ -151,7 +153,7 @@ def _wheel_sample(collected: _Collected, message: Any, indices: list[int], log_t
     if not (math.isfinite(left) and math.isfinite(right)):
         collected.skipped += 1
         return
-    collected.wheels.append((_stamp(message), log_time, left, right))
+    collected.wheels.extend((_stamp(message), log_time, left, right))
 
 
 def _reference_sample(collected: _Collected, message: Any, log_time: float) -> None:
@@ -160,7 +162,7 @@ def _reference_sample(collected: _Collected, message: Any, log_time: float) -> N
     if not all(math.isfinite(value) for value in values):
         collected.skipped += 1
         return
-    collected.twist.append((_stamp(message), log_time, *values))
+    collected.twist.extend((_stamp(message), log_time, *values))
 
 
 def _command_sample(
@@ -184,21 +186,23 @@ def _command_sample(
     (collected.left if kind == "left" else collected.right).append((log_time, value))
 
 
-def _series(rows: list[tuple[float, ...]], topic: str, path: Path) -> tuple[np.ndarray, np.ndarray]:
+def _series(
+    values: array[float], width: int, topic: str, path: Path
+) -> tuple[np.ndarray, np.ndarray]:
     """(times, values) sorted by time: the header stamps, or the log times if all are zero."""
+    rows = np.frombuffer(values, dtype=float).reshape(-1, width)
     if len(rows) < 2:
         raise BagReadError(f"BAG '{path}': {topic} has {len(rows)} usable messages, too few")
-    array = np.array(rows, dtype=float)
-    column = 0 if np.any(array[:, 0] != 0.0) else 1
-    order = np.argsort(array[:, column], kind="stable")
-    return array[order, column], array[order, 2:]
+    column = 0 if np.any(rows[:, 0] != 0.0) else 1
+    order = np.argsort(rows[:, column], kind="stable")
+    return rows[order, column], rows[order, 2:]
 
 
 def _streams(
     path: Path, collected: _Collected, with_commands: bool, names: tuple[str, str]
 ) -> Streams:
-    wheel_time, wheel_speeds = _series(collected.wheels, names[0], path)
-    reference_time, twist = _series(collected.twist, names[1], path)
+    wheel_time, wheel_speeds = _series(collected.wheels, 4, names[0], path)
+    reference_time, twist = _series(collected.twist, 5, names[1], path)
     command_time = commands = None
     if with_commands:
         command_time, commands = _merge_sides(collected.left, collected.right)
