@@ -133,9 +133,10 @@ def test_round_trip_recovers_the_ground_and_beats_the_multiplier_on_pivots(
                              storage="sqlite3")  # fmt: skip
     start = _params_file(tmp_path / "robot.yaml", tyre_force_law="friction_circle")
     output_file = tmp_path / "fitted.yaml"
+    figure = tmp_path / "fit.png"
     code = calibrate_main([str(first), str(second), "--params-file", str(start),
                            "--wheels", "/joint_states", "--reference", "odom",
-                           "--output", str(output_file), "--plot", str(tmp_path / "fit.png")])  # fmt: skip
+                           "--output", str(output_file), "--plot", str(figure)])  # fmt: skip
     output = capsys.readouterr().out
     assert code == 0, output
     for name in ("friction_stiffness", "peak_slip", "sliding_ratio"):
@@ -145,7 +146,7 @@ def test_round_trip_recovers_the_ground_and_beats_the_multiplier_on_pivots(
     start_model = _table_value(output, "(c) model, start parameters")
     assert fitted[2] < multiplier[2] and fitted[5] < multiplier[5], output  # yaw rate RMSE
     assert fitted[5] < start_model[5], output
-    assert (tmp_path / "fit.png").stat().st_size > 10_000
+    assert figure.stat().st_size > 10_000
     text = output_file.read_text()
     assert text.startswith("# Fitted by skidsteer_sim_calibrate") and "/**:" in text
     from skidsteer_sim.cli.params_file import model_from_params_file  # noqa: PLC0415
