@@ -215,6 +215,9 @@ def test_every_bad_input_is_one_line_and_exit_code_2(
     assert "--holdout 1.0 is invalid: allowed is 0 <= value < 1" in message
     message = _refusal([str(tmp_path / "none"), "--params-file", robot], capsys)
     assert "does not exist" in message
+    message = _refusal([bag, "--params-file", robot, "--output", str(tmp_path / "no" / "f.yaml")],
+                       capsys)  # fmt: skip
+    assert "--output" in message and "does not exist" in message
     steps = _profile([Segment(0.8, 5.0 * (-1) ** i, 5.0) for i in range(6)])
     short = write_robot_bag(tmp_path / "short", steps, TRUE)
     message = _refusal([str(short), "--params-file", robot], capsys)

@@ -43,7 +43,8 @@ PROGRAM = "skidsteer_sim_calibrate"
 
 def parser() -> argparse.ArgumentParser:
     """The command line of the issue, exactly."""
-    command = argparse.ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
+    summary = __doc__.splitlines()[0].replace("``", "")
+    command = argparse.ArgumentParser(prog=PROGRAM, description=summary)
     command.add_argument("bags", nargs="+", type=Path, metavar="BAG",
                          help="rosbag2 directories (MCAP or sqlite3)")  # fmt: skip
     command.add_argument("--params-file", type=Path, required=True, metavar="ROBOT.yaml",
@@ -83,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if arguments.plot:
             require_matplotlib("--plot")
+        for option, path in (("--output", arguments.output), ("--plot", arguments.plot)):
+            if path is not None and not path.resolve().parent.is_dir():
+                raise InputError(f"{option} {path}: the folder {path.parent} does not exist")
         start, node = tables_from_params_file(arguments.params_file)
         request = Request(start, _names(arguments.fit), arguments.holdout)
         topics = Topics(
@@ -98,12 +102,16 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     elapsed = time.perf_counter() - began
     print(report(outcome, recordings, elapsed))
-    if arguments.output:
-        write_params_file(arguments.output, arguments.params_file, outcome, arguments.bags)
-        print(f"wrote {arguments.output}")
-    if arguments.plot:
-        plot(outcome, arguments.plot)
-        print(f"wrote {arguments.plot}")
+    try:
+        if arguments.output:
+            write_params_file(arguments.output, arguments.params_file, outcome, arguments.bags)
+            print(f"wrote {arguments.output}")
+        if arguments.plot:
+            plot(outcome, arguments.plot)
+            print(f"wrote {arguments.plot}")
+    except OSError as error:
+        print(f"{PROGRAM}: cannot write: {error}", file=sys.stderr)
+        return 2
     return 0
 
 
