@@ -54,27 +54,31 @@ def operating_points(count: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]
 
 
 def solver_speed(repeat: int) -> tuple[float, float, float, int]:
-    """(vectorised s/point, scalar s/point, largest difference, points the scalar missed)."""
+    """(vectorised s/point, scalar s/point, largest difference, points the scalar missed).
+
+    The two are timed in turns (400 points at once, then a share of the point-by-point
+    points), so that a burst of load on the machine falls on both.
+    """
     model = vehicle_model(TRUE)
     left, right = operating_points(POINTS)
-    vectorised = []
-    for _ in range(repeat):
+    vectorised, scalar, difference, missed = [], [], 0.0, 0
+    shares = np.array_split(np.arange(SCALAR_POINTS), repeat)
+    for share in shares:
         began = time.perf_counter()
         solved = solve_steady_states(left, right, model)
         vectorised.append((time.perf_counter() - began) / POINTS)
-    scalar, difference, missed = [], 0.0, 0
-    for index in range(SCALAR_POINTS):
-        began = time.perf_counter()
-        try:
-            steady = solve_steady_state(float(left[index]), float(right[index]), model)
-        except SteadyStateError:
-            missed += 1
-            continue
-        finally:
-            scalar.append(time.perf_counter() - began)
-        gaps = (steady.vx - solved.vx[index], steady.vy - solved.vy[index],
-                steady.yaw_rate - solved.yaw_rate[index])  # fmt: skip
-        difference = max(difference, *(abs(gap) for gap in gaps))
+        for index in share:
+            began = time.perf_counter()
+            try:
+                steady = solve_steady_state(float(left[index]), float(right[index]), model)
+            except SteadyStateError:
+                missed += 1
+                continue
+            finally:
+                scalar.append(time.perf_counter() - began)
+            gaps = (steady.vx - solved.vx[index], steady.vy - solved.vy[index],
+                    steady.yaw_rate - solved.yaw_rate[index])  # fmt: skip
+            difference = max(difference, *(abs(gap) for gap in gaps))
     return statistics.median(vectorised), statistics.median(scalar), difference, missed
 
 
