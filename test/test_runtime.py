@@ -16,6 +16,7 @@ from skidsteer_sim.runtime import (
     CommandOutcome,
     DiagnosticsReporter,
     EventCounts,
+    FastPolls,
     Health,
     Level,
     NodeParameters,
@@ -329,3 +330,14 @@ def test_a_two_sided_command_is_refused_or_scaled_as_a_whole() -> None:
     left, right = hold.wheel_speeds(now=0.2, timeout=0.0)
     assert right == 50.0 and left == pytest.approx(50.0 / 4.65)
     assert (hold.refused, hold.clamped) == (1, 1)
+
+
+def test_fast_mode_polls_every_tick_for_commands_and_by_wall_time_in_a_scenario() -> None:
+    listening = FastPolls(every_tick=True)
+    assert all(listening.due(0.0) for _ in range(5))
+    scenario = FastPolls(every_tick=False, wall_period=0.05)
+    assert scenario.due(10.0)  # the first tick polls
+    assert not scenario.due(10.01) and not scenario.due(10.049)
+    assert scenario.due(10.05)
+    assert not scenario.due(10.06)
+    assert scenario.due(11.0)  # however long a tick took

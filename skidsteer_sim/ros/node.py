@@ -54,6 +54,7 @@ from skidsteer_sim.runtime import (
     CommandOutcome,
     DiagnosticsReporter,
     EventCounts,
+    FastPolls,
     NodeParameters,
     Simulator,
     TickSchedule,
@@ -77,7 +78,6 @@ if TYPE_CHECKING:
 NODE_NAME = "skidsteer_sim"
 SPIN_TIMEOUT = 0.1  # s: how long a stop request may wait for the executor
 CLOCK_WAIT_NOTICE = 1.0  # s of wall time without /clock before the node says it waits
-SCENARIO_POLL_PERIOD = 0.2  # s of simulated time between executor polls of a fast scenario
 
 
 class SkidSteerSimNode(Node):
@@ -155,17 +155,9 @@ class SkidSteerSimNode(Node):
         """The simulator this node runs (for inspection in tests and tools)."""
         return self._simulator
 
-    @property
-    def fast_poll_ticks(self) -> int:
-        """Fast mode: ticks between executor polls.
-
-        Every tick while the node listens to command topics (a command must take effect on
-        the next tick); a scenario has no inputs but parameter and reset requests, which can
-        wait :data:`SCENARIO_POLL_PERIOD` of simulated time, and a poll costs as much as a tick.
-        """
-        if self._scenario is None:
-            return 1
-        return max(1, round(SCENARIO_POLL_PERIOD * self._node_params.update_rate))
+    def fast_polls(self) -> FastPolls:
+        """Fast mode's executor polls: every tick, or every 10 ms of wall time in a scenario."""
+        return FastPolls(every_tick=self._scenario is None)
 
     @property
     def published(self) -> dict[str, int]:
@@ -509,13 +501,11 @@ def _spin(node: SkidSteerSimNode, executor: Executor, stop: threading.Event) -> 
             executor.spin_once(timeout_sec=SPIN_TIMEOUT)  # the timer runs the ticks
             node.say_if_waiting_for_clock()
         return
-    every = node.fast_poll_ticks
-    ticks = 0
+    polls = node.fast_polls()
     while not stop.is_set() and not node.finished and rclpy.ok():
-        if ticks % every == 0:
+        if polls.due(time.monotonic()):
             executor.spin_once(timeout_sec=0.0)  # commands and requests arrive between ticks
         node.fast_tick()
-        ticks += 1
 
 
 def _refuse(error: object) -> int:

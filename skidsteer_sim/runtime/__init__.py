@@ -18,6 +18,7 @@ from skidsteer_sim.runtime.parameters import NodeParameters
 from skidsteer_sim.runtime.scenario import Scenario, ScenarioError, load_scenario
 from skidsteer_sim.runtime.schedule import (
     NS_PER_S,
+    FastPolls,
     TickSchedule,
     catch_up_limit,
     first_tick_time,
@@ -33,6 +34,7 @@ __all__ = [
     "CommandOutcome",
     "DiagnosticsReporter",
     "EventCounts",
+    "FastPolls",
     "Health",
     "Level",
     "NodeParameters",

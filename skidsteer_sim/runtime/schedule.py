@@ -12,9 +12,11 @@ the caller the jump so that the watchdog and the diagnostics follow the new time
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 NS_PER_S = 1_000_000_000
+SCENARIO_POLL_PERIOD = 0.01  # s of wall time between executor polls of a fast-mode scenario
 MAX_CATCH_UP = 1.0  # s of simulated time one timer callback may run to catch up
 
 
@@ -110,3 +112,27 @@ class TickSchedule:
             self.anchor_ns += self.tick_index * self.period_ns
         self.tick_index = 0
         self.period_ns, self.catch_up_limit = period, catch_up
+
+
+@dataclass
+class FastPolls:
+    """When fast mode polls the executor between its ticks.
+
+    Every tick while the node listens to command topics (a command must take effect on the
+    next tick).  A scenario has no inputs but parameter and reset requests, which can wait
+    ``wall_period`` seconds of *wall* time: a poll costs about as much as a tick, and polling
+    by simulated time would poll hundreds of times a wall second at fast mode's speed.
+    """
+
+    every_tick: bool
+    wall_period: float = SCENARIO_POLL_PERIOD
+    _last: float = field(default=-math.inf, repr=False)
+
+    def due(self, now: float) -> bool:
+        """Whether to poll before the next tick, at wall time ``now`` (s, monotonic)."""
+        if self.every_tick:
+            return True
+        if now - self._last >= self.wall_period:
+            self._last = now
+            return True
+        return False
