@@ -168,6 +168,8 @@ def steady_prediction(
     params: ModelParameters, data: SteadyData, start: FloatArray | None = None
 ) -> FloatArray:
     """(W, 3) steady twists at the windows' wheel speeds (NaN where none is found)."""
+    if not len(data):
+        return np.zeros((0, 3))
     model = vehicle_model(dataclasses.replace(params, powertrain="ideal"))
     solved = solve_steady_states(data.wheels[:, 0], data.wheels[:, 1], model, start=start)
     return np.column_stack([solved.vx, solved.vy, solved.yaw_rate])

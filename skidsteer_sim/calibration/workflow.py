@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -23,7 +23,6 @@ from skidsteer_sim.calibration.fitting import (
     SegmentBatch,
     SteadyData,
     fit,
-    lever,
     sensitivities,
     simulate_batch_segments,
     steady_prediction,
@@ -75,6 +74,18 @@ class Scores:
     rmse: dict[str, tuple[float, float, float]]
 
 
+@dataclass(frozen=True)
+class FigureData:
+    """What the figure draws: the windows, and the held-out samples end to end (N, 3)."""
+
+    training: SteadyData
+    held_out: SteadyData
+    held_out_fitted: FloatArray
+    samples_measured: FloatArray
+    samples_fitted: FloatArray
+    samples_multiplier: FloatArray
+
+
 @dataclass
 class Calibration:
     """The outcome: fitted parameters, what was kept and why, the scores, the figure's data."""
@@ -94,7 +105,7 @@ class Calibration:
     steady_scores: Scores
     sample_scores: Scores
     wheel_rmse: tuple[float, float] | None  # start, fitted: rim speed, m/s
-    figure: dict[str, FloatArray] = field(default_factory=dict)
+    figure: FigureData
 
 
 def _steady_data(windows: list[SteadyWindow]) -> SteadyData:
@@ -147,8 +158,21 @@ def _rmse(predicted: FloatArray, measured: FloatArray) -> tuple[float, float, fl
     return float(value[0]), float(value[1]), float(value[2])
 
 
-def calibrate(recordings: list[Recording], request: Request) -> Calibration:
-    """Fit the request's parameters to the recordings and score the fit on the held-out part."""
+@dataclass(frozen=True)
+class Split:
+    """The segments and steady windows of the fit and of the scores."""
+
+    train: SegmentBatch
+    test: SegmentBatch
+    steady_train: SteadyData
+    steady_test: SteadyData
+    segments: int
+    held_out_segments: int
+    rejected: Counter[str]
+
+
+def split(recordings: list[Recording], holdout: float) -> Split:
+    """Segments, steady windows, and which of them are held out (whole segments)."""
     segments = segments_of(recordings)
     if not segments:
         raise CalibrationError("the recordings hold no segment of valid samples to fit")
@@ -157,57 +181,74 @@ def calibrate(recordings: list[Recording], request: Request) -> Calibration:
         reasons = ", ".join(f"{count} {why}" for why, count in rejected.items()) or "none"
         raise CalibrationError(f"no steady window found in {len(segments)} segments ({reasons}); "
                                "record constant commands held for 3 s or more")  # fmt: skip
-    held = held_out(recordings, segments, request.holdout)
-    train_windows = [w for w in windows if not held[w.segment]]
+    held = held_out(recordings, segments, holdout)
+    train_windows = [window for window in windows if not held[window.segment]]
+    if not train_windows:
+        raise CalibrationError(f"--holdout {holdout:g} leaves no steady window to fit; lower it")
     # Without a held-out part (--holdout 0) the scores are on the training data.
     test_windows = [w for w in windows if held[w.segment]] if held.any() else train_windows
-    if not train_windows:
-        raise CalibrationError(
-            f"--holdout {request.holdout:g} leaves no steady window to fit; lower it"
-        )
-    train = segment_batch(recordings, [s for s, h in zip(segments, held, strict=True) if not h])
-    test_segments = (
-        [s for s, h in zip(segments, held, strict=True) if h] if held.any() else segments
-    )
-    test = segment_batch(recordings, test_segments)
-    steady_train, steady_test = _steady_data(train_windows), _steady_data(test_windows)
+    train_segments = [s for s, h in zip(segments, held, strict=True) if not h]
+    test_segments = [s for s, h in zip(segments, held, strict=True) if h] or train_segments
+    return Split(
+        segment_batch(recordings, train_segments), segment_batch(recordings, test_segments),
+        _steady_data(train_windows), _steady_data(test_windows), len(segments),
+        int(held.sum()), rejected,
+    )  # fmt: skip
+
+
+def calibrate(recordings: list[Recording], request: Request) -> Calibration:
+    """Fit the request's parameters to the recordings and score the fit on the held-out part."""
+    data = split(recordings, request.holdout)
     commands = all(recording.commands is not None for recording in recordings)
     kept: dict[str, str] = {}
     ground_names, drive_names = _chosen(request, commands, kept)
     start = request.start
-    fitted, ground = start, None
-    if ground_names:
-        problem = GroundProblem(start, ground_names, steady_train, train)
-        ground_names = _excited(problem, ground_names, request, kept)
-        if ground_names:
-            problem = GroundProblem(start, ground_names, steady_train, train)
-            values = np.array([getattr(start, name) for name in ground_names])
-            ground = fit(problem, values)
-            _check_identified(ground, request, kept)
-            fitted = problem.parameters(ground.values)
-    powertrain, wheel_rmse = None, None
-    if drive_names:
-        drive_start = dataclasses.replace(fitted, powertrain="motor")
-        drive = PowertrainProblem(drive_start, drive_names, train)
-        drive_names = _excited(drive, drive_names, request, kept)
-        if drive_names:
-            drive = PowertrainProblem(drive_start, drive_names, train)
-            powertrain = fit(drive, np.array([getattr(fitted, name) for name in drive_names]))
-            _check_identified(powertrain, request, kept)
-            fitted = drive.parameters(powertrain.values)
-            wheel_rmse = _wheel_rmse(test, drive_start, fitted, start)
-    multiplier = fit_track_multiplier(steady_train.wheels[:, 0], steady_train.wheels[:, 1],
-                                      steady_train.twist[:, 2], start)  # fmt: skip
-    steady_scores, sample_scores, figure = _scores(start, fitted, multiplier, steady_test, test)
-    figure["window_wheels"], figure["window_twist"] = steady_train.wheels, steady_train.twist
+    fitted, ground = _fit_ground(start, ground_names, data, request, kept)
+    fitted, powertrain = _fit_drive(fitted, drive_names, data, request, kept)
+    wheel_rmse = _wheel_rmse(data.test, fitted, start) if powertrain is not None else None
+    steady = data.steady_train
+    multiplier = fit_track_multiplier(steady.wheels[:, 0], steady.wheels[:, 1],
+                                      steady.twist[:, 2], start)  # fmt: skip
+    steady_scores, sample_scores, figure = _scores(start, fitted, multiplier, data)
     return Calibration(
         start=start, fitted=fitted, ground=ground, powertrain=powertrain, kept=kept,
-        multiplier=multiplier, windows=len(train_windows), held_out_windows=len(test_windows),
-        segments=len(segments), held_out_segments=int(held.sum()), rejected=rejected,
-        skipped=sum(recording.skipped for recording in recordings),
+        multiplier=multiplier, windows=len(steady), held_out_windows=len(data.steady_test),
+        segments=data.segments, held_out_segments=data.held_out_segments,
+        rejected=data.rejected, skipped=sum(recording.skipped for recording in recordings),
         steady_scores=steady_scores, sample_scores=sample_scores, wheel_rmse=wheel_rmse,
         figure=figure,
     )  # fmt: skip
+
+
+def _fit_ground(
+    start: ModelParameters, names: list[str], data: Split, request: Request, kept: dict[str, str]
+) -> tuple[ModelParameters, FitOutcome | None]:
+    """The ground's fit (what of ``names`` the data move), and the parameters after it."""
+    if names:
+        names = _excited(GroundProblem(start, names, data.steady_train, data.train), names,
+                         request, kept)  # fmt: skip
+    if not names:
+        return start, None
+    problem = GroundProblem(start, names, data.steady_train, data.train)
+    outcome = fit(problem, np.array([getattr(start, name) for name in names]))
+    _check_identified(outcome, request, kept)
+    return problem.parameters(outcome.values), outcome
+
+
+def _fit_drive(
+    fitted: ModelParameters, names: list[str], data: Split, request: Request, kept: dict[str, str]
+) -> tuple[ModelParameters, FitOutcome | None]:
+    """The drive's fit on the fitted ground (a motor powertrain from here on)."""
+    if not names:
+        return fitted, None
+    drive_start = dataclasses.replace(fitted, powertrain="motor")
+    names = _excited(PowertrainProblem(drive_start, names, data.train), names, request, kept)
+    if not names:
+        return fitted, None
+    problem = PowertrainProblem(drive_start, names, data.train)
+    outcome = fit(problem, np.array([getattr(fitted, name) for name in names]))
+    _check_identified(outcome, request, kept)
+    return problem.parameters(outcome.values), outcome
 
 
 def _chosen(request: Request, commands: bool, kept: dict[str, str]) -> tuple[list[str], list[str]]:
@@ -264,16 +305,16 @@ def _check_identified(outcome: FitOutcome, request: Request, kept: dict[str, str
 
 
 def _wheel_rmse(
-    test: SegmentBatch,
-    drive_start: ModelParameters,
-    fitted: ModelParameters,
-    start: ModelParameters,
+    test: SegmentBatch, fitted: ModelParameters, start: ModelParameters
 ) -> tuple[float, float] | None:
-    """Held-out rim-speed RMSE of the drive with the start and with the fitted values."""
+    """Held-out rim-speed RMSE of the drive with the start and with the fitted values.
+
+    Both under the fitted ground's load: the drive's own parameters are what differs.
+    """
     if not len(test) or test.commands is None:
         return None
     names = POWERTRAIN_PARAMETERS
-    drive = PowertrainProblem(drive_start, names, test)
+    drive = PowertrainProblem(fitted, names, test)
     mask = test.mask.copy()
     mask[:, 0] = False
     result = []
@@ -285,39 +326,32 @@ def _wheel_rmse(
 
 
 def _scores(
-    start: ModelParameters,
-    fitted: ModelParameters,
-    multiplier: float,
-    steady: SteadyData,
-    test: SegmentBatch,
-) -> tuple[Scores, Scores, dict[str, FloatArray]]:
+    start: ModelParameters, fitted: ModelParameters, multiplier: float, data: Split
+) -> tuple[Scores, Scores, FigureData]:
+    """The four predictors' RMSE on the held-out windows and samples, and the figure's data."""
+    steady, test = data.steady_test, data.test
     usable = multiplier if math.isfinite(multiplier) else 1.0
     steady_predictions = {
         PREDICTORS[0]: kinematic_twist(steady.wheels, start, 1.0),
         PREDICTORS[1]: kinematic_twist(steady.wheels, start, usable),
-        PREDICTORS[2]: steady_prediction(start, steady) if len(steady) else steady.twist,
-        PREDICTORS[3]: steady_prediction(fitted, steady) if len(steady) else steady.twist,
+        PREDICTORS[2]: steady_prediction(start, steady),
+        PREDICTORS[3]: steady_prediction(fitted, steady),
     }
     mask = test.mask.copy()
-    if mask.size:
-        mask[:, 0] = False
+    mask[:, 0] = False  # each segment's first sample is the simulation's start, not a prediction
     sample_predictions = {
         PREDICTORS[0]: kinematic_twist(test.wheels, start, 1.0),
         PREDICTORS[1]: kinematic_twist(test.wheels, start, usable),
-        PREDICTORS[2]: simulate_batch_segments(start, test) if len(test) else test.twist,
-        PREDICTORS[3]: simulate_batch_segments(fitted, test) if len(test) else test.twist,
+        PREDICTORS[2]: simulate_batch_segments(start, test),
+        PREDICTORS[3]: simulate_batch_segments(fitted, test),
     }
     steady_rmse = {name: _rmse(value, steady.twist) for name, value in steady_predictions.items()}
     sample_rmse = {name: _rmse(value[mask], test.twist[mask])
                    for name, value in sample_predictions.items()}  # fmt: skip
-    steady_scores = Scores(len(steady), steady_rmse)
-    sample_scores = Scores(int(mask.sum()), sample_rmse)
-    figure: dict[str, FloatArray] = {
-        "test_wheels": steady.wheels, "test_twist": steady.twist,
-        "test_fitted": steady_predictions[PREDICTORS[3]],
-        "test_multiplier": steady_predictions[PREDICTORS[1]],
-        "sample_measured": test.twist, "sample_fitted": sample_predictions[PREDICTORS[3]],
-        "sample_multiplier": sample_predictions[PREDICTORS[1]], "sample_mask": mask.astype(float),
-        "lever": np.array([lever(start)]),
-    }  # fmt: skip
-    return steady_scores, sample_scores, figure
+    figure = FigureData(
+        training=data.steady_train, held_out=steady,
+        held_out_fitted=steady_predictions[PREDICTORS[3]],
+        samples_measured=test.twist[mask], samples_fitted=sample_predictions[PREDICTORS[3]][mask],
+        samples_multiplier=sample_predictions[PREDICTORS[1]][mask],
+    )  # fmt: skip
+    return Scores(len(steady), steady_rmse), Scores(int(mask.sum()), sample_rmse), figure

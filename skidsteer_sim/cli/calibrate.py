@@ -208,35 +208,36 @@ def plot(outcome: Calibration, path: Path) -> None:
     """Measured vs predicted yaw rate and vx over the command space; residuals over time."""
     import matplotlib.pyplot as plt  # noqa: PLC0415  (after require_matplotlib)
 
-    params, figure_data = outcome.start, outcome.figure
+    params, data = outcome.start, outcome.figure
     radius, track = params.wheel_radius, params.track_width
+
+    def turn_of(wheels: np.ndarray) -> np.ndarray:
+        return np.asarray(radius * (wheels[:, 1] - wheels[:, 0]) / track)
+
+    def speed_of(wheels: np.ndarray) -> np.ndarray:
+        return np.asarray(0.5 * radius * (wheels[:, 0] + wheels[:, 1]))
+
     figure, (turns, speeds, residuals) = plt.subplots(1, 3, figsize=(15, 4.5))
-    for key, style, label in (("window", "o", "training windows, measured"),
-                              ("test", "s", "held-out windows, measured")):  # fmt: skip
-        wheels, twist = figure_data[f"{key}_wheels"], figure_data[f"{key}_twist"]
-        kinematic = radius * (wheels[:, 1] - wheels[:, 0]) / track
-        turns.plot(kinematic, twist[:, 2], style, mfc="none", label=label)
-        speeds.plot(0.5 * radius * (wheels[:, 0] + wheels[:, 1]), twist[:, 0], style, mfc="none",
-                    label=label)  # fmt: skip
-    wheels = figure_data["test_wheels"]
-    kinematic = radius * (wheels[:, 1] - wheels[:, 0]) / track
-    turns.plot(kinematic, figure_data["test_fitted"][:, 2], "x", color="C3", label="fitted model")
+    for windows, style, label in ((data.training, "o", "training windows, measured"),
+                                  (data.held_out, "s", "held-out windows, measured")):  # fmt: skip
+        turns.plot(turn_of(windows.wheels), windows.twist[:, 2], style, mfc="none", label=label)
+        speeds.plot(speed_of(windows.wheels), windows.twist[:, 0], style, mfc="none", label=label)
+    held = data.held_out.wheels
+    turns.plot(turn_of(held), data.held_out_fitted[:, 2], "x", color="C3", label="fitted model")
+    speeds.plot(speed_of(held), data.held_out_fitted[:, 0], "x", color="C3", label="fitted model")
     if math.isfinite(outcome.multiplier):
         low, high = turns.get_xlim()
         line = np.linspace(low, high, 2)
         turns.plot(line, line / outcome.multiplier, "--", color="grey",
                    label=f"diff-drive, multiplier {outcome.multiplier:.3f}")  # fmt: skip
-    speeds.plot(0.5 * radius * (wheels[:, 0] + wheels[:, 1]), figure_data["test_fitted"][:, 0],
-                "x", color="C3", label="fitted model")  # fmt: skip
     turns.set(xlabel="r (ω_r − ω_l) / W, rad/s", ylabel="yaw rate, rad/s",
               title="steady yaw rate over the command space")  # fmt: skip
     speeds.set(xlabel="r (ω_l + ω_r) / 2, m/s", ylabel="vx, m/s", title="steady forward speed")
-    mask = figure_data["sample_mask"] > 0.5
-    measured = figure_data["sample_measured"][..., 2][mask]
+    measured = data.samples_measured[:, 2]
     steps = np.arange(len(measured)) / SAMPLE_RATE
-    for key, label in (("sample_multiplier", "diff-drive, fitted multiplier"),
-                       ("sample_fitted", "fitted model")):  # fmt: skip
-        residuals.plot(steps, measured - figure_data[key][..., 2][mask], lw=0.7, label=label)
+    for predicted, label in ((data.samples_multiplier, "diff-drive, fitted multiplier"),
+                             (data.samples_fitted, "fitted model")):  # fmt: skip
+        residuals.plot(steps, measured - predicted[:, 2], lw=0.7, label=label)
     residuals.set(xlabel="held-out samples, s (segments end to end)",
                   ylabel="yaw rate residual, rad/s", title="held-out residuals")  # fmt: skip
     for axis in (turns, speeds, residuals):
