@@ -73,12 +73,16 @@ def write_robot_bag(
     track: float | None = None,
     non_finite: int = 0,
     storage: str = "mcap",
+    log_offset: float = 0.0,
+    zero_stamps: bool = False,
 ) -> Path:
     """A bag of ``profile`` run on ``params`` at 50 Hz: joint_states, odom and the commands.
 
     ``noise``: standard deviation on the reference twist and on the wheel speeds (rad/s times
     5); ``twist_commands`` writes the commands as a Twist on ``commands`` (converted with
-    ``track``); ``non_finite`` JointState messages get a NaN velocity.
+    ``track``); ``non_finite`` JointState messages get a NaN velocity.  ``log_offset`` s is
+    added to the log times only (the header stamps keep the run's clock); ``zero_stamps``
+    writes every header stamp as zero, as some drivers do.
     """
     run = simulate(profile, vehicle_model(params), tick=0.02)
     rng = np.random.default_rng(seed)
@@ -95,9 +99,11 @@ def write_robot_bag(
         last_command: tuple[float, float] | None = None
         for index, time in enumerate(run.time):
             stamp = round(time * NS)
+            logged = stamp + round(log_offset * NS)
+            header = 0 if zero_stamps else stamp
             command = (float(run.command_left[index]), float(run.command_right[index]))
             if sides and command != last_command:
-                _write_command(writer, sides, stamp, command, params, track)
+                _write_command(writer, sides, logged, command, params, track)
                 last_command = command
             left = run.omega_left[index] + 5 * noise * rng.standard_normal()
             right = run.omega_right[index] + 5 * noise * rng.standard_normal()
@@ -108,8 +114,8 @@ def write_robot_bag(
                 run.vy[index] + noise * rng.standard_normal(),
                 run.yaw_rate[index] + 2 * noise * rng.standard_normal(),
             )
-            writer.write(joint, stamp, _serialize(_joint_state(stamp, left, right)))
-            writer.write(odom, stamp, _serialize(_odometry(stamp, twist)))
+            writer.write(joint, logged, _serialize(_joint_state(header, left, right)))
+            writer.write(odom, logged, _serialize(_odometry(header, twist)))
     finally:
         writer.close()
     return path

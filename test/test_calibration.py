@@ -234,3 +234,18 @@ def test_a_requested_parameter_the_data_cannot_see_is_refused() -> None:
     default = calibrate(recordings, Request(TRUE, None, 0.0))  # not asked: kept and said
     assert "peak_slip" in default.kept
     assert math.isfinite(default.multiplier)
+
+
+def test_header_stamps_place_the_samples_and_all_zero_stamps_fall_back_to_log_time(
+    tmp_path: Path,
+) -> None:
+    profile = _profile([Segment(1.0, 2.0, 6.0)])
+    stamped = write_robot_bag(tmp_path / "stamped", profile, TRUE, commands=None,
+                              log_offset=0.3)  # fmt: skip
+    streams = read_streams(stamped, dataclasses.replace(TOPICS, commands=None))
+    assert streams.wheel_time[:3] == pytest.approx([0.0, 0.02, 0.04])  # the header stamps
+    bare = write_robot_bag(tmp_path / "bare", profile, TRUE, commands=None, log_offset=0.3,
+                           zero_stamps=True)  # fmt: skip
+    streams = read_streams(bare, dataclasses.replace(TOPICS, commands=None))
+    assert streams.wheel_time[:3] == pytest.approx([0.3, 0.32, 0.34])  # the log times
+    assert streams.reference_time[:3] == pytest.approx([0.3, 0.32, 0.34])
