@@ -29,13 +29,15 @@ def _header(stamp_ns: int, frame: str) -> Any:
     )
 
 
-def _joint_state(stamp_ns: int, left: float, right: float) -> Any:
+def _joint_state(stamp_ns: int, left: float, right: float, *, positions: bool = False) -> Any:
+    """Velocities (left, left, right, right), or with ``positions`` angles and no velocity."""
     message = TYPESTORE.types["sensor_msgs/msg/JointState"]
+    values = np.array([left, left, right, right])
     return message(
         header=_header(stamp_ns, ""),
         name=list(JOINTS),
-        position=np.zeros(4),
-        velocity=np.array([left, left, right, right]),
+        position=values if positions else np.zeros(4),
+        velocity=np.zeros(0) if positions else values,
         effort=np.zeros(0),
     )
 
@@ -75,6 +77,7 @@ def write_robot_bag(
     storage: str = "mcap",
     log_offset: float = 0.0,
     zero_stamps: bool = False,
+    angles_only: bool = False,
 ) -> Path:
     """A bag of ``profile`` run on ``params`` at 50 Hz: joint_states, odom and the commands.
 
@@ -82,7 +85,8 @@ def write_robot_bag(
     5); ``twist_commands`` writes the commands as a Twist on ``commands`` (converted with
     ``track``); ``non_finite`` JointState messages get a NaN velocity.  ``log_offset`` s is
     added to the log times only (the header stamps keep the run's clock); ``zero_stamps``
-    writes every header stamp as zero, as some drivers do.
+    writes every header stamp as zero, as some drivers do; ``angles_only`` JointStates with
+    positions and no velocities.
     """
     run = simulate(profile, vehicle_model(params), tick=0.02)
     rng = np.random.default_rng(seed)
@@ -97,6 +101,7 @@ def write_robot_bag(
         sides = _command_connections(writer, commands, twist_commands)
         broken = set(rng.choice(len(run.time), size=non_finite, replace=False).tolist())
         last_command: tuple[float, float] | None = None
+        left_angle = right_angle = 0.0
         for index, time in enumerate(run.time):
             stamp = round(time * NS)
             logged = stamp + round(log_offset * NS)
@@ -114,7 +119,13 @@ def write_robot_bag(
                 run.vy[index] + noise * rng.standard_normal(),
                 run.yaw_rate[index] + 2 * noise * rng.standard_normal(),
             )
-            writer.write(joint, logged, _serialize(_joint_state(header, left, right)))
+            if angles_only:
+                left_angle += 0.02 * left
+                right_angle += 0.02 * right
+                message = _joint_state(header, left_angle, right_angle, positions=True)
+            else:
+                message = _joint_state(header, left, right)
+            writer.write(joint, logged, _serialize(message))
             writer.write(odom, logged, _serialize(_odometry(header, twist)))
     finally:
         writer.close()

@@ -249,3 +249,13 @@ def test_header_stamps_place_the_samples_and_all_zero_stamps_fall_back_to_log_ti
     streams = read_streams(bare, dataclasses.replace(TOPICS, commands=None))
     assert streams.wheel_time[:3] == pytest.approx([0.3, 0.32, 0.34])  # the log times
     assert streams.reference_time[:3] == pytest.approx([0.3, 0.32, 0.34])
+
+
+def test_wheel_angles_without_velocities_give_the_wheel_speeds(tmp_path: Path) -> None:
+    profile = _profile([Segment(2.0, 2.0, 6.0), Segment(2.0, -3.0, 3.0)])
+    bag = write_robot_bag(tmp_path / "angles", profile, TRUE, commands=None, angles_only=True)
+    streams = read_streams(bag, dataclasses.replace(TOPICS, commands=None))
+    # The angle advances by the speed times 0.02 s each sample: its derivative is the speed
+    # (a step's two neighbours see half of it, central differences).
+    assert streams.wheel_speeds[10:90].ravel().tolist() == pytest.approx([2.0, 6.0] * 80)
+    assert streams.wheel_speeds[120:190].ravel().tolist() == pytest.approx([-3.0, 3.0] * 70)

@@ -3,7 +3,8 @@
 Any bag, not only the simulator's: the topics are named by the caller.  Messages are read one
 at a time and only their numbers kept, so memory grows with the samples, not the messages.
 Stamped messages are placed at their header stamp (the log time if the stamps are all zero);
-commands at their log time.  A sample with a non-finite value is skipped and counted.
+commands at their log time.  A sample with a non-finite value is skipped and counted.  A
+JointState that carries no velocities gives the wheel speeds by differentiating its angles.
 """
 
 from __future__ import annotations
@@ -83,6 +84,7 @@ class _Collected:
     def __init__(self) -> None:
         # Flat arrays of doubles (8 bytes a number): stamp, log time, then the values.
         self.wheels = array("d")  # ..., left, right
+        self.angles = array("d")  # ..., left, right: a driver that publishes no velocity
         self.twist = array("d")  # ..., vx, vy, yaw rate
         self.left: list[tuple[float, float]] = []
         self.right: list[tuple[float, float]] = []
@@ -144,16 +146,19 @@ def _stamp(message: Any) -> float:
 
 
 def _wheel_sample(collected: _Collected, message: Any, indices: list[int], log_time: float) -> None:
-    velocity = message.velocity
-    if len(velocity) <= max(indices):
+    """Each side's mean wheel speed; a JointState without velocities gives its angles."""
+    values, into = message.velocity, collected.wheels
+    if not len(values) and len(message.position) > max(indices):
+        values, into = message.position, collected.angles
+    if len(values) <= max(indices):
         collected.skipped += 1
         return
-    left = 0.5 * (float(velocity[indices[0]]) + float(velocity[indices[1]]))
-    right = 0.5 * (float(velocity[indices[2]]) + float(velocity[indices[3]]))
+    left = 0.5 * (float(values[indices[0]]) + float(values[indices[1]]))
+    right = 0.5 * (float(values[indices[2]]) + float(values[indices[3]]))
     if not (math.isfinite(left) and math.isfinite(right)):
         collected.skipped += 1
         return
-    collected.wheels.extend((_stamp(message), log_time, left, right))
+    into.extend((_stamp(message), log_time, left, right))
 
 
 def _reference_sample(collected: _Collected, message: Any, log_time: float) -> None:
@@ -201,13 +206,22 @@ def _series(
 def _streams(
     path: Path, collected: _Collected, with_commands: bool, names: tuple[str, str]
 ) -> Streams:
-    wheel_time, wheel_speeds = _series(collected.wheels, 4, names[0], path)
+    if not len(collected.wheels) and len(collected.angles):
+        angle_time, angles = _series(collected.angles, 4, names[0], path)
+        wheel_time, wheel_speeds = angle_time, _differentiated(angle_time, angles)
+    else:
+        wheel_time, wheel_speeds = _series(collected.wheels, 4, names[0], path)
     reference_time, twist = _series(collected.twist, 5, names[1], path)
     command_time = commands = None
     if with_commands:
         command_time, commands = _merge_sides(collected.left, collected.right)
     return Streams(path.name, wheel_time, wheel_speeds, reference_time, twist, command_time,
                    commands, collected.skipped)  # fmt: skip
+
+
+def _differentiated(time: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Wheel speeds from wheel angles: central differences (one-sided at the ends)."""
+    return np.column_stack([np.gradient(angles[:, side], time) for side in range(2)])
 
 
 def _merge_sides(
