@@ -47,6 +47,17 @@ def test_track_table_plot_without_matplotlib_names_the_extra(tmp_path: Path) -> 
     assert result.stderr.count("\n") == 1 and "skidsteer_sim[analysis]" in result.stderr
 
 
+def test_calibrate_plot_without_matplotlib_names_the_extra_before_reading(tmp_path: Path) -> None:
+    code = (
+        "from skidsteer_sim.cli.calibrate import main\n"
+        f"raise SystemExit(main([{str(tmp_path / 'no_such_bag')!r}, '--params-file', "
+        f"'robot.yaml', '--plot', {str(tmp_path / 'fit.png')!r}]))\n"
+    )
+    result = run_without("matplotlib", code)
+    assert result.returncode == 2 and result.stdout == ""
+    assert result.stderr.count("\n") == 1 and "skidsteer_sim[analysis]" in result.stderr
+
+
 def test_track_table_without_matplotlib_still_prints_the_table() -> None:
     code = "from skidsteer_sim.cli.track_table import main\nraise SystemExit(main([]))\n"
     result = run_without("matplotlib", code)
