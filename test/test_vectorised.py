@@ -19,6 +19,7 @@ from skidsteer_sim.model import (
     PaperTyreLaw,
     State,
     SteadyStateError,
+    SteadyStates,
     TyreForceLaw,
     fit_track_multiplier,
     rpm,
@@ -145,24 +146,32 @@ def test_vectorised_substeps_and_interval_are_the_integrators() -> None:
         assert advanced[i] == pytest.approx((tick.vx, tick.vy, tick.yaw_rate), abs=1e-10)
 
 
-def _same_as_scalar(model_params: ModelParameters, left: np.ndarray, right: np.ndarray) -> None:
+def _gaps_to_scalar(
+    model_params: ModelParameters, left: np.ndarray, right: np.ndarray
+) -> tuple[SteadyStates, np.ndarray]:
+    """The vectorised steady states, and each point's largest gap to the scalar solver.
+
+    The gap is over vx, vy, the yaw rate and the left slip (infinite where none converged).
+    """
     model = vehicle_model(model_params)
     solved = solve_steady_states(left, right, model)
-    assert solved.converged.all()
-    for i in range(len(left)):
+    gaps = np.full(len(left), np.inf)
+    for i in np.flatnonzero(solved.converged):
         scalar = solve_steady_state(float(left[i]), float(right[i]), model)
         point = solved.point(i)
-        assert (point.vx, point.vy, point.yaw_rate) == pytest.approx(
-            (scalar.vx, scalar.vy, scalar.yaw_rate), abs=1e-9
-        )
-        assert point.slip_left == pytest.approx(scalar.slip_left, abs=1e-9)
+        gaps[i] = max(abs(point.vx - scalar.vx), abs(point.vy - scalar.vy),
+                      abs(point.yaw_rate - scalar.yaw_rate),
+                      abs(point.slip_left - scalar.slip_left))  # fmt: skip
+    return solved, gaps
 
 
 def test_vectorised_steady_states_are_the_solvers_where_history_decides() -> None:
     # Under the paper's law these all have several stable equilibria; the one from rest wins.
     left = np.array([1.775, rpm(60), -4.0, 7.5, 2.0, -9.0])
     right = np.array([8.225, rpm(-30), 9.0, -3.0, 9.5, 1.0])
-    _same_as_scalar(ModelParameters(tyre_force_law="paper"), left, right)
+    solved, gaps = _gaps_to_scalar(ModelParameters(tyre_force_law="paper"), left, right)
+    assert solved.converged.all()
+    assert gaps.max() < 1e-9, gaps
 
 
 @pytest.mark.parametrize("preset", ["husky", "jackal", "warthog"])
@@ -173,12 +182,17 @@ def test_vectorised_steady_states_of_the_presets(preset: str) -> None:
     rng = np.random.default_rng(RNG_SEED + 2)
     left = np.concatenate([[0.0, top, -top, 0.3 * top], rng.uniform(-top, top, 8)])
     right = np.concatenate([[top, 0.0, top, 0.3 * top], rng.uniform(-top, top, 8)])
-    _same_as_scalar(params, left, right)
+    solved, gaps = _gaps_to_scalar(params, left, right)
+    assert solved.converged.all()
+    assert gaps.max() < 1e-9, gaps
 
 
 def test_reduced_model_steady_states_keep_the_constraint() -> None:
+    params = ModelParameters(model="reduced")
     left, right = np.array([rpm(60), 3.0]), np.array([rpm(120), -2.0])
-    _same_as_scalar(ModelParameters(model="reduced"), left, right)
+    solved, gaps = _gaps_to_scalar(params, left, right)
+    assert gaps.max() < 1e-9, gaps
+    assert solved.vy == pytest.approx(-params.reduced_model_skid * solved.yaw_rate, abs=1e-15)
 
 
 def test_a_warm_start_keeps_its_branch_and_bad_input_is_reported() -> None:
