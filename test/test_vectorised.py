@@ -156,7 +156,7 @@ def _gaps_to_scalar(
     model = vehicle_model(model_params)
     solved = solve_steady_states(left, right, model)
     gaps = np.full(len(left), np.inf)
-    for i in np.flatnonzero(solved.converged):
+    for i in np.flatnonzero(solved.converged).tolist():
         scalar = solve_steady_state(float(left[i]), float(right[i]), model)
         point = solved.point(i)
         gaps[i] = max(abs(point.vx - scalar.vx), abs(point.vy - scalar.vy),
