@@ -34,7 +34,6 @@ from skidsteer_sim.model.vectorised import (
     advance,
     inverse3_of,
     rosenbrock_substeps,
-    simulate_segments,
 )
 
 ROBOTS = Path(__file__).resolve().parents[1] / "config" / "robots"
@@ -239,7 +238,13 @@ def test_segments_are_integrated_as_the_integrator_ticks() -> None:
     velocity, omegas = _states(6)
     wheels = np.repeat(omegas[:, None, :], 5, axis=1)
     wheels[:, 3:] *= -0.5  # a command change mid-way
-    run = simulate_segments(VelocityField(model), velocity, wheels, 0.01)
+    field, states = VelocityField(model), [velocity]
+    proposal = None
+    for k in range(5):  # the substep length carried from one interval to the next, as ticks do
+        step = advance(field, states[-1], wheels[:, k], 0.01, proposal)
+        states.append(step.velocity)
+        proposal = step.proposal
+    run = np.stack(states, axis=1)
     for i in range(len(velocity)):
         integrator = Integrator()
         state = State(vx=velocity[i, 0], vy=velocity[i, 1], yaw_rate=velocity[i, 2])

@@ -25,6 +25,7 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -118,6 +119,23 @@ class SegmentBatch:
     period: float
     fine_wheels: FloatArray
 
+    @property
+    def predicted(self) -> BoolArray:
+        """The real samples but each segment's first (the simulations' measured start)."""
+        mask = self.mask.copy()
+        mask[:, 0] = False
+        return mask
+
+    @cached_property
+    def substep_inputs(self) -> list[tuple[FloatArray, FloatArray]]:
+        """Per interval, the substep lengths (S,) and the wheel speeds (substeps, S, 2).
+
+        On :func:`substep_schedule`; computed once, for every simulation of the fit.
+        """
+        schedule = substep_schedule(self.wheels.shape[1] - 1)
+        return [(np.full(len(self), self.period / substeps), self.wheels_at(k, substeps))
+                for k, substeps in enumerate(schedule)]  # fmt: skip
+
     def wheels_at(self, interval: int, substeps: int) -> FloatArray:
         """(substeps, S, 2) wheel speeds at the substeps' midpoints of ``interval``."""
         fine = (self.fine_wheels.shape[1] - 1) // max(self.wheels.shape[1] - 1, 1)
@@ -155,9 +173,8 @@ def simulate_batch_segments(params: ModelParameters, batch: SegmentBatch) -> Flo
     velocity = batch.twist[:, 0].copy()
     out = np.empty_like(batch.twist)
     out[:, 0] = velocity
-    for k, substeps in enumerate(substep_schedule(batch.wheels.shape[1] - 1)):
-        length = np.full(len(batch), batch.period / substeps)
-        for wheels in batch.wheels_at(k, substeps):
+    for k, (length, inputs) in enumerate(batch.substep_inputs):
+        for wheels in inputs:
             velocity, _error = rosenbrock_substeps(field, velocity, wheels, length,
                                                    secant_jacobian=True)  # fmt: skip
         out[:, k + 1] = velocity
@@ -232,9 +249,7 @@ class GroundProblem:
         if self.batch is not None and len(self.batch):
             simulated = simulate_batch_segments(params, self.batch)
             gap = _twist_residual(simulated, self.batch.twist, self.scale)
-            mask = self.batch.mask.copy()
-            mask[:, 0] = False  # the measured start, not a prediction
-            parts.append(gap[mask].ravel())
+            parts.append(gap[self.batch.predicted].ravel())
         return np.concatenate(parts) if parts else np.zeros(0), steady_twist
 
 
@@ -280,9 +295,7 @@ class PowertrainProblem:
         del start
         params = self.parameters(values)
         gap = (self.simulate(params) - self.batch.wheels) * params.wheel_radius
-        mask = self.batch.mask.copy()
-        mask[:, 0] = False
-        return gap[mask].ravel(), None
+        return gap[self.batch.predicted].ravel(), None
 
 
 def with_values(

@@ -315,12 +315,9 @@ def _wheel_rmse(
         return None
     names = POWERTRAIN_PARAMETERS
     drive = PowertrainProblem(fitted, names, test)
-    mask = test.mask.copy()
-    mask[:, 0] = False
     result = []
     for params in (start, fitted):
-        values = np.array([getattr(params, name) for name in names])
-        gap = (drive.simulate(drive.parameters(values)) - test.wheels)[mask] * start.wheel_radius
+        gap, _ = drive.residuals(np.array([getattr(params, name) for name in names]))
         result.append(float(np.sqrt(np.mean(gap * gap))))
     return result[0], result[1]
 
@@ -337,8 +334,7 @@ def _scores(
         PREDICTORS[2]: steady_prediction(start, steady),
         PREDICTORS[3]: steady_prediction(fitted, steady),
     }
-    mask = test.mask.copy()
-    mask[:, 0] = False  # each segment's first sample is the simulation's start, not a prediction
+    mask = test.predicted
     sample_predictions = {
         PREDICTORS[0]: kinematic_twist(test.wheels, start, 1.0),
         PREDICTORS[1]: kinematic_twist(test.wheels, start, usable),

@@ -32,11 +32,10 @@ from skidsteer_sim.calibration import (
     calibrate,
     resample,
 )
+from skidsteer_sim.calibration.fitting import bound_of
 from skidsteer_sim.cli.figures import require_matplotlib
 from skidsteer_sim.cli.params_file import tables_from_params_file
 from skidsteer_sim.errors import InputError
-from skidsteer_sim.model import ModelParameters
-from skidsteer_sim.parameter_spec import declared_parameters
 
 PROGRAM = "skidsteer_sim_calibrate"
 
@@ -116,8 +115,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _unit(name: str) -> str:
-    return next(item.spec.unit for item in declared_parameters(ModelParameters)
-                if item.name == name)  # fmt: skip
+    return bound_of(name).unit
 
 
 def report(outcome: Calibration, recordings: list[Recording], elapsed: float) -> str:

@@ -23,10 +23,10 @@ if TYPE_CHECKING:
     from skidsteer_sim.model.vehicle import Matrix3, Vector3, VehicleModel
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
-_SAFETY = 0.9
-_MIN_FACTOR = 0.2
-_MAX_FACTOR = 4.0
-_SHORTEST = 1e-9  # of a tick: a substep this short is accepted whatever its error estimate
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 4.0
+SHORTEST = 1e-9  # of a tick: a substep this short is accepted whatever its error estimate
 
 
 def _inverse3(matrix: Matrix3) -> Matrix3:
@@ -203,10 +203,10 @@ def driven_substep(
 def _next_length(length: float, proposal: float, ratio: float, finite: bool) -> float:
     """Substep length for the next attempt: error ~ length^2 (embedded order 1), bounded growth."""
     if not finite:
-        return _MIN_FACTOR * length
-    optimum = _SAFETY * length / math.sqrt(ratio) if ratio > 0.0 else math.inf
-    ceiling = _MAX_FACTOR * (max(length, proposal) if ratio <= 1.0 else length)
-    return min(ceiling, max(_MIN_FACTOR * length, optimum))
+        return MIN_FACTOR * length
+    optimum = SAFETY * length / math.sqrt(ratio) if ratio > 0.0 else math.inf
+    ceiling = MAX_FACTOR * (max(length, proposal) if ratio <= 1.0 else length)
+    return min(ceiling, max(MIN_FACTOR * length, optimum))
 
 
 class Integrator:
@@ -248,7 +248,7 @@ class Integrator:
             return state, TickStats(self._fixed_substeps, 0, False)
         params = model.parameters
         tolerance = params.substep_tolerance
-        shortest = _SHORTEST * duration
+        shortest = SHORTEST * duration
         remaining = duration
         proposal = duration if self._proposed is None else self._proposed
         accepted = rejected = 0

@@ -19,13 +19,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from skidsteer_sim.model.integrator import GAMMA
+from skidsteer_sim.model.integrator import GAMMA, MAX_FACTOR, MIN_FACTOR, SAFETY, SHORTEST
 from skidsteer_sim.model.vehicle import VehicleModel, WheelForces
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
-_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 4.0  # the integrator's substep rule
-_SHORTEST = 1e-9  # of the interval: a substep this short is accepted whatever its error
 
 
 def _matrices(rows: Any, count: int) -> FloatArray:
@@ -77,17 +75,14 @@ class VelocityField:
         differences need that).  The four contacts are the columns of (N, 4) arrays.
         """
         model, contacts, law = self.arithmetic, self.contacts, self.law
-        vx, vy, yaw_rate = model.constrained(velocity[:, 0], velocity[:, 1], velocity[:, 2])
+        (vx, vy, yaw_rate), rims, sliding_x, sliding_y = self._sliding(velocity, omegas)
         x_wheel, y_wheel, loads = self.x_wheel, self.y_wheel, self.loads
-        rims = contacts.wheel_radius * omegas[:, self.sides]
-        sliding_x = vx[:, None] - yaw_rate[:, None] * y_wheel - rims
-        sliding_y = vy[:, None] + yaw_rate[:, None] * x_wheel
         longitudinal, lateral = law.force_of(rims, sliding_x, sliding_y, loads)
         rolling_speed = sliding_x + rims
         if contacts.rolling_resistance:
             longitudinal = longitudinal + loads * self._rolling(rolling_speed)
         forces: Any = WheelForces(tuple(longitudinal.T), tuple(lateral.T))
-        resultant = self.arithmetic.contacts.generalized_force(forces)
+        resultant = contacts.generalized_force(forces)
         rates = model.acceleration(resultant, vx, vy, yaw_rate)
         count = len(vx)
         derivative = _matrices((rates,), count)[:, 0, :]
@@ -124,14 +119,25 @@ class VelocityField:
         As :meth:`VehicleModel.driven_rates`: rolling resistance is the tyre's own loss, not
         a torque the drive must overcome.
         """
+        _velocity, rims, sliding_x, sliding_y = self._sliding(velocity, omegas)
+        longitudinal, _ = self.law.force_of(rims, sliding_x, sliding_y, self.loads)
+        return np.column_stack([longitudinal[:, 0] + longitudinal[:, 1],
+                                longitudinal[:, 2] + longitudinal[:, 3]])  # fmt: skip
+
+    def _sliding(
+        self, velocity: FloatArray, omegas: FloatArray
+    ) -> tuple[tuple[FloatArray, FloatArray, FloatArray], FloatArray, FloatArray, FloatArray]:
+        """The constrained velocity, and per contact (N, 4) the rim speed and sliding velocity.
+
+        Sliding (u_x - r omega, u_y) with u = v + r x (x_i, y_i) at contact i, as
+        SkidSteerContacts.tyre_forces has it.
+        """
         vx, vy, yaw_rate = self.arithmetic.constrained(velocity[:, 0], velocity[:, 1],
                                                        velocity[:, 2])  # fmt: skip
         rims = self.contacts.wheel_radius * omegas[:, self.sides]
         sliding_x = vx[:, None] - yaw_rate[:, None] * self.y_wheel - rims
         sliding_y = vy[:, None] + yaw_rate[:, None] * self.x_wheel
-        longitudinal, _ = self.law.force_of(rims, sliding_x, sliding_y, self.loads)
-        return np.column_stack([longitudinal[:, 0] + longitudinal[:, 1],
-                                longitudinal[:, 2] + longitudinal[:, 3]])  # fmt: skip
+        return (vx, vy, yaw_rate), rims, sliding_x, sliding_y
 
     def constrain(self, velocity: FloatArray) -> FloatArray:
         """(N, 3) velocities with the model's constraint imposed."""
@@ -210,10 +216,10 @@ def next_lengths(
 ) -> FloatArray:
     """The integrator's substep rule (integrator._next_length) over arrays."""
     with np.errstate(divide="ignore"):
-        optimum = np.where(ratio > 0.0, _SAFETY * length / np.sqrt(ratio), np.inf)
-    ceiling = _MAX_FACTOR * np.where(ratio <= 1.0, np.maximum(length, proposal), length)
-    chosen = np.minimum(ceiling, np.maximum(_MIN_FACTOR * length, optimum))
-    return np.where(finite, chosen, _MIN_FACTOR * length)
+        optimum = np.where(ratio > 0.0, SAFETY * length / np.sqrt(ratio), np.inf)
+    ceiling = MAX_FACTOR * np.where(ratio <= 1.0, np.maximum(length, proposal), length)
+    chosen = np.minimum(ceiling, np.maximum(MIN_FACTOR * length, optimum))
+    return np.where(finite, chosen, MIN_FACTOR * length)
 
 
 @dataclass
@@ -222,7 +228,6 @@ class Advance:
 
     velocity: FloatArray
     proposal: FloatArray
-    substeps: int
 
 
 def advance(
@@ -243,16 +248,14 @@ def advance(
     count = len(velocity)
     if tolerance is None:
         tolerance = field.model.parameters.substep_tolerance
-    shortest = _SHORTEST * duration
+    shortest = SHORTEST * duration
     state = velocity.copy()
     remaining = np.full(count, duration)
     lengths = np.full(count, duration) if proposal is None else proposal.copy()
-    substeps = 0
     while True:
         active = np.flatnonzero(remaining > 0.0)
         if not len(active):
-            return Advance(state, np.minimum(lengths, duration), substeps)
-        substeps += 1
+            return Advance(state, np.minimum(lengths, duration))
         left, proposed = remaining[active], lengths[active]
         length = np.minimum(proposed, left)
         length = np.where(left - length <= 1e-9 * duration, left, length)
@@ -265,29 +268,3 @@ def advance(
         remaining[taken] -= length[accept]
         remaining[active[accept & ~finite]] = 0.0  # beyond repair: the caller decides
         lengths[active] = np.maximum(shortest, next_lengths(length, proposed, ratio, finite))
-
-
-def simulate_segments(
-    field: VelocityField,
-    initial: FloatArray,
-    wheel_speeds: FloatArray,
-    interval: float,
-    *,
-    tolerance: float | None = None,
-) -> FloatArray:
-    """Many segments at once, each from its own initial velocity under its own wheel speeds.
-
-    ``initial``: (S, 3); ``wheel_speeds``: (S, T, 2), held over each of the T intervals of
-    ``interval`` s.  Returns the (S, T + 1, 3) velocities at the interval boundaries, the
-    first being ``initial``.  Each segment keeps its own substep lengths from one interval to
-    the next, as the integrator does from one tick to the next.
-    """
-    count, intervals = wheel_speeds.shape[0], wheel_speeds.shape[1]
-    out = np.empty((count, intervals + 1, 3))
-    out[:, 0] = initial
-    velocity, proposal = initial.copy(), np.full(count, interval)
-    for k in range(intervals):
-        step = advance(field, velocity, wheel_speeds[:, k], interval, proposal, tolerance=tolerance)
-        velocity, proposal = step.velocity, step.proposal
-        out[:, k + 1] = velocity
-    return out
