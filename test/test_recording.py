@@ -22,7 +22,7 @@ from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Float64
 
 from ros_harness import probe
-from skidsteer_sim.bag import BagReadError, BagRecorder, bag_spec, read_run
+from skidsteer_sim.bag import BATCH_ENTRIES, BagReadError, BagRecorder, bag_spec, read_run
 from skidsteer_sim.cli.analyze import main as analyze
 from skidsteer_sim.cli.analyze import summarize
 from skidsteer_sim.model import rpm, solve_steady_state
@@ -292,10 +292,47 @@ def test_analysis_refuses_missing_empty_and_foreign_bags(tmp_path: Path) -> None
 def test_sigkill_of_the_node_still_leaves_a_closed_bag(
     tmp_path: Path, ros_domain_id: int, ros_context: Any
 ) -> None:
-    """A hard crash of the node: its writer process sees the pipe close and closes the bag."""
+    """A hard crash of the node: its writer process sees the pipe close and closes the bag.
+
+    Fast mode: what is lost is what the node had not handed over, the open batch of
+    ticks and what still waited for the sender thread (a batch or two on a busy machine).
+    """
     bag = tmp_path / "killed"
     simulator = _recording_long_run(tmp_path, bag, ros_domain_id)
-    _wait_for_sim_time(ros_context, simulator, 3.0)
+    seen = _wait_for_sim_time(ros_context, simulator, 3.0)
+    stamps, counts = _killed_run(simulator, bag)
+    assert stamps == [index * 10_000_000 for index in range(len(stamps))]
+    assert len(stamps) >= _stamp_ns(seen) // 10_000_000 + 1 - 3 * BATCH_ENTRIES
+    assert max(counts) - min(counts) <= 1  # at most the tick in flight is partial
+
+
+def test_sigkill_in_real_time_loses_only_the_last_ticks(
+    tmp_path: Path, ros_domain_id: int, ros_context: Any
+) -> None:
+    """Real time: batches are handed over every few ticks, so a crash loses a few ticks.
+
+    (Stamps are the ROS time of each tick here, the start's wall time plus ticks.)
+    """
+    bag = tmp_path / "killed_real_time"
+    simulator = SimulatorProcess(
+        domain_id=ros_domain_id, parameters={"bag_path": str(bag), "cmd_timeout": 0.0}
+    ).start()
+    first = _stamp_ns(simulator.wait_for_odom(ros_context))
+    with probe(ros_context, "bag_watcher") as watcher:
+        seen = watcher.first(
+            Odometry, "/odom", lambda odom: _stamp_ns(odom) >= first + 10**9, timeout=60.0
+        )
+    stamps, _counts = _killed_run(simulator, bag)
+    assert stamps == [stamps[0] + index * 10_000_000 for index in range(len(stamps))]
+    assert stamps[-1] >= _stamp_ns(seen) - 100_000_000  # under 0.1 s of what was seen is lost
+
+
+def _stamp_ns(odom: Odometry) -> int:
+    return int(odom.header.stamp.sec) * 10**9 + int(odom.header.stamp.nanosec)
+
+
+def _killed_run(simulator: SimulatorProcess, bag: Path) -> tuple[list[int], list[int]]:
+    """SIGKILL the node; the bag its writer closed: odom's log stamps, messages per tick topic."""
     assert simulator.process is not None
     simulator.process.kill()
     simulator.process.wait(timeout=10)
@@ -304,10 +341,7 @@ def test_sigkill_of_the_node_still_leaves_a_closed_bag(
         time.sleep(0.05)  # the writer is another process: poll for its result, bounded
     messages = rosbags_messages(bag)
     stamps = [timestamp for timestamp, _m in messages["/odom"]]
-    assert stamps == [index * 10_000_000 for index in range(len(stamps))]
-    assert len(stamps) >= 300  # at least the 3 s seen before the kill
-    counts = [len(messages[topic]) for topic in TICK_TOPICS]
-    assert max(counts) - min(counts) <= 1  # at most the tick in flight is partial
+    return stamps, [len(messages[topic]) for topic in TICK_TOPICS if topic in messages]
 
 
 def _without_recorded_parameters(bag: Path, copy: Path) -> Path:

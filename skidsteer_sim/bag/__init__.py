@@ -6,6 +6,8 @@ when it records.
 
 from skidsteer_sim.bag.reader import SERIES, BagReadError, Run, read_run
 from skidsteer_sim.bag.writer import (
+    BATCH_AGE,
+    BATCH_ENTRIES,
     PARAMETERS_KEY,
     STORAGES,
     BagInfo,
@@ -18,6 +20,8 @@ from skidsteer_sim.bag.writer import (
 )
 
 __all__ = [
+    "BATCH_AGE",
+    "BATCH_ENTRIES",
     "PARAMETERS_KEY",
     "SERIES",
     "STORAGES",

@@ -9,7 +9,9 @@ simulation: :attr:`BagWriterProcess.failure` says why.  Durability: every ``flus
 of simulated time the pending data is made durable (MCAP: the open chunk is closed and the
 file flushed; sqlite3: the transaction is committed), so a hard crash loses at most that much;
 a clean close (SIGINT, SIGTERM, end of scenario) writes the summary and metadata.yaml, and so
-does the writer process when the node dies (end of pipe), losing only the unsent batch.
+does the writer process when the node dies (end of pipe), losing only what was not yet handed
+over: the open batch (at most :data:`BATCH_ENTRIES` entries, at most :data:`BATCH_AGE` s old)
+and any batch still queued behind the sender thread.
 No ROS imports here.
 """
 
@@ -179,7 +181,8 @@ def flush_storage(writer: Writer, path: Path) -> None:
             handle.commit()
 
 
-_BATCH = 64  # entries (messages or whole ticks) per hand-over to the writer process
+BATCH_ENTRIES = 64  # entries (messages or whole ticks) per hand-over to the writer process
+BATCH_AGE = 0.02  # s of wall time: an older open batch is handed over with its next entry
 _TICK, _CONFIGURE = -1, -2  # batch entries that are not one message of a topic
 
 
@@ -254,9 +257,11 @@ def _serve(connection: Connection, spec: BagSpec) -> None:
 class BagWriterProcess:
     """:class:`BagRecorder` in a process of its own, so writing never stalls the tick loop.
 
-    ``write`` only appends to a batch; every ``_BATCH`` entries the batch goes to a bounded
-    queue (``queue_batches`` batches) that a sender thread pickles into the pipe, so the
-    node's cost per message is a few microseconds and the rosbags work runs on another core.
+    ``write`` only appends to a batch; every :data:`BATCH_ENTRIES` entries, or with the first
+    entry after :data:`BATCH_AGE` s (so a real-time run hands over every few ticks, and a
+    crash loses little), the batch goes to a bounded queue (``queue_batches`` batches) that
+    a sender thread pickles into the pipe, so the node's cost per message is a few
+    microseconds and the rosbags work runs on another core.
     When the writer falls behind (a slow disk, a stopped process) and the queue is full,
     whole batches are dropped and counted in :attr:`dropped`; when it fails (a full disk,
     a killed process), :attr:`failure` says why and nothing more is sent.  :meth:`close`
@@ -286,6 +291,7 @@ class BagWriterProcess:
             raise RecordingError(message)
         self._index = {topic: index for index, topic in enumerate(spec.topics)}
         self._batch: list[tuple[int, int, object]] = []
+        self._batch_due = 0.0  # monotonic time at which the open batch is handed over
         self._info: BagInfo | None = None
         self.dropped = 0  # entries (a tick, or one message) lost to a full queue
         self.failure: str | None = None  # why recording stopped, if it did
@@ -320,8 +326,11 @@ class BagWriterProcess:
     def _queue(self, entry: tuple[int, int, object]) -> None:
         if self.failure is not None:
             return
-        self._batch.append(entry)
-        if len(self._batch) >= _BATCH:
+        batch = self._batch
+        if not batch:
+            self._batch_due = time.monotonic() + BATCH_AGE
+        batch.append(entry)
+        if len(batch) >= BATCH_ENTRIES or time.monotonic() >= self._batch_due:
             try:
                 self._outbox.put_nowait(self._batch)
             except queue.Full:
@@ -341,7 +350,7 @@ class BagWriterProcess:
                         "failed", f"bag_path '{self.path}': the bag writer process stopped "
                         f"(exit code {self._process.exitcode}; {type(error).__name__})",
                     )  # fmt: skip
-                if reply is not None and reply[0] == "failed":
+                if reply is not None and reply[0] == "failed" and self.failure is None:
                     self.failure = str(reply[1])
             if batch is None:
                 return
@@ -385,12 +394,13 @@ class BagWriterProcess:
                 break
         self._process.join(remaining())
         if self._process.is_alive():
-            self._process.kill()
-            self._process.join(1.0)
+            # Said before the kill: the sender thread, blocked on the full pipe, then fails too.
             self.failure = self.failure or (
                 f"bag_path '{self.path}': the bag writer did not finish within {timeout:g} s "
                 "and was killed; the bag has no summary (see README: recovering a bag)"
             )
+            self._process.kill()
+            self._process.join(1.0)
         self._connection.close()
         atexit.unregister(self._abandon)
         self._info = BagInfo(self.path, counts)
