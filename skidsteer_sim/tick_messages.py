@@ -3,7 +3,10 @@
 The node publishes (only what someone listens to) and the bag writer process records
 (everything) from the same :class:`TickSample` with the same :class:`TickEncoder`, so the
 bytes on DDS and in the bag are the same, and recording costs the node one record per tick
-instead of ten encoded messages.  Standard library only (``skidsteer_sim.cdr``).
+instead of ten encoded messages.  The slips, skid, ICRs and joint efforts are derived from the
+sample's motion by the function the encoder is given (the model's ``motion_outputs``), once
+per sample and only when one of those topics is encoded: in the node only for a subscriber,
+in the writer process for the bag.  Standard library only (``skidsteer_sim.cdr``).
 """
 
 from __future__ import annotations
@@ -11,9 +14,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from skidsteer_sim import cdr
+
+if TYPE_CHECKING:
+    from skidsteer_sim.model.observables import MotionOutputs
 
 NS_PER_S = 1_000_000_000
 # The per-tick topics, in the order they are published and recorded (relative names, but
@@ -22,18 +28,25 @@ TICK_TOPICS = ("odom", "slip/left", "slip/right", "skid", "icr/left", "icr/right
                "joint_states", "odom/wheel", "/tf", "imu")  # fmt: skip
 
 
+class TickMotion(NamedTuple):
+    """The true motion of a tick, which the slips, skid, ICRs and efforts are derived from."""
+
+    vx: float
+    vy: float
+    yaw_rate: float
+    omega_left: float  # the wheel speeds in force, rad/s
+    omega_right: float
+
+
 class TickSample(NamedTuple):
     """What one tick publishes, as numbers (SI units, body frame, wheels 1-4)."""
 
     stamp_ns: int
     pose: tuple[float, float, float]  # x, y, yaw in the odom frame
-    twist: tuple[float, float, float]  # vx, vy, yaw rate in the base frame
-    slips: tuple[float, float]
-    skid: float
-    icr_y: tuple[float, float, float]  # left, right, body
+    twist: tuple[float, float, float]  # vx, vy, yaw rate in the base frame, as reported
+    motion: TickMotion
     wheel_angles: tuple[float, float]  # left, right
     wheel_speeds: tuple[float, float]  # left, right: what encoders measure
-    efforts: tuple[float, float, float, float]  # F_i r of wheels 1-4
     wheel_odometry: tuple[float, float, float, float, float]  # x, y, yaw, linear, angular
     imu: tuple[float, float, float, float, float, float, float]  # yaw; wx, wy, wz; ax, ay, az
 
@@ -61,11 +74,21 @@ def covariance(diagonal: Sequence[float]) -> tuple[float, ...]:
     return tuple(matrix)
 
 
-class TickEncoder:
-    """Encodes the per-tick topics of a :class:`TickSample` (one method per message shape)."""
+MotionOutputsOf = Callable[[float, float, float, float, float], "MotionOutputs"]
 
-    def __init__(self, frames: TickFrames) -> None:
+
+class TickEncoder:
+    """Encodes the per-tick topics of a :class:`TickSample` (one method per message shape).
+
+    ``outputs_of(vx, vy, yaw_rate, omega_left, omega_right)`` derives a motion's slips, skid,
+    ICRs and efforts (the model's ``motion_outputs``, bound to the vehicle model).
+    """
+
+    def __init__(self, frames: TickFrames, outputs_of: MotionOutputsOf) -> None:
         self.frames = frames
+        self._outputs_of = outputs_of
+        self._derived_sample: TickSample | None = None
+        self._derived: MotionOutputs | None = None
         self._odometry_encoder = cdr.OdometryEncoder(frames.odom_frame_id, frames.base_frame_id)
         self._point_encoder = cdr.PointStampedEncoder(frames.base_frame_id)
         self._joint_encoder = cdr.JointStateEncoder("", frames.joint_names)
@@ -90,9 +113,9 @@ class TickEncoder:
         """Relative topic name -> the function that encodes it, in :data:`TICK_TOPICS` order."""
         return {
             "odom": self._odom,
-            "slip/left": lambda sample: cdr.float64(sample.slips[0]),
-            "slip/right": lambda sample: cdr.float64(sample.slips[1]),
-            "skid": lambda sample: cdr.float64(sample.skid),
+            "slip/left": lambda sample: cdr.float64(self.outputs(sample).slips[0]),
+            "slip/right": lambda sample: cdr.float64(self.outputs(sample).slips[1]),
+            "skid": lambda sample: cdr.float64(self.outputs(sample).skid),
             "icr/left": lambda sample: self._icr(sample, 0),
             "icr/right": lambda sample: self._icr(sample, 1),
             "icr/body": lambda sample: self._icr(sample, 2),
@@ -102,18 +125,26 @@ class TickEncoder:
             "imu": self._imu,
         }
 
+    def outputs(self, sample: TickSample) -> MotionOutputs:
+        """The slips, skid, ICRs and efforts of ``sample``'s motion (derived once per sample)."""
+        if sample is not self._derived_sample or self._derived is None:
+            self._derived_sample = sample
+            self._derived = self._outputs_of(*sample.motion)
+        return self._derived
+
     def _odom(self, sample: TickSample) -> bytes:
         return self.odometry(sample.stamp_ns, sample.pose, sample.twist)
 
     def _icr(self, sample: TickSample, which: int) -> bytes:
-        point = (sample.skid, sample.icr_y[which], 0.0)
+        derived = self.outputs(sample)
+        point = (derived.skid, derived.icr_y[which], 0.0)
         return self._point_encoder.encode(*divmod(sample.stamp_ns, NS_PER_S), point)
 
     def _joint_states(self, sample: TickSample) -> bytes:
         (left_angle, right_angle), (left, right) = sample.wheel_angles, sample.wheel_speeds
         return self._joint_encoder.encode(
             *divmod(sample.stamp_ns, NS_PER_S), (left_angle, left_angle, right_angle, right_angle),
-            (left, left, right, right), sample.efforts,
+            (left, left, right, right), self.outputs(sample).efforts,
         )  # fmt: skip
 
     def _wheel_odometry(self, sample: TickSample) -> bytes:

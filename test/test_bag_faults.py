@@ -11,6 +11,7 @@ import contextlib
 import os
 import signal
 import subprocess
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -141,6 +142,54 @@ def test_a_full_queue_drops_batches_and_write_never_blocks(tmp_path: Path) -> No
         for index in range(64 * 200):
             writer.write("/odom", index, payload)
         assert time.monotonic() - started < 2.0
+        assert writer.dropped > 0
+    finally:
+        os.kill(pid, signal.SIGCONT)
+    writer.close()
+    assert writer.failure is None
+
+
+def test_with_a_wait_a_full_queue_holds_the_caller_back_and_drops_nothing(
+    tmp_path: Path,
+) -> None:
+    """Fast mode's setting: a writer stopped for a while slows the run down, loses nothing."""
+    topics = {"/odom": "nav_msgs/msg/Odometry"}
+    writer = BagWriterProcess(
+        BagSpec(tmp_path / "bag", topics), queue_batches=2, full_queue_wait=30.0
+    )
+    pid = writer._process.pid
+    assert pid is not None
+    os.kill(pid, signal.SIGSTOP)
+    resume = threading.Timer(1.0, os.kill, args=(pid, signal.SIGCONT))
+    resume.start()
+    try:
+        started = time.monotonic()
+        payload = bytes(4096)
+        for index in range(64 * 200):
+            writer.write("/odom", index, payload)
+        assert time.monotonic() - started >= 0.9  # held back until the writer went on
+    finally:
+        resume.join()
+    info = writer.close()
+    assert writer.dropped == 0
+    assert writer.failure is None
+    assert info.counts["/odom"] == 64 * 200
+
+
+def test_a_wait_that_times_out_drops_without_waiting_again(tmp_path: Path) -> None:
+    topics = {"/odom": "nav_msgs/msg/Odometry"}
+    writer = BagWriterProcess(
+        BagSpec(tmp_path / "bag", topics), queue_batches=2, full_queue_wait=0.5
+    )
+    pid = writer._process.pid
+    assert pid is not None
+    os.kill(pid, signal.SIGSTOP)
+    try:
+        started = time.monotonic()
+        for index in range(64 * 200):
+            writer.write("/odom", index, bytes(4096))
+        elapsed = time.monotonic() - started
+        assert 0.5 <= elapsed < 3.0  # one wait in vain, not one per batch
         assert writer.dropped > 0
     finally:
         os.kill(pid, signal.SIGCONT)

@@ -8,7 +8,13 @@ import random
 import numpy as np
 import pytest
 
-from skidsteer_sim.model import FrictionCurve, ModelParameters, observe, vehicle_model
+from skidsteer_sim.model import (
+    FrictionCurve,
+    ModelParameters,
+    motion_outputs,
+    observe,
+    vehicle_model,
+)
 from skidsteer_sim.model.vehicle import global_acceleration, state_derivative
 
 PARAMS = ModelParameters(tyre_force_law="paper")  # these tests are about the paper's equations
@@ -90,6 +96,34 @@ def test_lateral_forces_are_eqs12_13() -> None:
             -f3 * (half_l + skid) / (seen.icr_right_y + half_w),
         )
         assert forces.lateral == pytest.approx(expected, rel=1e-9, abs=1e-9)
+
+
+def test_motion_outputs_are_the_observables_and_the_wheel_torques() -> None:
+    """What the slip, skid, ICR and joint-effort topics show: eqs. 2-5 and F_i r."""
+    for vx, vy, yaw_rate, omega_left, omega_right in random_states(50, seed=13):
+        outputs = motion_outputs(MODEL, vx, vy, yaw_rate, omega_left, omega_right)
+        seen = observe(vx, vy, yaw_rate, omega_left, omega_right, PARAMS)
+        forces = MODEL.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right)
+        assert outputs.slips == (seen.slip_left, seen.slip_right)
+        assert outputs.skid == seen.skid
+        assert outputs.icr_y == (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y)
+        radius = PARAMS.wheel_radius
+        assert outputs.efforts == tuple(force * radius for force in forces.longitudinal)
+
+
+def test_motion_outputs_mirror_with_the_motion() -> None:
+    """Left and right swapped, vy and r negated: slips swap, S stays, ICR y's mirror."""
+    for vx, vy, yaw_rate, omega_left, omega_right in random_states(50, seed=17):
+        outputs = motion_outputs(MODEL, vx, vy, yaw_rate, omega_left, omega_right)
+        mirrored = motion_outputs(MODEL, vx, -vy, -yaw_rate, omega_right, omega_left)
+        assert mirrored.slips == pytest.approx(outputs.slips[::-1], abs=1e-12)
+        if abs(yaw_rate) > PARAMS.icr_yaw_rate_floor:
+            assert mirrored.skid == pytest.approx(outputs.skid, abs=1e-12)
+            left, right, body = outputs.icr_y
+            assert mirrored.icr_y == pytest.approx((-right, -left, -body), abs=1e-9)
+        left_efforts, right_efforts = sorted(outputs.efforts[:2]), sorted(outputs.efforts[2:])
+        assert sorted(mirrored.efforts[2:]) == pytest.approx(left_efforts, abs=1e-9)
+        assert sorted(mirrored.efforts[:2]) == pytest.approx(right_efforts, abs=1e-9)
 
 
 def test_generalized_force_is_eq14() -> None:

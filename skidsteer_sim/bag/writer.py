@@ -26,6 +26,7 @@ import threading
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import partial
 from multiprocessing.connection import Connection
 from pathlib import Path
 
@@ -35,6 +36,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from skidsteer_sim import cdr
 from skidsteer_sim.errors import InputError
+from skidsteer_sim.model import ModelParameters, motion_outputs, vehicle_model
 from skidsteer_sim.tick_messages import (
     NS_PER_S,
     TICK_TOPICS,
@@ -194,9 +196,11 @@ class _TickWriter:
         self._encoders: list[tuple[str, Callable[[TickSample], bytes]]] = []
         self._clock = ""
 
-    def configure(self, frames: TickFrames, topics: dict[str, str], clock: str) -> None:
-        """New frames or joint names: encoders from now on (absolute topic names)."""
-        encoders = TickEncoder(frames).encoders()
+    def configure(
+        self, frames: TickFrames, topics: dict[str, str], clock: str, model: ModelParameters
+    ) -> None:
+        """New frames, joint names or model: encoders from now on (absolute topic names)."""
+        encoders = TickEncoder(frames, partial(motion_outputs, vehicle_model(model))).encoders()
         self._encoders = [(topics[name], encoders[name]) for name in TICK_TOPICS if name in topics]
         self._clock = clock
 
@@ -263,13 +267,18 @@ class BagWriterProcess:
     a sender thread pickles into the pipe, so the node's cost per message is a few
     microseconds and the rosbags work runs on another core.
     When the writer falls behind (a slow disk, a stopped process) and the queue is full,
-    whole batches are dropped and counted in :attr:`dropped`; when it fails (a full disk,
+    ``write`` waits up to ``full_queue_wait`` seconds for room (fast mode: a run not tied to
+    the wall clock goes at the writer's pace rather than lose messages; 0, real time: never
+    wait), then drops whole batches, counted in :attr:`dropped`, without waiting again until
+    the queue has taken a batch; when it fails (a full disk,
     a killed process), :attr:`failure` says why and nothing more is sent.  :meth:`close`
     finishes within ``timeout`` seconds whatever the writer does.  Errors at creation
     (existing path, no permission) are raised here, before the run starts.
     """
 
-    def __init__(self, spec: BagSpec, *, queue_batches: int = 256) -> None:
+    def __init__(
+        self, spec: BagSpec, *, queue_batches: int = 256, full_queue_wait: float = 0.0
+    ) -> None:
         self.path = spec.path
         refuse_existing(self.path)  # before a process is spent on it
         context = multiprocessing.get_context("spawn")  # no fork of the DDS threads
@@ -292,6 +301,8 @@ class BagWriterProcess:
         self._index = {topic: index for index, topic in enumerate(spec.topics)}
         self._batch: list[tuple[int, int, object]] = []
         self._batch_due = 0.0  # monotonic time at which the open batch is handed over
+        self._full_queue_wait = full_queue_wait
+        self._waited_in_vain = False  # a wait for room timed out: drop until the queue takes one
         self._info: BagInfo | None = None
         self.dropped = 0  # entries (a tick, or one message) lost to a full queue
         self.failure: str | None = None  # why recording stopped, if it did
@@ -319,9 +330,14 @@ class BagWriterProcess:
         """Queue a tick: the writer encodes its messages (the node only hands over numbers)."""
         self._queue((_TICK, sample.stamp_ns, sample))
 
-    def configure_ticks(self, frames: TickFrames, topics: dict[str, str], clock: str) -> None:
-        """The frames, the absolute per-tick topic names, /clock's name ('' for none)."""
-        self._queue((_CONFIGURE, 0, (frames, topics, clock)))
+    def configure_ticks(
+        self, frames: TickFrames, topics: dict[str, str], clock: str, model: ModelParameters
+    ) -> None:
+        """Frames, absolute per-tick topic names, /clock's name ('' for none), and the model.
+
+        The model parameters are what the slips, skid, ICRs and efforts are derived with.
+        """
+        self._queue((_CONFIGURE, 0, (frames, topics, clock, model)))
 
     def _queue(self, entry: tuple[int, int, object]) -> None:
         if self.failure is not None:
@@ -331,11 +347,24 @@ class BagWriterProcess:
             self._batch_due = time.monotonic() + BATCH_AGE
         batch.append(entry)
         if len(batch) >= BATCH_ENTRIES or time.monotonic() >= self._batch_due:
-            try:
-                self._outbox.put_nowait(self._batch)
-            except queue.Full:
-                self.dropped += len(self._batch)
+            self._hand_over(batch)
             self._batch = []
+
+    def _hand_over(self, batch: list[tuple[int, int, object]]) -> None:
+        """``batch`` to the sender thread's queue, waiting for room as configured, or dropped."""
+        try:
+            self._outbox.put_nowait(batch)
+            self._waited_in_vain = False
+            return
+        except queue.Full:
+            pass
+        if self._full_queue_wait > 0.0 and not self._waited_in_vain:
+            try:
+                self._outbox.put(batch, timeout=self._full_queue_wait)
+                return
+            except queue.Full:
+                self._waited_in_vain = True
+        self.dropped += len(batch)
 
     def _send_batches(self) -> None:
         """Sender thread: the queued batches into the pipe, until the end or a failure."""

@@ -16,7 +16,7 @@ but the parameter-spec engine (a test enforces it).  The parts:
 from skidsteer_sim.model.commands import RAD_PER_S_PER_RPM, CommandProfile, Segment, rpm
 from skidsteer_sim.model.friction import FrictionCurve, longitudinal_slip, sliding_slip
 from skidsteer_sim.model.integrator import Integrator
-from skidsteer_sim.model.observables import Observables, observe
+from skidsteer_sim.model.observables import MotionOutputs, Observables, motion_outputs, observe
 from skidsteer_sim.model.parameters import ModelParameters, model_parameters
 from skidsteer_sim.model.powertrain import (
     POWERTRAINS,
@@ -70,6 +70,7 @@ __all__ = [
     "IdealPowertrain",
     "Integrator",
     "ModelParameters",
+    "MotionOutputs",
     "MotorPowertrain",
     "Observables",
     "OperativeConstraintModel",
@@ -90,6 +91,7 @@ __all__ = [
     "fit_track_multiplier",
     "longitudinal_slip",
     "model_parameters",
+    "motion_outputs",
     "observe",
     "rpm",
     "simulate",

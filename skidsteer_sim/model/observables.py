@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from skidsteer_sim.model.friction import longitudinal_slip
 from skidsteer_sim.model.parameters import ModelParameters
-from skidsteer_sim.model.vehicle import contact_speeds_x
+from skidsteer_sim.model.vehicle import VehicleModel, contact_speeds_x
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,4 +58,38 @@ def observe(
         icr_left_y=(vx - rim_left) / divisor,
         icr_right_y=(vx - rim_right) / divisor,
         icr_body_y=vx / divisor,
+    )
+
+
+class MotionOutputs(NamedTuple):
+    """The reports of one motion: slips, S, the ICRs' y (left, right, body), torques F_i r."""
+
+    slips: tuple[float, float]
+    skid: float
+    icr_y: tuple[float, float, float]
+    efforts: tuple[float, float, float, float]  # wheels 1-4, N m: what joint_states reports
+
+
+def motion_outputs(
+    model: VehicleModel,
+    vx: float,
+    vy: float,
+    yaw_rate: float,
+    omega_left: float,
+    omega_right: float,
+) -> MotionOutputs:
+    """:func:`observe` and each wheel's longitudinal contact force times its radius.
+
+    A function of the motion and the model alone, so the node (for a subscriber) and the
+    bag writer (for the record) derive the same numbers from the same motion.
+    """
+    params = model.parameters
+    seen = observe(vx, vy, yaw_rate, omega_left, omega_right, params)
+    f1, f2, f3, f4 = model.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right).longitudinal
+    radius = params.wheel_radius
+    return MotionOutputs(
+        (seen.slip_left, seen.slip_right),
+        seen.skid,
+        (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),
+        (f1 * radius, f2 * radius, f3 * radius, f4 * radius),
     )

@@ -78,6 +78,7 @@ if TYPE_CHECKING:
 NODE_NAME = "skidsteer_sim"
 SPIN_TIMEOUT = 0.1  # s: how long a stop request may wait for the executor
 CLOCK_WAIT_NOTICE = 1.0  # s of wall time without /clock before the node says it waits
+FAST_MODE_WRITER_WAIT = 10.0  # s a fast-mode tick waits for room in the bag writer's queue
 
 
 class SkidSteerSimNode(Node):
@@ -203,7 +204,10 @@ class SkidSteerSimNode(Node):
             flush_period=node_params.bag_flush_period,
             custom_data={PARAMETERS_KEY: yaml.safe_dump(parameters, sort_keys=False)},
         )
-        return BagWriterProcess(spec)
+        # Fast mode waits for a writer that falls behind: a run off the wall clock loses time
+        # rather than messages.  Real time never waits (the ticks keep their schedule).
+        wait = FAST_MODE_WRITER_WAIT if node_params.fast_mode else 0.0
+        return BagWriterProcess(spec, full_queue_wait=wait)
 
     def _record(self, topic: str, stamp_ns: int, message: Any) -> None:
         if self._recorder is not None:

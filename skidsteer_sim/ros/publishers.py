@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -16,16 +17,22 @@ from std_msgs.msg import Float64
 
 from skidsteer_sim import cdr
 from skidsteer_sim.description import frame, wheel_link_names
-from skidsteer_sim.model import ModelParameters
+from skidsteer_sim.model import ModelParameters, motion_outputs, vehicle_model
 from skidsteer_sim.model.vehicle import wheel_positions
 from skidsteer_sim.runtime import NS_PER_S, Health, NodeParameters, Simulator
 from skidsteer_sim.runtime.simulator import imu_densities
-from skidsteer_sim.tick_messages import TICK_TOPICS, TickEncoder, TickFrames, TickSample, covariance
+from skidsteer_sim.tick_messages import (
+    TICK_TOPICS,
+    TickEncoder,
+    TickFrames,
+    TickMotion,
+    TickSample,
+    covariance,
+)
 
 TICK_TYPES = {"odom": Odometry, "slip/left": Float64, "slip/right": Float64, "skid": Float64,
               "icr/left": PointStamped, "icr/right": PointStamped, "icr/body": PointStamped,
               "joint_states": JointState, "odom/wheel": Odometry, "imu": Imu}  # fmt: skip
-_NO_EFFORT = (0.0, 0.0, 0.0, 0.0)
 
 
 def tf_message_type() -> tuple[Any, str]:
@@ -49,8 +56,10 @@ class TickRecorder(Protocol):
     def write_tick(self, sample: TickSample) -> None:
         """Every per-tick message of one tick (the recorder encodes them)."""
 
-    def configure_ticks(self, frames: TickFrames, topics: dict[str, str], clock: str) -> None:
-        """The frames, the absolute per-tick topic names, and /clock's name ('' for none)."""
+    def configure_ticks(
+        self, frames: TickFrames, topics: dict[str, str], clock: str, model: ModelParameters
+    ) -> None:
+        """Frames, absolute per-tick topic names, /clock's name ('' for none), and the model."""
 
 
 def type_name(message_type: Any) -> str:
@@ -111,12 +120,12 @@ class TickPublishers:
     """Publishers of odom, slips, skid, ICRs, joint_states, odom/wheel, /diagnostics (/clock).
 
     Each tick becomes one :class:`TickSample`.  A per-tick topic is encoded and published only
-    while it has a subscriber (rclpy's publish costs more than the physics of a tick even with
-    nobody listening; checked every tick in real time, every 10 in fast mode); /clock (fast
-    mode) and /diagnostics always are.  With a ``recorder`` the sample goes to it whole, and
-    it encodes every topic with the same :class:`TickEncoder`, so the bag holds every
-    message, byte for byte what would have been published.  Frames, covariances and joint
-    names come from the node's parameters (:meth:`configure` on a change).
+    while it has a subscriber (checked every tick in real time, every 10 in fast mode);
+    /clock (fast mode) and /diagnostics always are.  With a ``recorder`` the sample goes to
+    it whole, and it encodes every topic with the same :class:`TickEncoder` (deriving the
+    slips, skid, ICRs and efforts from the sample's motion with the same model), so the bag
+    holds every message, byte for byte what would have been published.  Frames, covariances
+    and joint names come from the node's parameters (:meth:`configure` on a change).
     """
 
     def __init__(
@@ -157,7 +166,9 @@ class TickPublishers:
     def configure(self, node_params: NodeParameters, model_params: ModelParameters) -> None:
         """Encoders for the frames and joint names, covariances (at start, on a change)."""
         self._frames = tick_frames(node_params, model_params)
-        self._encoders = TickEncoder(self._frames).encoders()
+        self._model_params = model_params
+        outputs_of = partial(motion_outputs, vehicle_model(model_params))
+        self._encoders = TickEncoder(self._frames, outputs_of).encoders()
         if self.recorder is not None:
             self.start_recording(self.recorder)
 
@@ -166,7 +177,7 @@ class TickPublishers:
         self.recorder = recorder
         topics = {name: self._names[publisher] for name, publisher in self._ticks}
         clock = self._names[self._clock] if self._clock is not None else ""
-        recorder.configure_ticks(self._frames, topics, clock)
+        recorder.configure_ticks(self._frames, topics, clock, self._model_params)
 
     def topic_types(self) -> dict[str, str]:
         """Absolute topic name -> message type of every publication (for the bag)."""
@@ -193,23 +204,15 @@ class TickPublishers:
         recorder = self.recorder
         if not listened and recorder is None:
             return
-        efforts = _NO_EFFORT
-        if recorder is not None or any(name == "joint_states" for name, _ in listened):
-            radius = simulator.parameters.wheel_radius
-            f1, f2, f3, f4 = simulator.wheel_forces().longitudinal
-            efforts = (f1 * radius, f2 * radius, f3 * radius, f4 * radius)
-        state, odometry, seen = simulator.state, simulator.wheel_odometry, simulator.observe()
+        state, odometry = simulator.state, simulator.wheel_odometry
         wheels, imu = simulator.measured_wheels(), simulator.imu_reading
         sample = TickSample(
             stamp_ns=stamp_ns,
             pose=(state.x, state.y, state.yaw),
             twist=simulator.reported_twist,
-            slips=(seen.slip_left, seen.slip_right),
-            skid=seen.skid,
-            icr_y=(seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),
+            motion=TickMotion(state.vx, state.vy, state.yaw_rate, *simulator.wheel_speeds()),
             wheel_angles=wheels.angles,
             wheel_speeds=wheels.speeds,
-            efforts=efforts,
             wheel_odometry=(
                 odometry.x,
                 odometry.y,

@@ -17,7 +17,6 @@ from skidsteer_sim.model import (
     State,
     TickStats,
     VehicleModel,
-    WheelForces,
     WheelOdometry,
     observe,
     vehicle_model,
@@ -276,8 +275,3 @@ class Simulator:
         """Slips, S and ICRs of the current state at the current wheel speeds."""
         state = self.state
         return observe(state.vx, state.vy, state.yaw_rate, *self.wheel_speeds(), self.parameters)
-
-    def wheel_forces(self) -> WheelForces:
-        """The four contact forces of the current state at the current wheel speeds."""
-        state = self.state
-        return self.model.wheel_forces(state.vx, state.vy, state.yaw_rate, *self.wheel_speeds())
