@@ -16,12 +16,14 @@ import subprocess
 import tempfile
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import rclpy
 from nav_msgs.msg import Odometry
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
 from skidsteer_sim.model import simulate
@@ -52,29 +54,43 @@ def _factor(result: subprocess.CompletedProcess[str]) -> float:
     return float(match.group(1))
 
 
-def one_watched_run(bag: Path | None) -> float:
+def one_watched_run(bag: Path | None, executor_type: Callable[..., Executor]) -> tuple[float, int]:
     """Real-time factor with one subscriber on odom (spun in a thread of this process).
 
-    On two cores the node, the bag writer and this subscriber share the machine.
+    Returns the factor and how many odom messages the subscriber received (the scenario
+    publishes ``TICKS + 1``).  On two cores the node, the bag writer and this subscriber
+    share the machine: a subscriber that costs more CPU per message slows the node down.
     """
     domain_id = next_domain_id()
     context = Context()
     rclpy.init(context=context, domain_id=domain_id)
-    executor = SingleThreadedExecutor(context=context)
+    executor = executor_type(context=context)
     node = Node("bench_odom_listener", context=context)
+    received = [0]
+
+    def count(_message: bytes) -> None:
+        received[0] += 1
+
     # raw: it takes the bytes as they come (as a logger or relay does), no Python objects.
-    node.create_subscription(Odometry, "/odom", lambda _message: None, 100, raw=True)
+    node.create_subscription(Odometry, "/odom", count, 100, raw=True)
     executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
+    stop = threading.Event()
+
+    def spin() -> None:  # spin_once with a timeout: the EventsExecutor's spin() can hang
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+
+    spinner = threading.Thread(target=spin, daemon=True)
     spinner.start()
     try:
         result = play_scenario(SCENARIO, bag=bag, domain_id=domain_id)
     finally:
+        stop.set()
+        spinner.join(timeout=5.0)
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
-        spinner.join(timeout=5.0)
-    return _factor(result)
+    return _factor(result), received[0]
 
 
 def simulate_factor() -> float:
@@ -85,44 +101,58 @@ def simulate_factor() -> float:
     return SIMULATED / (time.perf_counter() - started)
 
 
-def measure(repeat: int) -> dict[str, list[float]]:
+# The subscribers of the watched runs: rclpy's EventsExecutor keeps up with fast mode's
+# odom; the SingleThreadedExecutor, at several times its CPU per message, does not.
+WATCHERS: dict[str, Callable[..., Executor]] = {
+    "recording, odom sub (events)": EventsExecutor,
+    "recording, odom sub (single)": SingleThreadedExecutor,
+}
+
+
+def measure(repeat: int) -> tuple[dict[str, list[float]], dict[str, list[int]]]:
+    """Real-time factors of every run, and the odom messages each watcher received."""
     factors: dict[str, list[float]] = {
         "without recording": [],
         "with recording (MCAP)": [],
         "with recording (sqlite3)": [],
         "Husky preset, no recording": [],
-        "recording, one odom subscriber": [],
+        **{name: [] for name in WATCHERS},
         "simulate (no ROS)": [],
     }
+    received: dict[str, list[int]] = {name: [] for name in WATCHERS}
     with tempfile.TemporaryDirectory() as directory:
         for index in range(repeat):
             factors["without recording"].append(one_run(None))
             factors["with recording (MCAP)"].append(one_run(Path(directory) / f"mcap_{index}"))
             factors["with recording (sqlite3)"].append(one_run(Path(directory) / f"sqlite_{index}"))
             factors["Husky preset, no recording"].append(one_run(None, HUSKY))
-            factors["recording, one odom subscriber"].append(
-                one_watched_run(Path(directory) / f"watched_{index}")
-            )
+            for number, (name, executor_type) in enumerate(WATCHERS.items()):
+                bag = Path(directory) / f"watched_{index}_{number}"
+                factor, count = one_watched_run(bag, executor_type)
+                factors[name].append(factor)
+                received[name].append(count)
             factors["simulate (no ROS)"].append(simulate_factor())
-    return factors
+    return factors, received
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     arguments = parser.parse_args()
-    factors = measure(arguments.repeat)
+    factors, received = measure(arguments.repeat)
     baseline = statistics.median(factors["without recording"])
     print(f"Fast mode, paper's left turn ({SIMULATED:g} s, {TICKS} ticks at 100 Hz), "
           f"{arguments.repeat} runs each")  # fmt: skip
-    print(f"{'run':<26} {'median RTF':>10} {'min':>7} {'max':>7} {'ratio':>6} {'wall us/tick':>13}")
+    print(f"{'run':<30} {'median RTF':>10} {'min':>7} {'max':>7} {'ratio':>6} {'wall us/tick':>13}")
     for name, values in factors.items():
         median = statistics.median(values)
         per_tick = SIMULATED / median / TICKS * 1e6
         spread = f"{min(values):>7.1f} {max(values):>7.1f}"
-        print(f"{name:<26} {median:>10.1f} {spread} {median / baseline:>6.2f} {per_tick:>13.0f}")
+        print(f"{name:<30} {median:>10.1f} {spread} {median / baseline:>6.2f} {per_tick:>13.0f}")
     cost = SIMULATED / statistics.median(factors["with recording (MCAP)"]) - SIMULATED / baseline
     print(f"recording cost (MCAP): {cost / TICKS * 1e6:.0f} us per tick (10 messages)")
+    for name, counts in received.items():
+        print(f"{name}: received {min(counts)}-{max(counts)} of {TICKS + 1} odom messages")
 
 
 if __name__ == "__main__":
@@ -131,7 +161,7 @@ if __name__ == "__main__":
 
 def summary_rows(repeat: int = 3) -> list[tuple[str, float, str, str, float, str]]:
     """(figure, value, unit, baseline, baseline value, target) for `make bench`."""
-    factors = measure(repeat)
+    factors, _received = measure(repeat)
     baseline = statistics.median(factors["without recording"])
     physics = statistics.median(factors["simulate (no ROS)"])
     return [
@@ -139,5 +169,6 @@ def summary_rows(repeat: int = 3) -> list[tuple[str, float, str, str, float, str
         ("fast mode RTF, recording (sqlite3)", statistics.median(factors["with recording (sqlite3)"]), "x", "fast mode, no recording", baseline, ""),
         ("fast mode RTF, Husky preset (motor)", statistics.median(factors["Husky preset, no recording"]), "x", "fast mode, paper robot (ideal)", baseline, ""),
         ("fast mode RTF, recording, no subscriber", statistics.median(factors["with recording (MCAP)"]), "x", "simulate, same scenario", physics, ">= 0.5"),
-        ("fast mode RTF, recording, odom subscriber", statistics.median(factors["recording, one odom subscriber"]), "x", "simulate, same scenario", physics, ">= 0.3"),
+        ("fast mode RTF, recording, odom subscriber (EventsExecutor)", statistics.median(factors["recording, odom sub (events)"]), "x", "simulate, same scenario", physics, ">= 0.3"),
+        ("fast mode RTF, recording, odom subscriber (SingleThreadedExecutor)", statistics.median(factors["recording, odom sub (single)"]), "x", "simulate, same scenario", physics, ""),
     ]  # fmt: skip
