@@ -130,18 +130,31 @@ def test_a_stopped_writer_never_stalls_the_ticks_and_shutdown_is_bounded(
     assert "did not finish within 5 s and was killed" in recording.output()
 
 
-def test_a_full_queue_drops_batches_and_write_never_blocks(tmp_path: Path) -> None:
-    topics = {"/odom": "nav_msgs/msg/Odometry"}
-    writer = BagWriterProcess(BagSpec(tmp_path / "bag", topics), queue_batches=2)
+ENTRIES = 64 * 200  # messages of 4 kB: far more than a queue of two batches and the pipe
+
+
+def _stopped_writer(tmp_path: Path, full_queue_wait: float) -> tuple[BagWriterProcess, int]:
+    """A writer process with a queue of two batches, stopped (SIGSTOP); and its pid."""
+    spec = BagSpec(tmp_path / "bag", {"/odom": "nav_msgs/msg/Odometry"})
+    writer = BagWriterProcess(spec, queue_batches=2, full_queue_wait=full_queue_wait)
     pid = writer._process.pid
     assert pid is not None
     os.kill(pid, signal.SIGSTOP)
+    return writer, pid
+
+
+def _write_entries(writer: BagWriterProcess) -> float:
+    """Write :data:`ENTRIES` messages; the wall time it took, s."""
+    started, payload = time.monotonic(), bytes(4096)
+    for index in range(ENTRIES):
+        writer.write("/odom", index, payload)
+    return time.monotonic() - started
+
+
+def test_a_full_queue_drops_batches_and_write_never_blocks(tmp_path: Path) -> None:
+    writer, pid = _stopped_writer(tmp_path, full_queue_wait=0.0)
     try:
-        started = time.monotonic()
-        payload = bytes(4096)
-        for index in range(64 * 200):
-            writer.write("/odom", index, payload)
-        assert time.monotonic() - started < 2.0
+        assert _write_entries(writer) < 2.0
         assert writer.dropped > 0
     finally:
         os.kill(pid, signal.SIGCONT)
@@ -153,43 +166,23 @@ def test_with_a_wait_a_full_queue_holds_the_caller_back_and_drops_nothing(
     tmp_path: Path,
 ) -> None:
     """Fast mode's setting: a writer stopped for a while slows the run down, loses nothing."""
-    topics = {"/odom": "nav_msgs/msg/Odometry"}
-    writer = BagWriterProcess(
-        BagSpec(tmp_path / "bag", topics), queue_batches=2, full_queue_wait=30.0
-    )
-    pid = writer._process.pid
-    assert pid is not None
-    os.kill(pid, signal.SIGSTOP)
+    writer, pid = _stopped_writer(tmp_path, full_queue_wait=30.0)
     resume = threading.Timer(1.0, os.kill, args=(pid, signal.SIGCONT))
     resume.start()
     try:
-        started = time.monotonic()
-        payload = bytes(4096)
-        for index in range(64 * 200):
-            writer.write("/odom", index, payload)
-        assert time.monotonic() - started >= 0.9  # held back until the writer went on
+        assert _write_entries(writer) >= 0.9  # held back until the writer went on
     finally:
         resume.join()
     info = writer.close()
     assert writer.dropped == 0
     assert writer.failure is None
-    assert info.counts["/odom"] == 64 * 200
+    assert info.counts["/odom"] == ENTRIES
 
 
 def test_a_wait_that_times_out_drops_without_waiting_again(tmp_path: Path) -> None:
-    topics = {"/odom": "nav_msgs/msg/Odometry"}
-    writer = BagWriterProcess(
-        BagSpec(tmp_path / "bag", topics), queue_batches=2, full_queue_wait=0.5
-    )
-    pid = writer._process.pid
-    assert pid is not None
-    os.kill(pid, signal.SIGSTOP)
+    writer, pid = _stopped_writer(tmp_path, full_queue_wait=0.5)
     try:
-        started = time.monotonic()
-        for index in range(64 * 200):
-            writer.write("/odom", index, bytes(4096))
-        elapsed = time.monotonic() - started
-        assert 0.5 <= elapsed < 3.0  # one wait in vain, not one per batch
+        assert 0.5 <= _write_entries(writer) < 3.0  # one wait in vain, not one per batch
         assert writer.dropped > 0
     finally:
         os.kill(pid, signal.SIGCONT)
