@@ -6,9 +6,11 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from rclpy.parameter import Parameter
 from rosbags.highlevel import AnyReader
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from bag_helpers import TYPESTORE, canonical_messages
@@ -74,14 +76,33 @@ def test_the_bag_is_the_same_with_and_without_subscribers(
     assert canonical_messages(alone) == canonical_messages(watched)
 
 
+# Topics derived in two places: the node (for a subscriber) and the bag writer (for the bag).
+COMPARED = {"/odom": Odometry, "/joint_states": JointState, "/slip/left": Float64,
+            "/icr/right": PointStamped}  # fmt: skip
+
+
 def test_what_is_published_is_byte_for_byte_what_is_recorded(tmp_path: Path) -> None:
+    """Odom, and the slips, ICRs and efforts, which the node and the writer each derive.
+
+    Also after a model parameter changes mid-run (the writer is told the new model).
+    """
     bag = tmp_path / "both"
-    published: list[bytes] = []
+    published: dict[str, list[bytes]] = {topic: [] for topic in COMPARED}
     with harness() as h:
-        h.node.create_subscription(Odometry, "/odom", published.append, 1000, raw=True)
-        h.add_simulator(parameter_overrides=[Parameter("bag_path", value=str(bag))])
-        assert h.spin_until(lambda: len(published) > 50)
+        for topic, message_type in COMPARED.items():
+            h.node.create_subscription(message_type, topic, published[topic].append, 1000, raw=True)
+        sim = h.add_simulator(parameter_overrides=[
+            Parameter("bag_path", value=str(bag)),
+            Parameter("scenario_file", value=str(SCENARIOS / "accelerate_brake.yaml")),
+        ])  # fmt: skip
+        assert h.spin_until(lambda: min(len(messages) for messages in published.values()) > 50)
+        result = sim.set_parameters([Parameter("friction_stiffness", value=3.0)])
+        assert result[0].successful, result[0].reason
+        assert h.spin_until(lambda: min(len(messages) for messages in published.values()) > 120)
     with AnyReader([bag], default_typestore=TYPESTORE) as reader:
-        odometry = [connection for connection in reader.connections if connection.topic == "/odom"]
-        recorded = [bytes(raw) for _c, _t, raw in reader.messages(connections=odometry)]
-    assert published[10:40] == recorded[recorded.index(published[10]) :][:30]
+        for topic, messages in published.items():
+            connections = [connection for connection in reader.connections
+                           if connection.topic == topic]  # fmt: skip
+            recorded = [bytes(raw) for _c, _t, raw in reader.messages(connections=connections)]
+            start = recorded.index(messages[10])
+            assert messages[10:110] == recorded[start : start + 100], topic
