@@ -270,9 +270,9 @@ class BagWriterProcess:
     ``write`` waits up to ``full_queue_wait`` seconds for room (fast mode: a run not tied to
     the wall clock goes at the writer's pace rather than lose messages; 0, real time: never
     wait), then drops whole batches, counted in :attr:`dropped`, without waiting again until
-    the queue has taken a batch; when it fails (a full disk,
-    a killed process), :attr:`failure` says why and nothing more is sent.  :meth:`close`
-    finishes within ``timeout`` seconds whatever the writer does.  Errors at creation
+    the queue has taken a batch.  When the writer fails (a full disk, a killed process),
+    :attr:`failure` says why and nothing more is sent.  :meth:`close` finishes within
+    ``timeout`` seconds whatever the writer does.  Errors at creation
     (existing path, no permission) are raised here, before the run starts.
     """
 
