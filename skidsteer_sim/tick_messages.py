@@ -87,8 +87,7 @@ class TickEncoder:
     def __init__(self, frames: TickFrames, outputs_of: MotionOutputsOf) -> None:
         self.frames = frames
         self._outputs_of = outputs_of
-        self._derived_sample: TickSample | None = None
-        self._derived: MotionOutputs | None = None
+        self._derived: tuple[TickSample, MotionOutputs] | None = None  # the last sample's
         self._odometry_encoder = cdr.OdometryEncoder(frames.odom_frame_id, frames.base_frame_id)
         self._point_encoder = cdr.PointStampedEncoder(frames.base_frame_id)
         self._joint_encoder = cdr.JointStateEncoder("", frames.joint_names)
@@ -127,10 +126,9 @@ class TickEncoder:
 
     def outputs(self, sample: TickSample) -> MotionOutputs:
         """The slips, skid, ICRs and efforts of ``sample``'s motion (derived once per sample)."""
-        if sample is not self._derived_sample or self._derived is None:
-            self._derived_sample = sample
-            self._derived = self._outputs_of(*sample.motion)
-        return self._derived
+        if self._derived is None or self._derived[0] is not sample:
+            self._derived = sample, self._outputs_of(*sample.motion)
+        return self._derived[1]
 
     def _odom(self, sample: TickSample) -> bytes:
         return self.odometry(sample.stamp_ns, sample.pose, sample.twist)

@@ -116,7 +116,7 @@ def read_run(
     bag = Path(path)
     reader = open_bag(bag)
     try:
-        topics = {connection.topic: connection.msgtype for connection in reader.connections}
+        topics = topic_types(reader)
         if not topics:  # topics are declared with their first message
             raise _empty_run(bag)
         prefix = _odom_namespace(topics, namespace)
@@ -140,6 +140,11 @@ def open_bag(bag: Path) -> AnyReader:
     except (AnyReaderError, OSError, ValueError, KeyError) as error:
         raise BagReadError(f"BAG '{bag}' is not a readable rosbag2: {error}") from error
     return reader
+
+
+def topic_types(reader: AnyReader) -> dict[str, str]:
+    """Topic -> message type of every connection of an opened bag."""
+    return {connection.topic: connection.msgtype for connection in reader.connections}
 
 
 def _empty_run(bag: Path) -> BagReadError:

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from rosbags.highlevel import AnyReader
 
-from skidsteer_sim.bag.reader import BagReadError, open_bag
+from skidsteer_sim.bag.reader import BagReadError, open_bag, topic_types
 from skidsteer_sim.calibration.recording import Streams
 from skidsteer_sim.model import wheel_speeds_for_twist
 
@@ -60,10 +60,6 @@ def read_streams(path: Path, topics: Topics) -> Streams:
         reader.close()
 
 
-def _types(reader: AnyReader) -> dict[str, str]:
-    return {connection.topic: connection.msgtype for connection in reader.connections}
-
-
 def _require(
     types: dict[str, str], path: Path, option: str, topic: str, wanted: Sequence[str]
 ) -> None:
@@ -92,7 +88,7 @@ class _Collected:
 
 
 def _read(reader: AnyReader, path: Path, topics: Topics) -> Streams:
-    types = _types(reader)
+    types = topic_types(reader)
     wheels, reference = absolute(topics.wheels), absolute(topics.reference)
     _require(types, path, "--wheels", wheels, (JOINT_STATE,))
     _require(types, path, "--reference", reference, (ODOMETRY,))

@@ -21,12 +21,13 @@ the Jacobian at the solution, s^2 (J^T J)^-1.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 import numpy.typing as npt
@@ -35,6 +36,7 @@ from skidsteer_sim.errors import InputError
 from skidsteer_sim.model import (
     ModelParameters,
     MotorPowertrain,
+    VehicleModel,
     solve_steady_states,
     vehicle_model,
 )
@@ -119,7 +121,7 @@ class SegmentBatch:
     period: float
     fine_wheels: FloatArray
 
-    @property
+    @cached_property
     def predicted(self) -> BoolArray:
         """The real samples but each segment's first (the simulations' measured start)."""
         mask = self.mask.copy()
@@ -162,14 +164,14 @@ class SteadyData:
         return len(self.wheels)
 
 
-def lever(params: ModelParameters) -> float:
-    """Half the diagonal of the wheel rectangle: yaw-rate residuals count times this (m/s)."""
-    return 0.5 * math.hypot(params.track_width, params.wheelbase)
+def ground_model(params: ModelParameters) -> VehicleModel:
+    """The vehicle model with the ideal powertrain: the wheel speeds are the input."""
+    return vehicle_model(dataclasses.replace(params, powertrain="ideal"))
 
 
 def simulate_batch_segments(params: ModelParameters, batch: SegmentBatch) -> FloatArray:
     """(S, T + 1, 3) twists of every segment from its measured first twist (ideal wheels)."""
-    field = VelocityField(vehicle_model(dataclasses.replace(params, powertrain="ideal")))
+    field = VelocityField(ground_model(params))
     velocity = batch.twist[:, 0].copy()
     out = np.empty_like(batch.twist)
     out[:, 0] = velocity
@@ -187,8 +189,8 @@ def steady_prediction(
     """(W, 3) steady twists at the windows' wheel speeds (NaN where none is found)."""
     if not len(data):
         return np.zeros((0, 3))
-    model = vehicle_model(dataclasses.replace(params, powertrain="ideal"))
-    solved = solve_steady_states(data.wheels[:, 0], data.wheels[:, 1], model, start=start)
+    solved = solve_steady_states(data.wheels[:, 0], data.wheels[:, 1], ground_model(params),
+                                 start=start)  # fmt: skip
     return np.column_stack([solved.vx, solved.vy, solved.yaw_rate])
 
 
@@ -215,7 +217,24 @@ class FitOutcome:
         return float(self.uncertainties[index]) / value if value > 0 else math.inf
 
 
-class GroundProblem:
+class _Problem:
+    """What both problems share: the start parameters and the names of the fitted ones."""
+
+    start: ModelParameters
+    names: tuple[str, ...]
+
+    def parameters(self, values: FloatArray) -> ModelParameters:
+        """The start parameters with these fitted values."""
+        return with_values(self.start, self.names, values)
+
+    def narrowed(self, names: Sequence[str]) -> Self:
+        """The same problem (its prepared data shared) fitting only ``names``."""
+        problem = copy.copy(self)
+        problem.names = tuple(names)
+        return problem
+
+
+class GroundProblem(_Problem):
     """The ground's residuals for values of ``names`` (the rest from ``start``)."""
 
     def __init__(
@@ -227,12 +246,8 @@ class GroundProblem:
     ) -> None:
         self.start, self.names = start, tuple(names)
         self.steady, self.batch = steady, batch
-        self.scale = lever(start)
+        self.scale = start.contact_lever
         self.weights = np.sqrt(steady.samples)[:, None] if steady is not None else None
-
-    def parameters(self, values: FloatArray) -> ModelParameters:
-        """The start parameters with these fitted values."""
-        return with_values(self.start, self.names, values)
 
     def residuals(
         self, values: FloatArray, start: FloatArray | None = None
@@ -253,23 +268,19 @@ class GroundProblem:
         return np.concatenate(parts) if parts else np.zeros(0), steady_twist
 
 
-class PowertrainProblem:
+class PowertrainProblem(_Problem):
     """The drive's residuals: measured minus simulated rim speeds (m/s), commands as input."""
 
     def __init__(self, params: ModelParameters, names: Sequence[str], batch: SegmentBatch) -> None:
         if batch.commands is None:
             raise CalibrationError("the powertrain needs the commands (--commands)")
         self.start, self.names, self.batch = params, tuple(names), batch
-        field = VelocityField(vehicle_model(dataclasses.replace(params, powertrain="ideal")))
+        field = VelocityField(ground_model(params))
         count, samples = batch.wheels.shape[:2]
         flat_twist = batch.twist.reshape(-1, 3)
         flat_wheels = batch.wheels.reshape(-1, 2)
         loads = field.side_traction(flat_twist, flat_wheels).reshape(count, samples, 2)
         self.loads = 0.5 * (loads[:, 1:] + loads[:, :-1])  # held over each interval
-
-    def parameters(self, values: FloatArray) -> ModelParameters:
-        """The start parameters with these fitted values."""
-        return with_values(self.start, self.names, values)
 
     def simulate(self, params: ModelParameters) -> FloatArray:
         """(S, T + 1, 2) wheel speeds from the measured first ones, under the commands."""

@@ -38,7 +38,7 @@ from skidsteer_sim.calibration.recording import (
     segments_of,
     steady_windows,
 )
-from skidsteer_sim.model import ModelParameters, fit_track_multiplier
+from skidsteer_sim.model import ModelParameters, fit_track_multiplier, twist_for_wheel_speeds
 
 FloatArray = npt.NDArray[np.float64]
 FITTABLE = (*GROUND_PARAMETERS, *POWERTRAIN_PARAMETERS)
@@ -143,10 +143,11 @@ def segment_batch(recordings: list[Recording], segments: list[Segment]) -> Segme
 
 def kinematic_twist(wheels: FloatArray, params: ModelParameters, multiplier: float) -> FloatArray:
     """Diff-drive odometry's twist for wheel speeds (..., 2) with track W * multiplier."""
-    radius = params.wheel_radius
     out = np.zeros((*wheels.shape[:-1], 3))
-    out[..., 0] = 0.5 * radius * (wheels[..., 0] + wheels[..., 1])
-    out[..., 2] = radius * (wheels[..., 1] - wheels[..., 0]) / (params.track_width * multiplier)
+    out[..., 0], out[..., 2] = twist_for_wheel_speeds(
+        wheels[..., 0], wheels[..., 1], wheel_radius=params.wheel_radius,
+        track=params.track_width * multiplier,
+    )  # fmt: skip
     return out
 
 
@@ -224,13 +225,13 @@ def _fit_ground(
     start: ModelParameters, names: list[str], data: Split, request: Request, kept: dict[str, str]
 ) -> tuple[ModelParameters, FitOutcome | None]:
     """The ground's fit (what of ``names`` the data move), and the parameters after it."""
-    if names:
-        names = _excited(GroundProblem(start, names, data.steady_train, data.train), names,
-                         request, kept)  # fmt: skip
     if not names:
         return start, None
     problem = GroundProblem(start, names, data.steady_train, data.train)
-    outcome = fit(problem, np.array([getattr(start, name) for name in names]))
+    problem = problem.narrowed(_excited(problem, names, request, kept))
+    if not problem.names:
+        return start, None
+    outcome = fit(problem, np.array([getattr(start, name) for name in problem.names]))
     _check_identified(outcome, request, kept)
     return problem.parameters(outcome.values), outcome
 
@@ -241,12 +242,11 @@ def _fit_drive(
     """The drive's fit on the fitted ground (a motor powertrain from here on)."""
     if not names:
         return fitted, None
-    drive_start = dataclasses.replace(fitted, powertrain="motor")
-    names = _excited(PowertrainProblem(drive_start, names, data.train), names, request, kept)
-    if not names:
+    problem = PowertrainProblem(dataclasses.replace(fitted, powertrain="motor"), names, data.train)
+    problem = problem.narrowed(_excited(problem, names, request, kept))
+    if not problem.names:
         return fitted, None
-    problem = PowertrainProblem(drive_start, names, data.train)
-    outcome = fit(problem, np.array([getattr(fitted, name) for name in names]))
+    outcome = fit(problem, np.array([getattr(fitted, name) for name in problem.names]))
     _check_identified(outcome, request, kept)
     return problem.parameters(outcome.values), outcome
 

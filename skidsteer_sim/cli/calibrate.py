@@ -15,7 +15,6 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
@@ -33,8 +32,9 @@ from skidsteer_sim.calibration import (
     resample,
 )
 from skidsteer_sim.calibration.fitting import bound_of
+from skidsteer_sim.calibration.workflow import kinematic_twist
 from skidsteer_sim.cli.figures import require_matplotlib
-from skidsteer_sim.cli.params_file import tables_from_params_file
+from skidsteer_sim.cli.params_file import ros_parameters_of, tables_from_params_file
 from skidsteer_sim.errors import InputError
 
 PROGRAM = "skidsteer_sim_calibrate"
@@ -173,18 +173,9 @@ def _score_table(outcome: Calibration) -> str:
     return "\n".join(rows)
 
 
-def _source_section(path: Path) -> dict[str, Any]:
-    document = yaml.safe_load(path.read_text())
-    for node in document.values():
-        if isinstance(node, dict) and "ros__parameters" in node:
-            section: dict[str, Any] = dict(node["ros__parameters"])
-            return section
-    return {}
-
-
 def write_params_file(path: Path, source: Path, outcome: Calibration, bags: list[Path]) -> None:
     """The start params file with the fitted values: the node loads it as it is."""
-    values = _source_section(source)
+    values = ros_parameters_of(source)  # the section the start values came from
     lines = [f"# Fitted by {PROGRAM} from {', '.join(str(bag) for bag in bags)},",
              f"# starting from {source}. One standard deviation:"]  # fmt: skip
     for fitted in (outcome.ground, outcome.powertrain):
@@ -207,13 +198,12 @@ def plot(outcome: Calibration, path: Path) -> None:
     import matplotlib.pyplot as plt  # noqa: PLC0415  (after require_matplotlib)
 
     params, data = outcome.start, outcome.figure
-    radius, track = params.wheel_radius, params.track_width
 
-    def turn_of(wheels: np.ndarray) -> np.ndarray:
-        return np.asarray(radius * (wheels[:, 1] - wheels[:, 0]) / track)
+    def turn_of(wheels: np.ndarray) -> np.ndarray:  # ideal diff-drive's yaw rate
+        return kinematic_twist(wheels, params, 1.0)[:, 2]
 
-    def speed_of(wheels: np.ndarray) -> np.ndarray:
-        return np.asarray(0.5 * radius * (wheels[:, 0] + wheels[:, 1]))
+    def speed_of(wheels: np.ndarray) -> np.ndarray:  # and its forward speed
+        return kinematic_twist(wheels, params, 1.0)[:, 0]
 
     figure, (turns, speeds, residuals) = plt.subplots(1, 3, figsize=(15, 4.5))
     for windows, style, label in ((data.training, "o", "training windows, measured"),

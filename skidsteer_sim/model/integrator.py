@@ -102,8 +102,7 @@ def rosenbrock_substep(
         vy + duration * (1.5 * k1[1] + 0.5 * k2[1]),
         yaw_rate + duration * (1.5 * k1[2] + 0.5 * k2[2]),
     )
-    params = model.parameters
-    lever = 0.5 * math.hypot(params.track_width, params.wheelbase)
+    lever = model.parameters.contact_lever
     half = 0.5 * duration
     error = max(
         abs(half * (k1[0] + k2[0])),
@@ -186,7 +185,7 @@ def driven_substep(
     new_left = left + duration * (1.5 * k1_w[0] + 0.5 * k2_w[0])
     new_right = right + duration * (1.5 * k1_w[1] + 0.5 * k2_w[1])
     params = model.parameters
-    lever = 0.5 * math.hypot(params.track_width, params.wheelbase)
+    lever = params.contact_lever
     radius, half = params.wheel_radius, 0.5 * duration
     error = max(
         abs(half * (k1_v[0] + k2_v[0])),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -332,6 +333,14 @@ class ModelParameters:
             return self.normal_load, self.normal_load
         shift = 2.0 * self.com_offset_x / self.wheelbase
         return self.normal_load * (1.0 + shift), self.normal_load * (1.0 - shift)
+
+    @property
+    def contact_lever(self) -> float:
+        """Half the diagonal of the wheel rectangle, m: a yaw rate times it is a contact speed.
+
+        What the error norms, the guard and the calibration's residuals weigh yaw rates by.
+        """
+        return 0.5 * math.hypot(self.track_width, self.wheelbase)
 
     @property
     def sliding_friction(self) -> float:

@@ -137,12 +137,19 @@ class PaperTyreLaw(TyreForceLaw, name="paper"):
         slope = load * self.curve.secant_slope(kappa) / (denominator * denominator)
         return -tangent, 0.0, -sliding_y * slope, -coefficient
 
+    def _secant_terms_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(D, kappa, C) over arrays: what the force, its gradient and its secant share."""
+        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
+        kappa = sliding_x / denominator
+        return denominator, kappa, load * self.curve.secant_of(kappa) / denominator
+
     def force_of(
         self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
     ) -> tuple[FloatArray, FloatArray]:
         """:meth:`force` over arrays."""
-        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
-        coefficient = load * self.curve.secant_of(sliding_x / denominator) / denominator
+        _denominator, _kappa, coefficient = self._secant_terms_of(rim_speed, sliding_x, load)
         return -coefficient * sliding_x, -coefficient * sliding_y
 
     def gradient_of(
@@ -155,9 +162,7 @@ class PaperTyreLaw(TyreForceLaw, name="paper"):
         floor_falling: bool,
     ) -> GradientArrays:
         """:meth:`gradient` over arrays, exact unless ``floor_falling``."""
-        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
-        kappa = sliding_x / denominator
-        coefficient = load * self.curve.secant_of(kappa) / denominator
+        denominator, kappa, coefficient = self._secant_terms_of(rim_speed, sliding_x, load)
         tangent = load * self.curve.slope_of(kappa, floor_falling=floor_falling) / denominator
         slope = load * self.curve.secant_slope_of(kappa) / (denominator * denominator)
         return -tangent, np.zeros_like(tangent), -sliding_y * slope, -coefficient
@@ -166,8 +171,7 @@ class PaperTyreLaw(TyreForceLaw, name="paper"):
         self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
     ) -> tuple[FloatArray, FloatArray]:
         """C on both axes: the force is exactly -C (s_x, s_y)."""
-        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
-        coefficient = load * self.curve.secant_of(sliding_x / denominator) / denominator
+        _denominator, _kappa, coefficient = self._secant_terms_of(rim_speed, sliding_x, load)
         return coefficient, coefficient
 
 
@@ -224,14 +228,23 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
                                               ratio)  # fmt: skip
         return gradient
 
+    def _secant_terms_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(D, k s_y, |e|, kappa, C) over arrays: what the force, gradient and secant share."""
+        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
+        lateral = self.lateral_stiffness_ratio * sliding_y
+        speed = np.hypot(sliding_x, lateral)
+        kappa = speed / denominator
+        coefficient = load * self.curve.secant_of(kappa) / denominator
+        return denominator, lateral, speed, kappa, coefficient
+
     def force_of(
         self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
     ) -> tuple[FloatArray, FloatArray]:
         """:meth:`force` over arrays."""
-        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
-        lateral = self.lateral_stiffness_ratio * sliding_y
-        kappa = np.hypot(sliding_x, lateral) / denominator
-        coefficient = load * self.curve.secant_of(kappa) / denominator
+        terms = self._secant_terms_of(rim_speed, sliding_x, sliding_y, load)
+        _denominator, lateral, _speed, _kappa, coefficient = terms
         return -coefficient * sliding_x, -coefficient * lateral
 
     def gradient_of(
@@ -244,16 +257,13 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         floor_falling: bool,
     ) -> GradientArrays:
         """:meth:`gradient` over arrays, exact unless ``floor_falling``."""
-        ratio = self.lateral_stiffness_ratio
-        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
-        lateral = ratio * sliding_y
-        speed = np.hypot(sliding_x, lateral)
-        kappa = speed / denominator
-        coefficient = load * self.curve.secant_of(kappa) / denominator
+        terms = self._secant_terms_of(rim_speed, sliding_x, sliding_y, load)
+        denominator, lateral, speed, kappa, coefficient = terms
         tangent = load * self.curve.slope_of(kappa, floor_falling=floor_falling) / denominator
         safe = np.where(speed > 0.0, speed, 1.0)
         unit_x, unit_y = sliding_x / safe, lateral / safe
         excess = np.where(kappa > self.curve.peak_slip, tangent - coefficient, 0.0)
+        ratio = self.lateral_stiffness_ratio
         gradient: GradientArrays = _circle_gradient(coefficient, excess, unit_x, unit_y, ratio)
         return gradient
 
@@ -261,11 +271,8 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
     ) -> tuple[FloatArray, FloatArray]:
         """(C, k C): the force is exactly -(C s_x, k C s_y)."""
-        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
-        ratio = self.lateral_stiffness_ratio
-        kappa = np.hypot(sliding_x, ratio * sliding_y) / denominator
-        coefficient = load * self.curve.secant_of(kappa) / denominator
-        return coefficient, ratio * coefficient
+        coefficient = self._secant_terms_of(rim_speed, sliding_x, sliding_y, load)[-1]
+        return coefficient, self.lateral_stiffness_ratio * coefficient
 
 
 def _circle_gradient(coefficient: Any, excess: Any, unit_x: Any, unit_y: Any, ratio: float) -> Any:

@@ -12,7 +12,6 @@ own substep length.  Wheel speeds are inputs here (the ideal powertrain, or meas
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -50,8 +49,7 @@ class VelocityField:
         self.contacts = contacts
         self.law = contacts.tyre_law
         self.free = list(model.free_velocities)
-        params = model.parameters
-        self.lever = 0.5 * math.hypot(params.track_width, params.wheelbase)
+        self.lever = model.parameters.contact_lever
         positions = np.array(contacts.positions)
         self.x_wheel, self.y_wheel = positions[:, 0], positions[:, 1]
         self.loads = np.array(contacts.loads)

@@ -9,6 +9,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypeVar
+
+import numpy as np
+import numpy.typing as npt
+
+Speeds = TypeVar("Speeds", float, npt.NDArray[np.float64])  # one robot, or many samples
 
 
 def wheel_speeds_for_twist(
@@ -23,9 +29,9 @@ def wheel_speeds_for_twist(
 
 
 def twist_for_wheel_speeds(
-    omega_left: float, omega_right: float, *, wheel_radius: float, track: float
-) -> tuple[float, float]:
-    """(linear, angular) that no-slip kinematics infers from the wheel speeds."""
+    omega_left: Speeds, omega_right: Speeds, *, wheel_radius: float, track: float
+) -> tuple[Speeds, Speeds]:
+    """(linear, angular) that no-slip kinematics infers from the wheel speeds (or arrays)."""
     left, right = wheel_radius * omega_left, wheel_radius * omega_right
     return 0.5 * (left + right), (right - left) / track
 

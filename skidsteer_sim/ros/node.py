@@ -132,7 +132,7 @@ class SkidSteerSimNode(Node):
         tf_type, tf_off = tf_message_type()
         if tf_off and (node_params.publish_tf or node_params.publish_wheel_tf):
             self._log.warn(tf_off)
-        self._outputs = TickPublishers(self, node_params, model_params, tf_type=tf_type)
+        self._outputs = TickPublishers(self, node_params, self._simulator.model, tf_type=tf_type)
         self._description = DescriptionPublisher(self)
         self._description.update(model_params, node_params)
         self._pose_inputs = PoseInputs(
@@ -275,7 +275,7 @@ class SkidSteerSimNode(Node):
         self._schedule.max_jump_ns = jump_ns(node_params)
         self._node_params = node_params
         self._simulator.configure(model_params, node_params)
-        self._outputs.configure(node_params, model_params)
+        self._outputs.configure(node_params, self._simulator.model)
         self._description.update(model_params, node_params)
         self._twist.limiter.configure(node_params)
         if rate_changed and self._tick_timer is not None:

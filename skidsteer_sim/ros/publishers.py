@@ -17,7 +17,7 @@ from std_msgs.msg import Float64
 
 from skidsteer_sim import cdr
 from skidsteer_sim.description import frame, wheel_link_names
-from skidsteer_sim.model import ModelParameters, motion_outputs, vehicle_model
+from skidsteer_sim.model import ModelParameters, VehicleModel, motion_outputs
 from skidsteer_sim.model.vehicle import wheel_positions
 from skidsteer_sim.runtime import NS_PER_S, Health, NodeParameters, Simulator
 from skidsteer_sim.runtime.simulator import imu_densities
@@ -129,7 +129,7 @@ class TickPublishers:
     """
 
     def __init__(
-        self, node: Node, node_params: NodeParameters, model_params: ModelParameters,
+        self, node: Node, node_params: NodeParameters, model: VehicleModel,
         *, tf_type: Any = None,
     ) -> None:  # fmt: skip
         self.recorder: TickRecorder | None = None
@@ -150,7 +150,7 @@ class TickPublishers:
             publishers.append(self._clock)
         self._names = {publisher: publisher.topic_name for publisher in publishers}
         self.published = dict.fromkeys(self._names.values(), 0)  # messages handed to DDS
-        self.configure(node_params, model_params)
+        self.configure(node_params, model)
 
     def _create(self, message_type: Any, topic: str) -> Any:
         """A publisher without rclpy's default QoS-event handlers.
@@ -163,11 +163,14 @@ class TickPublishers:
             event_callbacks=PublisherEventCallbacks(use_default_callbacks=False),
         )  # fmt: skip
 
-    def configure(self, node_params: NodeParameters, model_params: ModelParameters) -> None:
-        """Encoders for the frames and joint names, covariances (at start, on a change)."""
-        self._frames = tick_frames(node_params, model_params)
-        self._model_params = model_params
-        outputs_of = partial(motion_outputs, vehicle_model(model_params))
+    def configure(self, node_params: NodeParameters, model: VehicleModel) -> None:
+        """Encoders for the frames, joint names and covariances (at start, on a change).
+
+        ``model`` is the simulator's: the derived topics come from the model that runs.
+        """
+        self._frames = tick_frames(node_params, model.parameters)
+        self._model_params = model.parameters
+        outputs_of = partial(motion_outputs, model)
         self._encoders = TickEncoder(self._frames, outputs_of).encoders()
         if self.recorder is not None:
             self.start_recording(self.recorder)

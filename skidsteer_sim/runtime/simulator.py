@@ -87,8 +87,7 @@ def speed_limit(model_params: ModelParameters, max_wheel_speed: float) -> float:
 
 def contact_speed(state: State, model_params: ModelParameters) -> float:
     """The fastest a contact point moves in ``state``: |vx|, |vy| or the yaw rate's lever."""
-    lever = 0.5 * math.hypot(model_params.track_width, model_params.wheelbase)
-    return max(abs(state.vx), abs(state.vy), abs(state.yaw_rate) * lever)
+    return max(abs(state.vx), abs(state.vy), abs(state.yaw_rate) * model_params.contact_lever)
 
 
 def bound_after_change(
