@@ -227,13 +227,7 @@ def _fit_ground(
     """The ground's fit (what of ``names`` the data move), and the parameters after it."""
     if not names:
         return start, None
-    problem = GroundProblem(start, names, data.steady_train, data.train)
-    problem = problem.narrowed(_excited(problem, names, request, kept))
-    if not problem.names:
-        return start, None
-    outcome = fit(problem, np.array([getattr(start, name) for name in problem.names]))
-    _check_identified(outcome, request, kept)
-    return problem.parameters(outcome.values), outcome
+    return _fit(GroundProblem(start, names, data.steady_train, data.train), request, kept)
 
 
 def _fit_drive(
@@ -242,11 +236,23 @@ def _fit_drive(
     """The drive's fit on the fitted ground (a motor powertrain from here on)."""
     if not names:
         return fitted, None
-    problem = PowertrainProblem(dataclasses.replace(fitted, powertrain="motor"), names, data.train)
-    problem = problem.narrowed(_excited(problem, names, request, kept))
+    # The default drive fit runs only on a motor params file, so an unexcited drive returns
+    # ``fitted`` as it was; a requested one that is unexcited is refused in _excited.
+    drive = PowertrainProblem(dataclasses.replace(fitted, powertrain="motor"), names, data.train)
+    return _fit(drive, request, kept)
+
+
+def _fit(
+    problem: GroundProblem | PowertrainProblem, request: Request, kept: dict[str, str]
+) -> tuple[ModelParameters, FitOutcome | None]:
+    """Fit what of the problem's names the data move: the parameters after it, the outcome.
+
+    Nothing excited: the problem's start parameters, and no outcome.
+    """
+    problem = problem.narrowed(_excited(problem, list(problem.names), request, kept))
     if not problem.names:
-        return fitted, None
-    outcome = fit(problem, np.array([getattr(fitted, name) for name in problem.names]))
+        return problem.start, None
+    outcome = fit(problem, np.array([getattr(problem.start, name) for name in problem.names]))
     _check_identified(outcome, request, kept)
     return problem.parameters(outcome.values), outcome
 
