@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from skidsteer_sim.calibration.fitting import DEFAULT_GROUND, GroundProblem, SteadyData, fit
+from skidsteer_sim.calibration.fitting import GroundProblem, SteadyData, fit
 from skidsteer_sim.cli.calibrate import main as calibrate_main
 from skidsteer_sim.model import (
     ModelParameters,
@@ -39,6 +39,7 @@ from skidsteer_sim.node_process import play_scenario
 ROOT = Path(__file__).resolve().parent.parent
 HUSKY = ROOT / "config" / "robots" / "husky.yaml"
 POINTS = 400
+TYRE = ("friction_stiffness", "peak_slip", "sliding_ratio")
 SCALAR_POINTS = 20
 HIDDEN = ("-p", "friction_stiffness:=4.0", "-p", "peak_slip:=0.2", "-p", "sliding_ratio:=0.6",
           "-p", "motor_time_constant:=0.08")  # fmt: skip
@@ -92,8 +93,8 @@ def steady_fit_time(repeat: int) -> tuple[float, int, tuple[float, ...]]:
     twist += rng.normal(0.0, [0.003, 0.003, 0.006], twist.shape)
     data = SteadyData(np.column_stack([left, right])[kept], twist, np.full(POINTS, 40.0))
     start = ModelParameters()
-    problem = GroundProblem(start, DEFAULT_GROUND, data, None)
-    values = np.array([getattr(start, name) for name in DEFAULT_GROUND])
+    problem = GroundProblem(start, TYRE, data, None)
+    values = np.array([getattr(start, name) for name in TYRE])
     times, outcome = [], None
     for _ in range(repeat):
         began = time.perf_counter()

@@ -24,9 +24,10 @@ from skidsteer_sim.calibration import (
     calibrate,
     resample,
     segments_of,
-    steady_windows,
+    windows_of,
 )
-from skidsteer_sim.calibration.recording import SAMPLE_PERIOD, at_rest, held_out
+from skidsteer_sim.calibration.recording import HORIZON, SAMPLE_PERIOD, SAMPLE_RATE, held_out
+from skidsteer_sim.calibration.workflow import drive_support
 from skidsteer_sim.cli.calibrate import main as calibrate_main
 from skidsteer_sim.model import CommandProfile, ModelParameters, Segment
 from skidsteer_sim.runtime import load_scenario
@@ -69,31 +70,60 @@ def test_resampling_interpolates_the_measurements_and_holds_the_commands() -> No
     assert recording.commands[:3].tolist() == [[0.0, 0.0], [1.0, 2.0], [3.0, 4.0]]
     # 0.06 -> 0.5 s is a gap (> MAX_GAP): the samples inside are not valid.
     assert recording.valid[:2].all() and not recording.valid[3:9].any() and recording.valid[-1]
+    assert not recording.held_reference  # every message a new value
 
 
-def _recording(profile: CommandProfile, params: ModelParameters = TRUE) -> list[Recording]:
+def _recording(
+    profile: CommandProfile, params: ModelParameters = TRUE, noise: float = 0.0
+) -> list[Recording]:
     from skidsteer_sim.model import simulate, vehicle_model  # noqa: PLC0415
 
     run = simulate(profile, vehicle_model(params), tick=0.01)
-    streams = _streams(run.time, np.column_stack([run.omega_left, run.omega_right]),
-                       np.column_stack([run.vx, run.vy, run.yaw_rate]),
+    twist = np.column_stack([run.vx, run.vy, run.yaw_rate])
+    twist += noise * np.random.default_rng(0).standard_normal(twist.shape)
+    streams = _streams(run.time, np.column_stack([run.omega_left, run.omega_right]), twist,
                        command_time=run.time,
                        commands=np.column_stack([run.command_left, run.command_right]))  # fmt: skip
     return [resample(streams)]
 
 
-def test_segments_start_at_command_changes_and_windows_are_the_settled_tails() -> None:
+def test_segments_start_at_command_changes_and_a_reference_per_sample_gives_horizons() -> None:
     profile = _profile([Segment(4.0, 5.0, 5.0), Segment(1.5, 0.0, 0.0),
                               Segment(4.0, 3.0, 8.0), Segment(0.6, 1.0, 1.0)])  # fmt: skip
-    recordings = _recording(profile)
+    recordings = _recording(profile, noise=0.001)
     segments = segments_of(recordings)
     assert [segment.start for segment in segments] == [0, 80, 110, 190]
-    windows, rejected = steady_windows(recordings, segments)
-    assert [window.segment for window in windows] == [0, 2]
-    assert rejected == {"at rest (no information)": 1, "shorter than 2 s (no settled tail)": 1}
-    recording = recordings[0]
-    assert windows[1].wheel_speeds == pytest.approx([3.0, 8.0])
-    assert windows[1].twist == pytest.approx(recording.twist[189], rel=1e-3, abs=1e-4)
+    windows = windows_of(recordings, segments)
+    assert not recordings[0].held_reference
+    size = round(HORIZON * SAMPLE_RATE)
+    # 4 s -> four 1 s windows, 1.5 s -> two of 0.75 s (at rest), the short tail one: every
+    # sample of the run is in a window, transients too.
+    assert [(w.start, w.stop) for w in windows[:4]] == [(k * size, (k + 1) * size)
+                                                        for k in range(4)]  # fmt: skip
+    assert sum(window.samples for window in windows) == len(recordings[0].time)
+    assert [window.at_rest for window in windows if window.segment == 1] == [True, True]
+    assert windows[3].steady  # the wheels hold still (the ideal powertrain: the commands)
+    # Noise-free, the reference repeats itself where the motion is steady: those stretches
+    # are windows of their own, the transients between them horizons.
+    exact = _recording(profile)[0]
+    pieces = windows_of([exact], segments_of([exact]))
+    assert exact.held_reference and sum(window.samples for window in pieces) == len(exact.time)
+    assert any(window.samples > size for window in pieces)
+
+
+def test_a_held_reference_gives_one_window_per_held_value_whatever_the_commands() -> None:
+    time = np.arange(0.0, 6.0, 0.05)
+    wheels = np.column_stack([np.full(len(time), 2.0), np.full(len(time), 3.0)])
+    means = np.repeat([[0.5, 0.0, 0.1], [0.6, 0.0, 0.2], [0.7, 0.0, 0.3]], 40, axis=0)
+    keep = np.r_[40:120]  # no reference over the first 2 s (a transitory window)
+    commands = np.column_stack([np.where(time < 4.5, 2.0, 2.5), np.full(len(time), 3.0)])
+    recording = resample(Streams("held", time, wheels, time[keep], means[keep], time, commands))
+    assert recording.held_reference
+    windows = windows_of([recording], segments_of([recording]))
+    # The command change at 4.5 s does not cut the last held value: its mean is all we know.
+    assert [(window.start, window.stop) for window in windows] == [(40, 80), (80, 120)]
+    assert recording.twist[windows[1].start : windows[1].stop].mean(axis=0) == pytest.approx(
+        [0.7, 0.0, 0.3])  # fmt: skip
 
 
 def test_without_commands_segments_follow_the_wheel_speed_levels() -> None:
@@ -103,16 +133,31 @@ def test_without_commands_segments_follow_the_wheel_speed_levels() -> None:
     assert [segment.start for segment in segments_of(bare)] == [0, 60]
 
 
-def test_held_out_segments_alternate_over_moving_ones_and_rests_follow_theirs() -> None:
+def test_held_out_windows_alternate_by_segment_and_rests_follow_theirs() -> None:
     profile = _profile([Segment(3.0, 5.0, 5.0), Segment(1.0, 0.0, 0.0),
                               Segment(3.0, 2.0, 7.0), Segment(1.0, 0.0, 0.0),
                               Segment(3.0, -4.0, 4.0), Segment(3.0, 4.0, -4.0)])  # fmt: skip
     recordings = _recording(profile)
-    segments = segments_of(recordings)
-    assert [at_rest(recordings, segment) for segment in segments] == [
-        False, True, False, True, False, False]  # fmt: skip
-    assert held_out(recordings, segments, 0.5).tolist() == [False, False, True, True, False, True]
-    assert not held_out(recordings, segments, 0.0).any()
+    windows = windows_of(recordings, segments_of(recordings))
+    held = held_out(windows, 0.5)
+    by_segment = {window.segment: bool(flag) for window, flag in zip(windows, held, strict=True)}
+    assert by_segment == {0: False, 1: False, 2: True, 3: True, 4: False, 5: True}
+    assert not held_out(windows, 0.0).any()
+
+
+def test_the_drive_is_judged_by_whether_the_wheels_follow_their_commands() -> None:
+    time = np.arange(0.0, 12.0, 0.05)
+    commands = np.column_stack([np.where(time < 6.0, 4.0, 2.0), np.full(len(time), 3.0)])
+    wheels = commands.copy()
+    wheels[time >= 6.0, 0] = 2.9  # faster than its command of 2.0
+    twist = np.zeros((len(time), 3))
+    recording = resample(Streams("drive", time, wheels, time, twist, time, commands))
+    support = drive_support([recording], segments_of([recording]))
+    assert (support.moving, support.faster, support.reversing) == (2, 1, 0)
+    assert "faster than commanded (1)" in support.reason()
+    wheels[time >= 6.0, 0] = -1.0  # against its command
+    recording = resample(Streams("drive", time, wheels, time, twist, time, commands))
+    assert drive_support([recording], segments_of([recording])).reversing == 1
 
 
 def _table_value(output: str, label: str) -> list[float]:
@@ -139,8 +184,10 @@ def test_round_trip_recovers_the_ground_and_beats_the_multiplier_on_pivots(
                            "--output", str(output_file), "--plot", str(figure)])  # fmt: skip
     output = capsys.readouterr().out
     assert code == 0, output
+    # The default fit now includes the effective radius and track, which trade off with the
+    # tyre law: K comes back within 15 % (the geometry within 3 %).
     for name in ("friction_stiffness", "peak_slip", "sliding_ratio"):
-        assert _fitted(output, name) == pytest.approx(getattr(TRUE, name), rel=0.1), output
+        assert _fitted(output, name) == pytest.approx(getattr(TRUE, name), rel=0.15), output
     fitted = _table_value(output, "(d) model, fitted parameters")
     multiplier = _table_value(output, "(b) diff-drive, fitted multiplier")
     start_model = _table_value(output, "(c) model, start parameters")
@@ -218,10 +265,11 @@ def test_every_bad_input_is_one_line_and_exit_code_2(
     message = _refusal([bag, "--params-file", robot, "--output", str(tmp_path / "no" / "f.yaml")],
                        capsys)  # fmt: skip
     assert "--output" in message and "does not exist" in message
-    steps = _profile([Segment(0.8, 5.0 * (-1) ** i, 5.0) for i in range(6)])
-    short = write_robot_bag(tmp_path / "short", steps, TRUE)
-    message = _refusal([str(short), "--params-file", robot], capsys)
-    assert "no steady window found in 6 segments (6 shorter than 2 s" in message
+    still = write_robot_bag(tmp_path / "still", _profile([Segment(3.0, 0.0, 0.0)]), TRUE)
+    message = _refusal([str(still), "--params-file", robot], capsys)
+    assert "no window of reference motion found in 1 segments" in message
+    message = _refusal([bag, "--params-file", robot, "--fit", "peak_slip,peak_slip"], capsys)
+    assert "--fit names peak_slip twice" in message
 
 
 def test_a_requested_parameter_the_data_cannot_see_is_refused() -> None:

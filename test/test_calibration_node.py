@@ -16,8 +16,9 @@ import yaml
 
 from skidsteer_sim.bag import read_run
 from skidsteer_sim.bag.streams import Topics, read_streams
-from skidsteer_sim.calibration import resample, segments_of, steady_windows
+from skidsteer_sim.calibration import resample, segments_of, windows_of
 from skidsteer_sim.calibration.recording import held_out
+from skidsteer_sim.calibration.workflow import window_table
 from skidsteer_sim.cli.calibrate import main as calibrate_main
 from skidsteer_sim.cli.params_file import tables_from_params_file
 from skidsteer_sim.cli.track_table import main as track_table_main
@@ -70,11 +71,12 @@ def test_the_node_records_and_the_tool_recovers_the_hidden_robot(
     _model_params, node_params = tables_from_params_file(HUSKY)
     topics = Topics("joint_states", "odom", node_params.wheel_joint_names, "wheel_speed_cmd")
     recordings = [resample(read_streams(bag, topics))]
-    segments = segments_of(recordings)
-    windows, _rejected = steady_windows(recordings, segments)
-    held = held_out(recordings, segments, 0.5)
-    pairs = [",".join(repr(float(speed)) for speed in window.wheel_speeds)
-             for window in windows if not held[window.segment]]  # fmt: skip
+    windows = windows_of(recordings, segments_of(recordings))
+    training = [window for window, held in zip(windows, held_out(windows, 0.5), strict=True)
+                if not held]  # fmt: skip
+    means = window_table(recordings, training)
+    pairs = [",".join(repr(float(speed)) for speed in wheels)
+             for wheels in means.wheels[means.steady]]  # fmt: skip
     document = yaml.safe_load(HUSKY.read_text())
     document["/**"]["ros__parameters"].update(HIDDEN)
     truth_file = tmp_path / "truth.yaml"
@@ -82,7 +84,7 @@ def test_the_node_records_and_the_tool_recovers_the_hidden_robot(
     points = "--wheel-speeds=" + " ".join(pairs)
     assert track_table_main(["--params-file", str(truth_file), points]) == 0
     table = capsys.readouterr().out
-    ours = float(output.split("training windows: ")[1].split()[0])
+    ours = float(output.split("training steady windows: ")[1].split()[0])
     theirs = float(table.split("least squares on the yaw rate): ")[1].split()[0])
     assert ours == pytest.approx(theirs, rel=0.01), (output, table)
     assert np.isfinite(ours) and ours > 1.0

@@ -1,9 +1,10 @@
 """Calibration: fit the model to a recorded run (numpy and scipy; no ROS, bags or plots).
 
 - :mod:`~skidsteer_sim.calibration.recording`: the streams on one clock, segments of constant
-  command, their steady windows, the held-out split;
+  command, the reference's windows, the held-out split;
 - :mod:`~skidsteer_sim.calibration.fitting`: the two least-squares problems (ground, drive);
-- :mod:`~skidsteer_sim.calibration.workflow`: the whole calibration and its held-out scores.
+- :mod:`~skidsteer_sim.calibration.workflow`: the whole calibration in one pass (selection,
+  evidence, fits, the held-out check, scores).
 
 The bag part reads the streams (:func:`skidsteer_sim.bag.streams.read_streams`); the
 ``skidsteer_sim_calibrate`` tool prints, writes and draws the outcome.
@@ -20,11 +21,11 @@ from skidsteer_sim.calibration.recording import (
     SAMPLE_RATE,
     Recording,
     Segment,
-    SteadyWindow,
     Streams,
+    Window,
     resample,
     segments_of,
-    steady_windows,
+    windows_of,
 )
 from skidsteer_sim.calibration.workflow import (
     FITTABLE,
@@ -49,10 +50,10 @@ __all__ = [
     "Request",
     "Scores",
     "Segment",
-    "SteadyWindow",
     "Streams",
+    "Window",
     "calibrate",
     "resample",
     "segments_of",
-    "steady_windows",
+    "windows_of",
 ]

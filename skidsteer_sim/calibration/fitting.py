@@ -3,12 +3,15 @@
 Two least-squares problems, solved one after the other with ``scipy.optimize.least_squares``
 inside the parameter table's bounds:
 
-- **ground** (friction, and whatever else of :data:`GROUND_PARAMETERS` is asked for): the
-  measured wheel speeds are the input; the residuals are the reference twist minus the model's
-  (vx, vy and the yaw rate times the contact lever, all m/s), in the steady windows (each
-  window's mean, weighted by the square root of its samples, solved with the vectorised
-  steady-state solver) and at every sample of the transient segments (each simulated from its
-  measured initial twist, all segments at once);
+- **ground** (the tyre law, the effective rolling radius and track, and whatever else of
+  :data:`GROUND_PARAMETERS` is asked for): the measured wheel speeds are the input.  The run
+  is simulated through, transients and all, in chunks (all at once, each from the steady
+  state at its first wheel speeds and given a burn-in before its first window); the
+  residuals are each window's mean reference twist minus the simulated mean over the same
+  samples (integrated prediction error over short horizons, after Seegmiller et al.), per
+  axis divided by that axis's scale (:class:`AxisScale`) and weighted by the square root of
+  the window's samples.  A table of steady operating points (:class:`SteadyData`) can be
+  fitted too, with the vectorised steady-state solver;
 - **powertrain** (:data:`POWERTRAIN_PARAMETERS`): the commands are the input, the ground's load
   on each side comes from the fitted tyre law at the measured motion; the residuals are the
   measured rim speeds minus the simulated ones.
@@ -32,12 +35,14 @@ from typing import Any, Self
 import numpy as np
 import numpy.typing as npt
 
+from skidsteer_sim.calibration.recording import FINE
 from skidsteer_sim.errors import InputError
 from skidsteer_sim.model import (
     ModelParameters,
     MotorPowertrain,
     VehicleModel,
     solve_steady_states,
+    twist_for_wheel_speeds,
     vehicle_model,
 )
 from skidsteer_sim.model.vectorised import VelocityField, rosenbrock_substeps
@@ -46,22 +51,38 @@ from skidsteer_sim.parameter_spec import ParameterError, declared_parameters
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 GROUND_PARAMETERS = ("friction_stiffness", "peak_slip", "sliding_ratio",
-                     "lateral_stiffness_ratio", "rolling_resistance", "yaw_inertia")  # fmt: skip
+                     "lateral_stiffness_ratio", "wheel_radius", "track_width",
+                     "rolling_resistance", "yaw_inertia")  # fmt: skip
 POWERTRAIN_PARAMETERS = ("motor_time_constant", "motor_max_torque", "motor_max_speed")
-DEFAULT_GROUND = GROUND_PARAMETERS[:3]
-# Substeps per calibration sample: a fixed schedule (so the residuals are smooth in the
-# parameters), fine at the segment's start (a step of the command) and coarser as it settles.
-FIRST_SUBSTEPS = 96
-SUBSTEP_DECAY = 0.7  # per sample
-SUBSTEPS = 2  # the fewest
+DEFAULT_GROUND = GROUND_PARAMETERS[:6]
+# The default fit tries these sets (nested, smallest first) and keeps the one that predicts
+# the held-out windows best: the effective rolling radius and track alone (odometry's own
+# calibration, the tyre law as it is), then the tyre law and its lateral stiffness too.
+CANDIDATE_SETS = (("wheel_radius", "track_width"), DEFAULT_GROUND)
+# Substeps per calibration sample: a schedule fixed by the input alone (so the residuals are
+# smooth in the parameters), fine where the wheel speeds change fast, SUBSTEPS elsewhere.
+SUBSTEPS = 3  # the fewest
+MOST_SUBSTEPS = 8
+RIM_STEP = 0.1  # m/s of rim speed change per substep at the most
+SUBSTEP_DECAY = 0.7  # after a fast change, the count decays by this per sample
+CHUNK = 4.0  # s of windows simulated together at the most (chunks run side by side)
+BURN_IN = 3.0  # s simulated before a chunk's first window, from a steady state
+SCALE_FLOOR = (0.01, 0.005, 0.005)  # m/s, m/s, rad/s: the smallest axis scale
 
 
-def substep_schedule(samples: int) -> list[int]:
-    """Substeps of each interval: FIRST_SUBSTEPS, decaying geometrically to SUBSTEPS."""
-    return [max(SUBSTEPS, math.ceil(FIRST_SUBSTEPS * SUBSTEP_DECAY**k)) for k in range(samples)]
+def substep_schedule(wheels: FloatArray, radius: float) -> list[int]:
+    """Substeps of each interval of (C, T, 2) wheel speeds, the same for every chunk."""
+    if wheels.shape[1] < 2:
+        return []
+    change = np.abs(np.diff(wheels, axis=1)).max(axis=(0, 2)) * radius
+    counts: list[int] = np.clip(np.ceil(change / RIM_STEP), SUBSTEPS, MOST_SUBSTEPS).astype(
+        int).tolist()  # fmt: skip
+    for k in range(1, len(counts)):
+        counts[k] = max(counts[k], math.ceil(counts[k - 1] * SUBSTEP_DECAY))
+    return counts
 
 
-WHEEL_SUBSTEPS = 10
+WHEEL_SUBSTEPS = 10  # a multiple of FINE: each fine command is held over whole substeps
 RELATIVE_STEP = 1e-4  # of the finite differences
 POORLY_IDENTIFIED = 0.5  # relative standard deviation beyond which a value means little
 EXCITATION_HINTS = {
@@ -69,6 +90,8 @@ EXCITATION_HINTS = {
     "peak_slip": "record pivots and spins, where the wheels slide",
     "sliding_ratio": "record pivots and spins, where the wheels slide",
     "lateral_stiffness_ratio": "record turns of several radii",
+    "wheel_radius": "record straight runs",
+    "track_width": "record turns and pivots",
     "rolling_resistance": "record straight runs at several speeds",
     "yaw_inertia": "record turns that start and stop",
     "motor_time_constant": "record command steps",
@@ -108,10 +131,9 @@ def bound_of(name: str) -> Bound:
 class SegmentBatch:
     """Segments padded to one length: inputs and measurements per sample, ``mask`` = real.
 
-    ``wheels``/``twist``/``commands`` are (S, T + 1, k) at the samples; ``fine_wheels`` the
-    wheel speeds at ``fine`` points per interval, from which each substep takes its input at
-    its midpoint (a drive with a short time constant changes within one sample).  The
-    commands are held over each interval.
+    ``wheels``/``twist``/``commands`` are (S, T + 1, k) at the samples; ``fine_commands``
+    the commands held at ``FINE`` points per interval (a command that changes inside an
+    interval acts from its own time, not the next sample's).
     """
 
     wheels: FloatArray
@@ -119,7 +141,7 @@ class SegmentBatch:
     commands: FloatArray | None
     mask: BoolArray
     period: float
-    fine_wheels: FloatArray
+    fine_commands: FloatArray | None = None
 
     @cached_property
     def predicted(self) -> BoolArray:
@@ -127,26 +149,6 @@ class SegmentBatch:
         mask = self.mask.copy()
         mask[:, 0] = False
         return mask
-
-    @cached_property
-    def substep_inputs(self) -> list[tuple[FloatArray, FloatArray]]:
-        """Per interval, the substep lengths (S,) and the wheel speeds (substeps, S, 2).
-
-        On :func:`substep_schedule`; computed once, for every simulation of the fit.
-        """
-        schedule = substep_schedule(self.wheels.shape[1] - 1)
-        return [(np.full(len(self), self.period / substeps), self.wheels_at(k, substeps))
-                for k, substeps in enumerate(schedule)]  # fmt: skip
-
-    def wheels_at(self, interval: int, substeps: int) -> FloatArray:
-        """(substeps, S, 2) wheel speeds at the substeps' midpoints of ``interval``."""
-        fine = (self.fine_wheels.shape[1] - 1) // max(self.wheels.shape[1] - 1, 1)
-        position = (interval + (np.arange(substeps) + 0.5) / substeps) * fine
-        low = np.minimum(np.floor(position).astype(int), self.fine_wheels.shape[1] - 2)
-        weight = (position - low)[:, None, None]
-        lower = np.moveaxis(self.fine_wheels[:, low], 1, 0)
-        upper = np.moveaxis(self.fine_wheels[:, low + 1], 1, 0)
-        return np.asarray((1.0 - weight) * lower + weight * upper, dtype=float)
 
     def __len__(self) -> int:
         return len(self.wheels)
@@ -169,11 +171,63 @@ def ground_model(params: ModelParameters) -> VehicleModel:
     return vehicle_model(dataclasses.replace(params, powertrain="ideal"))
 
 
-def simulate_batch_segments(params: ModelParameters, batch: SegmentBatch) -> FloatArray:
-    """(S, T + 1, 3) twists of every segment from its measured first twist (ideal wheels)."""
-    field = VelocityField(ground_model(params))
-    velocity = batch.twist[:, 0].copy()
-    out = np.empty_like(batch.twist)
+@dataclass(frozen=True)
+class WindowBatch:
+    """Chunks of recorded wheel speeds to simulate, and the windows scored on them.
+
+    ``wheels`` (C, T, 2) at the samples, ``fine_wheels`` (C, (T - 1) FINE + 1, 2) between
+    them (each substep takes its input at its midpoint), padded with the last value;
+    window k covers samples [first[k], last[k]) of chunk ``chunk[k]`` and has the mean
+    reference ``reference[k]``.  ``schedule``: the substeps of each interval.
+    """
+
+    wheels: FloatArray
+    fine_wheels: FloatArray
+    period: float
+    schedule: list[int]
+    chunk: npt.NDArray[np.int64]
+    first: npt.NDArray[np.int64]
+    last: npt.NDArray[np.int64]
+    reference: FloatArray
+
+    @cached_property
+    def samples(self) -> FloatArray:
+        """(N,) samples of each window."""
+        return np.asarray(self.last - self.first, dtype=float)
+
+    @cached_property
+    def substep_inputs(self) -> list[tuple[FloatArray, FloatArray]]:
+        """Per interval, the substep lengths (C,) and the wheel speeds (substeps, C, 2)."""
+        count = len(self.wheels)
+        fine = (self.fine_wheels.shape[1] - 1) // max(self.wheels.shape[1] - 1, 1)
+        inputs = []
+        for interval, substeps in enumerate(self.schedule):
+            position = (interval + (np.arange(substeps) + 0.5) / substeps) * fine
+            low = np.minimum(np.floor(position).astype(int), self.fine_wheels.shape[1] - 2)
+            weight = (position - low)[:, None, None]
+            lower = np.moveaxis(self.fine_wheels[:, low], 1, 0)
+            upper = np.moveaxis(self.fine_wheels[:, low + 1], 1, 0)
+            inputs.append((np.full(count, self.period / substeps),
+                           np.asarray((1.0 - weight) * lower + weight * upper, dtype=float)))
+        return inputs
+
+    def __len__(self) -> int:
+        return len(self.first)
+
+
+def simulate_chunks(params: ModelParameters, batch: WindowBatch) -> FloatArray:
+    """(C, T, 3) twists of every chunk at its samples, from the steady state at its start."""
+    model = ground_model(params)
+    start = batch.wheels[:, 0]
+    solved = solve_steady_states(start[:, 0], start[:, 1], model)
+    velocity = np.column_stack([solved.vx, solved.vy, solved.yaw_rate])
+    kinematic = np.zeros_like(velocity)
+    kinematic[:, 0], kinematic[:, 2] = twist_for_wheel_speeds(
+        start[:, 0], start[:, 1], wheel_radius=params.wheel_radius, track=params.track_width
+    )
+    velocity = np.where(np.isfinite(velocity), velocity, kinematic)
+    field = VelocityField(model)
+    out = np.empty((*batch.wheels.shape[:2], 3))
     out[:, 0] = velocity
     for k, (length, inputs) in enumerate(batch.substep_inputs):
         for wheels in inputs:
@@ -181,6 +235,45 @@ def simulate_batch_segments(params: ModelParameters, batch: SegmentBatch) -> Flo
                                                    secant_jacobian=True)  # fmt: skip
         out[:, k + 1] = velocity
     return out
+
+
+def window_means(params: ModelParameters, batch: WindowBatch) -> FloatArray:
+    """(N, 3) simulated mean twist over each window."""
+    simulated = simulate_chunks(params, batch)
+    total = np.concatenate([np.zeros((len(simulated), 1, 3)), np.cumsum(simulated, axis=1)],
+                           axis=1)  # fmt: skip
+    sums = total[batch.chunk, batch.last] - total[batch.chunk, batch.first]
+    return np.asarray(sums / batch.samples[:, None], dtype=float)
+
+
+@dataclass(frozen=True)
+class AxisScale:
+    """What one unit of residual is on each axis (vx m/s, vy m/s, yaw rate rad/s).
+
+    The calibration takes the RMS error of diff-drive with the fitted multiplier on the
+    training windows: each axis then counts by how much better than that kinematic fudge the
+    model does, so no axis is given up for another's sake.
+    """
+
+    vx: float
+    vy: float
+    yaw_rate: float
+
+    @classmethod
+    def of_errors(cls, errors: FloatArray) -> AxisScale:
+        """From (N, 3) errors of a baseline: their RMS per axis, floored."""
+        rms = np.sqrt(np.mean(errors**2, axis=0)) if len(errors) else np.zeros(3)
+        values = np.maximum(rms, SCALE_FLOOR)
+        return cls(float(values[0]), float(values[1]), float(values[2]))
+
+    @classmethod
+    def contact_speeds(cls, params: ModelParameters) -> AxisScale:
+        """m/s everywhere, the yaw rate as the speed it gives the contacts."""
+        return cls(1.0, 1.0, 1.0 / params.contact_lever)
+
+    def array(self) -> FloatArray:
+        """(3,) scales."""
+        return np.array([self.vx, self.vy, self.yaw_rate])
 
 
 def steady_prediction(
@@ -194,11 +287,10 @@ def steady_prediction(
     return np.column_stack([solved.vx, solved.vy, solved.yaw_rate])
 
 
-def _twist_residual(predicted: FloatArray, measured: FloatArray, scale: float) -> FloatArray:
-    """(predicted - measured) in m/s at the contacts, non-finite predictions heavily penalised."""
-    gap = predicted - measured
-    gap[..., 2] *= scale
-    return np.where(np.isfinite(gap), gap, 10.0)
+def _twist_residual(predicted: FloatArray, measured: FloatArray, scale: AxisScale) -> FloatArray:
+    """(predicted - measured) in units of ``scale``, non-finite predictions heavily penalised."""
+    gap = (predicted - measured) / scale.array()
+    return np.where(np.isfinite(gap), gap, 100.0)
 
 
 @dataclass(frozen=True)
@@ -211,10 +303,23 @@ class FitOutcome:
     rms: float
     evaluations: int
 
+    covariance: FloatArray | None = None
+
     def relative(self, index: int) -> float:
         """Uncertainty over |value| of parameter ``index``."""
         value = abs(float(self.values[index]))
         return float(self.uncertainties[index]) / value if value > 0 else math.inf
+
+    @property
+    def correlation(self) -> FloatArray:
+        """The fitted values' correlation matrix (identity where unknown)."""
+        size = len(self.names)
+        if self.covariance is None:
+            return np.eye(size)
+        sigma = np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            matrix = self.covariance / np.outer(sigma, sigma)
+        return np.where(np.isfinite(matrix), matrix, np.eye(size))
 
 
 class _Problem:
@@ -235,18 +340,22 @@ class _Problem:
 
 
 class GroundProblem(_Problem):
-    """The ground's residuals for values of ``names`` (the rest from ``start``)."""
+    """The ground's residuals for values of ``names`` (the rest from ``start``).
+
+    ``scale``: the axes' units (default: contact speeds, m/s).
+    """
 
     def __init__(
         self,
         start: ModelParameters,
         names: Sequence[str],
         steady: SteadyData | None,
-        batch: SegmentBatch | None,
+        batch: WindowBatch | None,
+        scale: AxisScale | None = None,
     ) -> None:
         self.start, self.names = start, tuple(names)
         self.steady, self.batch = steady, batch
-        self.scale = start.contact_lever
+        self.scale = scale or AxisScale.contact_speeds(start)
         self.weights = np.sqrt(steady.samples)[:, None] if steady is not None else None
 
     def residuals(
@@ -262,9 +371,9 @@ class GroundProblem(_Problem):
             assert self.weights is not None
             parts.append((gap * self.weights).ravel())
         if self.batch is not None and len(self.batch):
-            simulated = simulate_batch_segments(params, self.batch)
-            gap = _twist_residual(simulated, self.batch.twist, self.scale)
-            parts.append(gap[self.batch.predicted].ravel())
+            gap = _twist_residual(window_means(params, self.batch), self.batch.reference,
+                                  self.scale)  # fmt: skip
+            parts.append((gap * np.sqrt(self.batch.samples)[:, None]).ravel())
         return np.concatenate(parts) if parts else np.zeros(0), steady_twist
 
 
@@ -292,9 +401,13 @@ class PowertrainProblem(_Problem):
         out = np.empty_like(batch.wheels)
         out[:, 0] = omegas
         length = batch.period / WHEEL_SUBSTEPS
+        fine = batch.fine_commands
+        per_point = WHEEL_SUBSTEPS // FINE
         for k in range(self.loads.shape[1]):
-            commands, loads = batch.commands[:, k], self.loads[:, k]
-            for _ in range(WHEEL_SUBSTEPS):
+            loads = self.loads[:, k]
+            for substep in range(WHEEL_SUBSTEPS):
+                commands = (batch.commands[:, k] if fine is None
+                            else fine[:, k * FINE + substep // per_point])  # fmt: skip
                 omegas = powertrain.advance_wheels_of(commands, omegas, loads, length)
             out[:, k + 1] = omegas
         return out
@@ -348,31 +461,52 @@ def _jacobian(
     return np.column_stack(columns)
 
 
-def fit(problem: GroundProblem | PowertrainProblem, start: FloatArray) -> FitOutcome:
-    """Least squares within the table's bounds, and the uncertainties at the solution."""
+def fit(
+    problem: GroundProblem | PowertrainProblem,
+    start: FloatArray,
+    *,
+    evaluations: int = 60,
+    known: tuple[FloatArray, FloatArray] | None = None,
+) -> FitOutcome:
+    """Least squares within the table's bounds, and the uncertainties at the solution.
+
+    ``evaluations``: the most residual evaluations (Jacobians not counted); ``known``: the
+    residuals and Jacobian at ``start`` if already computed.  The tolerances stop where a
+    step changes the cost or the values by less than a millionth: far below what a
+    recording's noise resolves.
+    """
     from scipy.optimize import least_squares  # noqa: PLC0415  (slow to import; tools only)
 
     bounds = [bound_of(name) for name in problem.names]
     lower = np.array([bound.lower for bound in bounds])
     upper = np.array([bound.upper for bound in bounds])
     cache: dict[bytes, tuple[FloatArray, FloatArray | None]] = {}
-    evaluations = 0
+    budget, evaluations = evaluations, 0
+    initial = np.clip(np.asarray(start, dtype=float), lower, upper)
+    known_jacobian: dict[bytes, FloatArray] = {}
+    if known is not None and np.array_equal(initial, start):
+        cache[initial.tobytes()] = (known[0], None)
+        known_jacobian[initial.tobytes()] = known[1]
 
     def residuals(values: FloatArray) -> FloatArray:
         nonlocal evaluations
-        evaluations += 1
-        cache[values.tobytes()] = problem.residuals(values, None)
-        return cache[values.tobytes()][0]
+        key = values.tobytes()
+        if key not in cache:
+            evaluations += 1
+            cache[key] = problem.residuals(values, None)
+        return cache[key][0]
 
     def jacobian(values: FloatArray) -> FloatArray:
         nonlocal evaluations
-        base, steady = cache.get(values.tobytes()) or problem.residuals(values, None)
+        key = values.tobytes()
+        if key in known_jacobian:
+            return known_jacobian.pop(key)
+        base, steady = cache.get(key) or problem.residuals(values, None)
         evaluations += len(values)
         return _jacobian(problem, values, base, steady)
 
-    initial = np.clip(np.asarray(start, dtype=float), lower, upper)
     solution = least_squares(residuals, initial, jac=jacobian, bounds=(lower, upper),
-                             x_scale="jac", xtol=1e-8, ftol=1e-10, max_nfev=60)  # fmt: skip
+                             x_scale="jac", xtol=1e-6, ftol=1e-6, max_nfev=budget)  # fmt: skip
     matrix = np.asarray(solution.jac, dtype=float)
     count, size = matrix.shape
     variance = 2.0 * float(solution.cost) / max(count - size, 1)
@@ -382,7 +516,7 @@ def fit(problem: GroundProblem | PowertrainProblem, start: FloatArray) -> FitOut
     uncertainties[~(np.abs(matrix).max(axis=0) > 0.0)] = math.inf
     rms = math.sqrt(2.0 * float(solution.cost) / max(count, 1))
     return FitOutcome(problem.names, np.asarray(solution.x, dtype=float), uncertainties, rms,
-                      evaluations)  # fmt: skip
+                      evaluations, covariance)  # fmt: skip
 
 
 def unexcited(jacobian: FloatArray, values: FloatArray, names: Sequence[str]) -> list[str]:

@@ -1,15 +1,18 @@
-"""A recorded run as the calibration sees it: inputs and reference on one clock, in segments.
+"""A recorded run as the calibration sees it: inputs and reference on one clock, in windows.
 
 The streams of a bag (measured wheel speeds, reference twist, optional commands) are put on a
 regular clock of :data:`SAMPLE_RATE` (linear interpolation of the measurements, zero-order
-hold of the commands), cut into segments of constant command, and the settled tail of each
-segment becomes a steady window.  numpy only: the bag reader fills :class:`Streams`.
+hold of the commands) and cut into segments of constant command.  The reference is compared
+over *windows*: where it holds one value for several messages (a window mean, a lower rate
+than the wheels) each held value is a window; otherwise it is cut into windows of
+:data:`HORIZON`.  Every window with a valid reference and valid wheels is used, settled or
+not: the fit simulates through the transients.  numpy only: the bag reader fills
+:class:`Streams`.
 """
 
 from __future__ import annotations
 
 import itertools
-from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,8 +26,11 @@ FINE = 5  # the wheel speeds (the model's input) are also kept at FINE x SAMPLE_
 MAX_GAP = 0.25  # s: a longer gap in a measured stream breaks the run there
 MAX_SEGMENT = 10.0  # s: longer spans of one command are simulated in pieces of this length
 MIN_SEGMENT_SAMPLES = 4
-SETTLE_TIME = 1.0  # s: a steady window starts this long (or half its segment) after a change
-MIN_WINDOW = 1.0  # s of settled samples for a steady window
+HORIZON = 1.0  # s: a reference that is not held is compared over windows this long
+MIN_WINDOW_SAMPLES = 4  # the shortest window compared
+HELD = 0.5  # share of reference messages repeating the last one beyond which it is held
+STEADY_SPREAD = 0.1  # a window is steady if each side's spread is below this share of its speed
+STEADY_FLOOR = 0.1  # rad/s, plus this
 AT_REST = 0.1  # rad/s: wheel speeds below this on both sides carry no information
 
 
@@ -44,16 +50,35 @@ class Streams:
 
 @dataclass(frozen=True)
 class Recording:
-    """One run on the calibration clock: ``valid`` is false inside gaps of a measured stream."""
+    """One run on the calibration clock.
+
+    ``wheels_valid`` / ``reference_valid`` are false inside gaps of that stream;
+    ``reference_run`` numbers the held values of a held reference (-1 elsewhere, and
+    everywhere for a reference that is not held).  ``fine_*`` are the input between the
+    samples too, at FINE x SAMPLE_RATE: the wheels interpolated, the commands held.
+    """
 
     name: str
     time: FloatArray  # (T,), s
     wheel_speeds: FloatArray  # (T, 2), rad/s
     twist: FloatArray  # (T, 3)
     commands: FloatArray | None  # (T, 2), rad/s, held
-    valid: BoolArray
+    wheels_valid: BoolArray
+    reference_valid: BoolArray
+    reference_run: npt.NDArray[np.int64]
     skipped: int
-    fine_wheels: FloatArray  # ((T - 1) FINE + 1, 2): the input between the samples too
+    fine_wheels: FloatArray  # ((T - 1) FINE + 1, 2)
+    fine_commands: FloatArray | None = None  # ((T - 1) FINE + 1, 2)
+
+    @property
+    def valid(self) -> BoolArray:
+        """Both measurements valid."""
+        return self.wheels_valid & self.reference_valid
+
+    @property
+    def held_reference(self) -> bool:
+        """Whether the reference holds values (window means, a low rate)."""
+        return bool(np.any(self.reference_run >= 0))
 
     @property
     def duration(self) -> float:
@@ -80,21 +105,51 @@ def _held(time: FloatArray, values: FloatArray, grid: FloatArray) -> FloatArray:
     return held
 
 
+def _runs(time: FloatArray, values: FloatArray, grid: FloatArray) -> npt.NDArray[np.int64]:
+    """The held value each grid time lies in (-1: between two values, or not held at all).
+
+    A run is a stretch of messages repeating one value, none more than MAX_GAP apart; the
+    reference is held if most messages repeat the last one.
+    """
+    runs = np.full(len(grid), -1, dtype=np.int64)
+    if len(time) < 2:
+        return runs
+    repeats = np.all(values[1:] == values[:-1], axis=1) & (np.diff(time) <= MAX_GAP)
+    if repeats.mean() < HELD:
+        return runs
+    run_of = np.concatenate([[0], np.cumsum(~repeats)])
+    tolerance = 1e-6 * SAMPLE_PERIOD
+    before = np.clip(np.searchsorted(time, grid + tolerance, side="right") - 1, 0, len(time) - 1)
+    after = np.clip(np.searchsorted(time, grid - tolerance, side="left"), 0, len(time) - 1)
+    inside = (run_of[before] == run_of[after]) & (grid >= time[0] - tolerance)
+    inside &= grid <= time[-1] + tolerance
+    runs[inside] = run_of[before[inside]]
+    return runs
+
+
 def resample(streams: Streams) -> Recording:
-    """The streams on the calibration clock, over the time both measurements cover."""
-    start = max(streams.wheel_time[0], streams.reference_time[0])
-    stop = min(streams.wheel_time[-1], streams.reference_time[-1])
+    """The streams on the calibration clock, over the time the wheel speeds cover.
+
+    The reference may start late, end early and have gaps: its samples are valid only
+    where it has messages no more than MAX_GAP apart.
+    """
+    start, stop = streams.wheel_time[0], streams.wheel_time[-1]
     count = int(np.floor((stop - start) / SAMPLE_PERIOD + 1e-9)) + 1 if stop > start else 0
     grid = start + SAMPLE_PERIOD * np.arange(count)
     wheels, wheels_ok = _interpolate(streams.wheel_time, streams.wheel_speeds, grid)
     fine_grid = start + (SAMPLE_PERIOD / FINE) * np.arange(max(count - 1, 0) * FINE + 1)
     fine_wheels, _ok = _interpolate(streams.wheel_time, streams.wheel_speeds, fine_grid)
     twist, twist_ok = _interpolate(streams.reference_time, streams.twist, grid)
-    commands = None
+    first, last = streams.reference_time[0], streams.reference_time[-1]
+    covered = (grid >= first - 1e-9) & (grid <= last + 1e-9)
+    commands = fine_commands = None
     if streams.command_time is not None and streams.commands is not None:
         commands = _held(streams.command_time, streams.commands, grid)
-    return Recording(streams.name, grid - start, wheels, twist, commands, wheels_ok & twist_ok,
-                     streams.skipped, fine_wheels)  # fmt: skip
+        fine_commands = _held(streams.command_time, streams.commands, fine_grid)
+    runs = _runs(streams.reference_time, streams.twist, grid)
+    return Recording(streams.name, grid - start, wheels, twist, commands, wheels_ok,
+                     twist_ok & covered, runs, streams.skipped, fine_wheels,
+                     fine_commands)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -121,7 +176,7 @@ def _changes(recording: Recording) -> BoolArray:
         change[1:] |= np.any(recording.commands[1:] != recording.commands[:-1], axis=1)
     else:
         change |= _wheel_level_changes(recording.wheel_speeds)
-    change[1:] |= recording.valid[1:] & ~recording.valid[:-1]
+    change[1:] |= recording.wheels_valid[1:] & ~recording.wheels_valid[:-1]
     return change
 
 
@@ -146,86 +201,138 @@ def _wheel_level_changes(wheels: FloatArray) -> BoolArray:
 
 
 def segments_of(recordings: list[Recording]) -> list[Segment]:
-    """Every recording cut at its changes and gaps, in pieces of at most MAX_SEGMENT s."""
+    """Every recording cut at its changes and wheel gaps, in pieces of at most MAX_SEGMENT s.
+
+    The reference need not cover a segment: the windows say where it does.
+    """
     longest = round(MAX_SEGMENT * SAMPLE_RATE)
     found: list[Segment] = []
     for index, recording in enumerate(recordings):
         starts = [*np.flatnonzero(_changes(recording)).tolist(), len(recording.time)]
         for start, stop in itertools.pairwise(starts):
-            valid = np.flatnonzero(recording.valid[start:stop])
+            valid = np.flatnonzero(recording.wheels_valid[start:stop])
             if not len(valid):
                 continue
             first, last = start + int(valid[0]), start + int(valid[-1]) + 1
             for piece in range(first, last, longest):
                 end = min(piece + longest, last)
-                if end - piece >= MIN_SEGMENT_SAMPLES and recording.valid[piece:end].all():
+                if end - piece >= MIN_SEGMENT_SAMPLES and recording.wheels_valid[piece:end].all():
                     found.append(Segment(index, piece, end))
     return found
 
 
 @dataclass(frozen=True)
-class SteadyWindow:
-    """The settled tail of a segment: mean inputs and mean reference motion."""
+class Window:
+    """Samples [start, stop) of a recording over which the reference is compared.
 
-    segment: int  # index in the segment list
-    wheel_speeds: FloatArray  # (2,)
-    twist: FloatArray  # (3,)
-    samples: int
-
-
-def steady_windows(
-    recordings: list[Recording], segments: list[Segment]
-) -> tuple[list[SteadyWindow], Counter[str]]:
-    """The steady windows of the segments, and how many segments gave none, by reason."""
-    windows: list[SteadyWindow] = []
-    rejected: Counter[str] = Counter()
-    settle = round(SETTLE_TIME * SAMPLE_RATE)
-    shortest = round(MIN_WINDOW * SAMPLE_RATE)
-    for index, segment in enumerate(segments):
-        recording = recordings[segment.recording]
-        begin = segment.start + max(settle, segment.samples // 2)
-        wheels = recording.wheel_speeds[begin : segment.stop]
-        twist = recording.twist[begin : segment.stop]
-        if len(wheels) and np.all(np.abs(wheels.mean(axis=0)) < AT_REST):
-            rejected["at rest (no information)"] += 1
-        elif len(wheels) < shortest:
-            rejected[f"shorter than {SETTLE_TIME + MIN_WINDOW:g} s (no settled tail)"] += 1
-        elif not (_settled(wheels) and _settled(twist)):
-            rejected["not settled (its two halves differ)"] += 1
-        else:
-            windows.append(SteadyWindow(index, wheels.mean(axis=0), twist.mean(axis=0),
-                                        len(wheels)))  # fmt: skip
-    return windows, rejected
-
-
-def _settled(values: FloatArray) -> bool:
-    """The two halves' means agree within four standard errors and 1 % (plus 0.005)."""
-    half = len(values) // 2
-    first, second = values[:half], values[half:]
-    error = np.sqrt(first.var(axis=0) / len(first) + second.var(axis=0) / len(second))
-    gap = np.abs(first.mean(axis=0) - second.mean(axis=0))
-    allowed = 4.0 * error + 0.01 * np.abs(values.mean(axis=0)) + 0.005
-    return bool(np.all(gap <= allowed))
-
-
-def at_rest(recordings: list[Recording], segment: Segment) -> bool:
-    """Whether the wheels stand still over most of the segment (both sides)."""
-    wheels = recordings[segment.recording].wheel_speeds[segment.start : segment.stop]
-    return bool(np.all(np.abs(np.median(wheels, axis=0)) < AT_REST))
-
-
-def held_out(recordings: list[Recording], segments: list[Segment], fraction: float) -> BoolArray:
-    """Which segments are held out: whole segments, spread evenly over the moving ones.
-
-    ``fraction`` 0.5 holds out every other moving segment; a segment at rest goes with the
-    one before it (it holds that one's stop), so a grid of steps and rests splits by steps.
+    ``steady``: the wheel speeds hold still over it; ``at_rest``: they are near zero.
     """
-    chosen = np.zeros(len(segments), dtype=bool)
-    moving = 0
-    for index, segment in enumerate(segments):
-        if at_rest(recordings, segment) and index > 0:
-            chosen[index] = chosen[index - 1]
+
+    recording: int
+    start: int
+    stop: int
+    segment: int  # index in the segment list
+    steady: bool
+    at_rest: bool
+
+    @property
+    def samples(self) -> int:
+        """Number of samples."""
+        return self.stop - self.start
+
+
+def _spans(mask: BoolArray) -> list[tuple[int, int]]:
+    """[start, stop) of every run of True in ``mask``."""
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1).tolist(), np.flatnonzero(edges == -1).tolist(),
+                    strict=True))  # fmt: skip
+
+
+def _horizons(start: int, stop: int) -> list[tuple[int, int]]:
+    """[start, stop) cut into pieces of about HORIZON."""
+    size = round(HORIZON * SAMPLE_RATE)
+    count = max(1, round((stop - start) / size))
+    edges = np.linspace(start, stop, count + 1).round().astype(int).tolist()
+    return list(itertools.pairwise(edges))
+
+
+def _pieces(recording: Recording, start: int, stop: int) -> list[tuple[int, int]]:
+    """The windows of one span of valid reference: its held values, HORIZON pieces between.
+
+    A value held for fewer than MIN_WINDOW_SAMPLES samples is no window of its own (a
+    reference that only repeats itself where the motion is steady, as a noise-free one does,
+    is cut into horizons where it changes).
+    """
+    runs = recording.reference_run[start:stop]
+    cuts = [0, *(np.flatnonzero(np.diff(runs) != 0) + 1).tolist(), stop - start]
+    pieces: list[tuple[int, int]] = []
+    loose = None  # the start of samples in no long run
+    for a, b in itertools.pairwise(cuts):
+        if runs[a] >= 0 and b - a >= MIN_WINDOW_SAMPLES:
+            if loose is not None:
+                pieces += _horizons(start + loose, start + a)
+                loose = None
+            pieces.append((start + a, start + b))
+        elif loose is None:
+            loose = a
+    if loose is not None:
+        pieces += _horizons(start + loose, stop)
+    return pieces
+
+
+def windows_of(recordings: list[Recording], segments: list[Segment]) -> list[Window]:
+    """Every window of valid reference and valid wheels, in time order.
+
+    A held value is one window whatever the commands do inside it (its mean is all that is
+    known); a reference per sample is cut at the segments' ends, then into HORIZON pieces.
+    Each window belongs to the segment its first sample is in.
+    """
+    windows: list[Window] = []
+    for index, recording in enumerate(recordings):
+        own = [(number, segment) for number, segment in enumerate(segments)
+               if segment.recording == index]  # fmt: skip
+        if not own:
             continue
-        chosen[index] = np.floor((moving + 1) * fraction) > np.floor(moving * fraction)
+        starts = np.array([segment.start for _number, segment in own])
+        if recording.held_reference:
+            spans = _spans(recording.valid)
+        else:
+            spans = [(segment.start + a, segment.start + b) for _number, segment in own
+                     for a, b in _spans(recording.valid[segment.start : segment.stop])]  # fmt: skip
+        for first, last in spans:
+            for start, stop in _pieces(recording, first, last):
+                owner = int(np.searchsorted(starts, start, side="right")) - 1
+                if stop - start < MIN_WINDOW_SAMPLES or owner < 0:
+                    continue
+                wheels = recording.wheel_speeds[start:stop]
+                rest = bool(np.all(np.abs(wheels.mean(axis=0)) < AT_REST))
+                windows.append(Window(index, start, stop, own[owner][0], _steady(wheels), rest))
+    return windows
+
+
+def _steady(wheels: FloatArray) -> bool:
+    """Each side's spread is within STEADY_SPREAD of the faster side's speed (+ a floor)."""
+    allowed = STEADY_SPREAD * float(np.abs(wheels.mean(axis=0)).max()) + STEADY_FLOOR
+    return bool(np.all(wheels.std(axis=0) <= allowed))
+
+
+def held_out(windows: list[Window], fraction: float) -> BoolArray:
+    """Which windows are held out: whole segments, spread evenly over the moving ones.
+
+    ``fraction`` 0.5 holds out every other segment that has a window of motion; the windows
+    of a segment at rest go with the segment before (they hold that one's stop), so a run
+    of steps and rests splits by steps.
+    """
+    chosen = np.zeros(len(windows), dtype=bool)
+    groups: dict[tuple[int, int], list[int]] = {}
+    for index, window in enumerate(windows):
+        groups.setdefault((window.recording, window.segment), []).append(index)
+    moving, previous = 0, False
+    for members in groups.values():
+        if all(windows[index].at_rest for index in members):
+            chosen[members] = previous
+            continue
+        previous = bool(np.floor((moving + 1) * fraction) > np.floor(moving * fraction))
+        chosen[members] = previous
         moving += 1
     return chosen

@@ -1,42 +1,57 @@
-"""The whole calibration: segments and windows, the split, both fits, and the held-out scores."""
+"""The whole calibration, in one pass a reader can follow.
+
+recordings -> :func:`select` (segments, windows, the held-out split) -> :func:`evidence` (the
+problems' data) -> :func:`fit_ground` (fit, identification, bounds, correlations) ->
+:func:`check` (held out: better than the start values, or the start values are kept) ->
+:func:`refit_on_everything` -> :func:`fit_drive` (where the wheels follow the commands) ->
+:func:`held_out_scores` -> :class:`Calibration`, which the tool reports.  Each step is a
+function of the previous steps' results.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
 from skidsteer_sim.calibration.fitting import (
+    BURN_IN,
+    CANDIDATE_SETS,
+    CHUNK,
     DEFAULT_GROUND,
     EXCITATION_HINTS,
     GROUND_PARAMETERS,
     POORLY_IDENTIFIED,
     POWERTRAIN_PARAMETERS,
+    AxisScale,
     CalibrationError,
     FitOutcome,
     GroundProblem,
     PowertrainProblem,
     SegmentBatch,
     SteadyData,
+    WindowBatch,
+    bound_of,
     fit,
     sensitivities,
-    simulate_batch_segments,
-    steady_prediction,
+    substep_schedule,
     unexcited,
+    window_means,
 )
 from skidsteer_sim.calibration.recording import (
+    AT_REST,
     FINE,
     SAMPLE_PERIOD,
+    SAMPLE_RATE,
     Recording,
     Segment,
-    SteadyWindow,
+    Window,
     held_out,
     segments_of,
-    steady_windows,
+    windows_of,
 )
 from skidsteer_sim.model import ModelParameters, fit_track_multiplier, twist_for_wheel_speeds
 
@@ -44,6 +59,14 @@ FloatArray = npt.NDArray[np.float64]
 FITTABLE = (*GROUND_PARAMETERS, *POWERTRAIN_PARAMETERS)
 PREDICTORS = ("ideal diff-drive", "diff-drive, fitted multiplier", "model, start parameters",
               "model, fitted parameters")  # fmt: skip
+EARNED = 0.1  # share of the held-out cost a larger candidate set must remove to be kept
+CORRELATED = 0.95  # |correlation| beyond which two fitted values are named as inseparable
+REFIT_EVALUATIONS = 20  # the refit on every window starts at the checked values
+# The drive: a segment's settled half is inconsistent with a speed loop when a wheel turns
+# faster than its command by this share (plus the floor), or against a command.
+FASTER_THAN_COMMANDED = 0.1
+COMMAND_FLOOR = 0.2  # rad/s
+INCONSISTENT_AT_MOST = 0.2  # share of moving segments beyond which the drive is not fitted
 
 
 @dataclass(frozen=True)
@@ -59,61 +82,144 @@ class Request:
             raise CalibrationError(
                 f"--holdout {self.holdout!r} is invalid: allowed is 0 <= value < 1"
             )
+        seen: set[str] = set()
         for name in self.names or ():
             if name not in FITTABLE:
                 raise CalibrationError(
                     f"--fit: '{name}' cannot be fitted; allowed: {', '.join(FITTABLE)}"
                 )
+            if name in seen:
+                raise CalibrationError(f"--fit names {name} twice: give each parameter once")
+            seen.add(name)
+
+
+# --- 1. selection --------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
-class Scores:
-    """RMSE of (vx, vy, yaw rate) per predictor, over ``count`` held-out windows or samples."""
+class Selection:
+    """The recordings' segments and windows, and which windows are held out."""
 
-    count: int
-    rmse: dict[str, tuple[float, float, float]]
+    recordings: list[Recording]
+    segments: list[Segment]
+    windows: list[Window]
+    held: npt.NDArray[np.bool_]  # per window
+
+    @property
+    def training(self) -> list[Window]:
+        """The windows fitted."""
+        return [window for window, held in zip(self.windows, self.held, strict=True) if not held]
+
+    @property
+    def test(self) -> list[Window]:
+        """The windows held out (the training ones without a held-out part)."""
+        chosen = [window for window, held in zip(self.windows, self.held, strict=True) if held]
+        return chosen or self.training
+
+    def without_window(self) -> int:
+        """Moving segments in which the reference has no window."""
+        covered = {window.segment for window in self.windows}
+        return sum(1 for index, segment in enumerate(self.segments)
+                   if index not in covered and not _at_rest(self.recordings, segment))  # fmt: skip
+
+
+def _at_rest(recordings: list[Recording], segment: Segment) -> bool:
+    wheels = recordings[segment.recording].wheel_speeds[segment.start : segment.stop]
+    return bool(np.all(np.abs(np.median(wheels, axis=0)) < AT_REST))
+
+
+def select(recordings: list[Recording], holdout: float) -> Selection:
+    """Segments, every window of valid reference, and the held-out split (whole segments)."""
+    segments = segments_of(recordings)
+    if not segments:
+        raise CalibrationError("the recordings hold no segment of valid wheel speeds to fit")
+    windows = windows_of(recordings, segments)
+    if not any(not window.at_rest for window in windows):
+        raise CalibrationError(
+            f"no window of reference motion found in {len(segments)} segments: the reference "
+            "covers no moving part of the run"
+        )
+    held = held_out(windows, holdout)
+    selection = Selection(recordings, segments, windows, held)
+    if not selection.training:
+        raise CalibrationError(f"--holdout {holdout:g} leaves no window to fit; lower it")
+    return selection
+
+
+# --- 2. evidence ---------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
-class FigureData:
-    """What the figure draws: the windows, and the held-out samples end to end (N, 3)."""
+class WindowMeans:
+    """Per window: mean wheel speeds (N, 2), mean reference (N, 3), samples, steady."""
 
-    training: SteadyData
-    held_out: SteadyData
-    held_out_fitted: FloatArray
-    samples_measured: FloatArray
-    samples_fitted: FloatArray
-    samples_multiplier: FloatArray
+    wheels: FloatArray
+    twist: FloatArray
+    samples: FloatArray
+    steady: npt.NDArray[np.bool_]
 
-
-@dataclass
-class Calibration:
-    """The outcome: fitted parameters, what was kept and why, the scores, the figure's data."""
-
-    start: ModelParameters
-    fitted: ModelParameters
-    ground: FitOutcome | None
-    powertrain: FitOutcome | None
-    kept: dict[str, str]
-    multiplier: float
-    windows: int
-    held_out_windows: int
-    segments: int
-    held_out_segments: int
-    rejected: Counter[str]
-    skipped: int
-    steady_scores: Scores
-    sample_scores: Scores
-    wheel_rmse: tuple[float, float] | None  # start, fitted: rim speed, m/s
-    figure: FigureData
+    def steady_data(self) -> SteadyData:
+        """The steady windows as a table of operating points."""
+        return SteadyData(self.wheels[self.steady], self.twist[self.steady],
+                          self.samples[self.steady])  # fmt: skip
 
 
-def _steady_data(windows: list[SteadyWindow]) -> SteadyData:
-    return SteadyData(
-        np.array([window.wheel_speeds for window in windows]).reshape(-1, 2),
-        np.array([window.twist for window in windows]).reshape(-1, 3),
-        np.array([window.samples for window in windows], dtype=float),
-    )
+def window_table(recordings: list[Recording], windows: list[Window]) -> WindowMeans:
+    """The windows' means."""
+    wheels, twist = np.zeros((len(windows), 2)), np.zeros((len(windows), 3))
+    for row, window in enumerate(windows):
+        recording, span = recordings[window.recording], slice(window.start, window.stop)
+        wheels[row] = recording.wheel_speeds[span].mean(axis=0)
+        twist[row] = recording.twist[span].mean(axis=0)
+    samples = np.array([window.samples for window in windows], dtype=float)
+    steady = np.array([window.steady and not window.at_rest for window in windows], dtype=bool)
+    return WindowMeans(wheels, twist, samples, steady)
+
+
+def _wheel_spans(recording: Recording) -> npt.NDArray[np.int64]:
+    """Per sample, which run of valid wheel speeds it belongs to (-1 in a gap)."""
+    valid = recording.wheels_valid
+    starts = np.concatenate([[valid[0]], valid[1:] & ~valid[:-1]]) if len(valid) else valid
+    span = np.cumsum(starts) - 1
+    return np.where(valid, span, -1).astype(np.int64)
+
+
+def window_batch(
+    recordings: list[Recording], windows: list[Window], radius: float
+) -> WindowBatch:
+    """The windows' chunks: runs of valid wheels of at most CHUNK s, each with its burn-in."""
+    longest, burn_in = round(CHUNK * SAMPLE_RATE), round(BURN_IN * SAMPLE_RATE)
+    chunks: list[tuple[int, int, int]] = []  # recording, first sample, last sample (excl.)
+    placed: list[tuple[int, int, int]] = []  # chunk, first, last in the chunk
+    spans = [_wheel_spans(recording) for recording in recordings]
+    for window in sorted(windows, key=lambda item: (item.recording, item.start)):
+        span_of = spans[window.recording]
+        if chunks:
+            recording, first, last = chunks[-1]
+            same = recording == window.recording and span_of[first] == span_of[window.start]
+            if same and window.stop - first <= longest + burn_in:
+                chunks[-1] = (recording, first, max(last, window.stop))
+                placed.append((len(chunks) - 1, window.start - first, window.stop - first))
+                continue
+        span = np.flatnonzero(span_of == span_of[window.start])
+        first = max(int(span[0]), window.start - burn_in)
+        chunks.append((window.recording, first, window.stop))
+        placed.append((len(chunks) - 1, window.start - first, window.stop - first))
+    length = max((last - first for _r, first, last in chunks), default=1)
+    wheels = np.zeros((len(chunks), length, 2))
+    fine = np.zeros((len(chunks), (length - 1) * FINE + 1, 2))
+    for row, (number, first, last) in enumerate(chunks):
+        source, size = recordings[number], last - first
+        wheels[row, :size] = source.wheel_speeds[first:last]
+        wheels[row, size:] = wheels[row, size - 1]
+        fine_first, fine_last = first * FINE, (last - 1) * FINE + 1
+        fine[row, : fine_last - fine_first] = source.fine_wheels[fine_first:fine_last]
+        fine[row, fine_last - fine_first :] = fine[row, fine_last - fine_first - 1]
+    ordered = sorted(windows, key=lambda item: (item.recording, item.start))
+    table = window_table(recordings, ordered)
+    where = np.array(placed, dtype=np.int64).reshape(-1, 3)
+    return WindowBatch(wheels, fine, SAMPLE_PERIOD, substep_schedule(wheels, radius),
+                       where[:, 0], where[:, 1], where[:, 2], table.twist)  # fmt: skip
 
 
 def segment_batch(recordings: list[Recording], segments: list[Segment]) -> SegmentBatch:
@@ -121,23 +227,21 @@ def segment_batch(recordings: list[Recording], segments: list[Segment]) -> Segme
     longest = max((segment.samples for segment in segments), default=0)
     count = len(segments)
     wheels, twist = np.zeros((count, longest, 2)), np.zeros((count, longest, 3))
-    fine = np.zeros((count, max(longest - 1, 0) * FINE + 1, 2))
     mask = np.zeros((count, longest), dtype=bool)
-    have_commands = all(recordings[s.recording].commands is not None for s in segments)
-    commands = np.zeros((count, longest, 2)) if have_commands and count else None
+    commands = np.zeros((count, longest, 2))
+    fine = np.zeros((count, max(longest - 1, 0) * FINE + 1, 2))
     for row, segment in enumerate(segments):
         recording, span = recordings[segment.recording], slice(segment.start, segment.stop)
         size = segment.samples
-        wheels[row, :size], twist[row, :size] = recording.wheel_speeds[span], recording.twist[span]
-        wheels[row, size:], twist[row, size:] = wheels[row, size - 1], twist[row, size - 1]
+        assert recording.commands is not None and recording.fine_commands is not None
+        for target, source in ((wheels, recording.wheel_speeds), (twist, recording.twist),
+                               (commands, recording.commands)):  # fmt: skip
+            target[row, :size] = source[span]
+            target[row, size:] = target[row, size - 1]
         mask[row, :size] = True
         first, last = segment.start * FINE, (segment.stop - 1) * FINE + 1
-        fine[row, : last - first] = recording.fine_wheels[first:last]
+        fine[row, : last - first] = recording.fine_commands[first:last]
         fine[row, last - first :] = fine[row, last - first - 1]
-        if commands is not None:
-            assert recording.commands is not None
-            commands[row, :size] = recording.commands[span]
-            commands[row, size:] = commands[row, size - 1]
     return SegmentBatch(wheels, twist, commands, mask, SAMPLE_PERIOD, fine)
 
 
@@ -151,140 +255,120 @@ def kinematic_twist(wheels: FloatArray, params: ModelParameters, multiplier: flo
     return out
 
 
-def _rmse(predicted: FloatArray, measured: FloatArray) -> tuple[float, float, float]:
-    if not len(measured):
-        return math.nan, math.nan, math.nan
-    gap = (predicted - measured).reshape(-1, 3)
-    value = np.sqrt(np.mean(gap * gap, axis=0))
-    return float(value[0]), float(value[1]), float(value[2])
+def _window_kinematics(
+    recordings: list[Recording], windows: list[Window], params: ModelParameters, multiplier: float
+) -> FloatArray:
+    """(N, 3) diff-drive's mean twist over each window (its samples' mean)."""
+    out = np.zeros((len(windows), 3))
+    for row, window in enumerate(windows):
+        wheels = recordings[window.recording].wheel_speeds[window.start : window.stop]
+        out[row] = kinematic_twist(wheels, params, multiplier).mean(axis=0)
+    return out
 
 
 @dataclass(frozen=True)
-class Split:
-    """The segments and steady windows of the fit and of the scores."""
+class Evidence:
+    """What the fits and the scores are given, built once from the selection."""
 
-    train: SegmentBatch
-    test: SegmentBatch
-    steady_train: SteadyData
-    steady_test: SteadyData
-    segments: int
-    held_out_segments: int
-    rejected: Counter[str]
-
-
-def split(recordings: list[Recording], holdout: float) -> Split:
-    """Segments, steady windows, and which of them are held out (whole segments)."""
-    segments = segments_of(recordings)
-    if not segments:
-        raise CalibrationError("the recordings hold no segment of valid samples to fit")
-    windows, rejected = steady_windows(recordings, segments)
-    if not windows:
-        reasons = ", ".join(f"{count} {why}" for why, count in rejected.items()) or "none"
-        raise CalibrationError(f"no steady window found in {len(segments)} segments ({reasons}); "
-                               "record constant commands held for 3 s or more")  # fmt: skip
-    held = held_out(recordings, segments, holdout)
-    train_windows = [window for window in windows if not held[window.segment]]
-    if not train_windows:
-        raise CalibrationError(f"--holdout {holdout:g} leaves no steady window to fit; lower it")
-    # Without a held-out part (--holdout 0) the scores are on the training data.
-    test_windows = [w for w in windows if held[w.segment]] if held.any() else train_windows
-    train_segments = [s for s, h in zip(segments, held, strict=True) if not h]
-    test_segments = [s for s, h in zip(segments, held, strict=True) if h] or train_segments
-    return Split(
-        segment_batch(recordings, train_segments), segment_batch(recordings, test_segments),
-        _steady_data(train_windows), _steady_data(test_windows), len(segments),
-        int(held.sum()), rejected,
-    )  # fmt: skip
+    training: WindowBatch
+    test: WindowBatch
+    everything: WindowBatch
+    train_table: WindowMeans
+    test_table: WindowMeans
+    multiplier: float
+    scale: AxisScale
 
 
-def calibrate(recordings: list[Recording], request: Request) -> Calibration:
-    """Fit the request's parameters to the recordings and score the fit on the held-out part."""
-    data = split(recordings, request.holdout)
-    commands = all(recording.commands is not None for recording in recordings)
-    kept: dict[str, str] = {}
-    ground_names, drive_names = _chosen(request, commands, kept)
-    start = request.start
-    fitted, ground = _fit_ground(start, ground_names, data, request, kept)
-    fitted, powertrain = _fit_drive(fitted, drive_names, data, request, kept)
-    wheel_rmse = _wheel_rmse(data.test, fitted, start) if powertrain is not None else None
-    steady = data.steady_train
+def _sorted(windows: list[Window]) -> list[Window]:
+    return sorted(windows, key=lambda item: (item.recording, item.start))
+
+
+def evidence(selection: Selection, start: ModelParameters) -> Evidence:
+    """The window batches, the multiplier fitted on the training steady windows, the scale."""
+    recordings, radius = selection.recordings, start.wheel_radius
+    training, test = _sorted(selection.training), _sorted(selection.test)
+    train_table, test_table = window_table(recordings, training), window_table(recordings, test)
+    steady = train_table.steady_data()
     multiplier = fit_track_multiplier(steady.wheels[:, 0], steady.wheels[:, 1],
                                       steady.twist[:, 2], start)  # fmt: skip
-    steady_scores, sample_scores, figure = _scores(start, fitted, multiplier, data)
-    return Calibration(
-        start=start, fitted=fitted, ground=ground, powertrain=powertrain, kept=kept,
-        multiplier=multiplier, windows=len(steady), held_out_windows=len(data.steady_test),
-        segments=data.segments, held_out_segments=data.held_out_segments,
-        rejected=data.rejected, skipped=sum(recording.skipped for recording in recordings),
-        steady_scores=steady_scores, sample_scores=sample_scores, wheel_rmse=wheel_rmse,
-        figure=figure,
+    usable = multiplier if math.isfinite(multiplier) else 1.0
+    baseline = _window_kinematics(recordings, training, start, usable)
+    return Evidence(
+        window_batch(recordings, training, radius), window_batch(recordings, test, radius),
+        window_batch(recordings, _sorted(selection.windows), radius), train_table,
+        test_table, multiplier, AxisScale.of_errors(baseline - train_table.twist),
     )  # fmt: skip
 
 
-def _fit_ground(
-    start: ModelParameters, names: list[str], data: Split, request: Request, kept: dict[str, str]
-) -> tuple[ModelParameters, FitOutcome | None]:
-    """The ground's fit (what of ``names`` the data move), and the parameters after it."""
-    if not names:
-        return start, None
-    return _fit(GroundProblem(start, names, data.steady_train, data.train), request, kept)
+# --- 3. the ground's fit ---------------------------------------------------------------------
 
 
-def _fit_drive(
-    fitted: ModelParameters, names: list[str], data: Split, request: Request, kept: dict[str, str]
-) -> tuple[ModelParameters, FitOutcome | None]:
-    """The drive's fit on the fitted ground (a motor powertrain from here on)."""
-    if not names:
-        return fitted, None
-    # The default drive fit runs only on a motor params file, so an unexcited drive returns
-    # ``fitted`` as it was; a requested one that is unexcited is refused in _excited.
-    drive = PowertrainProblem(dataclasses.replace(fitted, powertrain="motor"), names, data.train)
-    return _fit(drive, request, kept)
+@dataclass(frozen=True)
+class Fitted:
+    """One fit's result: the parameters after it, the outcome, what was kept and noted."""
+
+    params: ModelParameters
+    outcome: FitOutcome | None
+    kept: dict[str, str]
+    notes: list[str]
 
 
-def _fit(
-    problem: GroundProblem | PowertrainProblem, request: Request, kept: dict[str, str]
-) -> tuple[ModelParameters, FitOutcome | None]:
-    """Fit what of the problem's names the data move: the parameters after it, the outcome.
+def fit_ground(request: Request, data: Evidence) -> tuple[Fitted, Check]:
+    """The ground's fit on the training windows, and its held-out check.
 
-    Nothing excited: the problem's start parameters, and no outcome.
+    With the default names, each of CANDIDATE_SETS is fitted, smallest first; a larger set
+    is kept only if it lowers the held-out cost by EARNED at least (more parameters fit the
+    noise of a short run too: they must earn their place on data they did not see).  A fit
+    that is not better than the start values there is given up for them by the caller.
     """
-    problem = problem.narrowed(_excited(problem, list(problem.names), request, kept))
-    if not problem.names:
-        return problem.start, None
-    outcome = fit(problem, np.array([getattr(problem.start, name) for name in problem.names]))
-    _check_identified(outcome, request, kept)
-    return problem.parameters(outcome.values), outcome
-
-
-def _chosen(request: Request, commands: bool, kept: dict[str, str]) -> tuple[list[str], list[str]]:
-    """(ground names, powertrain names) to fit; the defaults' omissions noted in ``kept``."""
+    start_cost = held_out_cost(request.start, data)
     if request.names is not None:
-        drive = [name for name in request.names if name in POWERTRAIN_PARAMETERS]
-        if drive and not commands:
-            raise CalibrationError(f"--fit {', '.join(drive)} needs the commands: add --commands")
-        return [name for name in request.names if name in GROUND_PARAMETERS], drive
-    drive_names: list[str] = []
-    if not commands:
-        reason = "no --commands: the drive is not fitted"
-    elif request.start.powertrain != "motor":
-        reason = "powertrain 'ideal' in the params file (set it to 'motor' to fit the drive)"
+        chosen = [name for name in request.names if name in GROUND_PARAMETERS]
+        candidates = [tuple(chosen)] if chosen else []
     else:
-        drive_names, reason = list(POWERTRAIN_PARAMETERS), ""
-    if reason:
-        kept.update(dict.fromkeys(POWERTRAIN_PARAMETERS, reason))
-    return list(DEFAULT_GROUND), drive_names
+        candidates = list(CANDIDATE_SETS)
+    best: tuple[Fitted, float] | None = None
+    for names in candidates:
+        problem = GroundProblem(request.start, names, None, data.training, data.scale)
+        fitted = _fit(problem, request)
+        cost = held_out_cost(fitted.params, data) if fitted.outcome else start_cost
+        if best is None or cost < (1.0 - EARNED) * best[1]:
+            best = (fitted, cost)
+    if best is None:
+        return Fitted(request.start, None, {}, []), Check(start_cost, start_cost, ())
+    fitted, cost = best
+    names = fitted.outcome.names if fitted.outcome else ()
+    return fitted, Check(start_cost, cost, names)
+
+
+def _fit(problem: GroundProblem | PowertrainProblem, request: Request) -> Fitted:
+    """Fit what of the problem's names the data move; name the poorly identified and bounds."""
+    kept: dict[str, str] = {}
+    names = list(problem.names)
+    values = _values(problem.start, names)
+    base, jacobian = sensitivities(problem, values)
+    excited = _excited(jacobian, values, names, request, kept)
+    if not excited:
+        return Fitted(problem.start, None, kept, [])
+    problem = problem.narrowed(excited)
+    columns = [names.index(name) for name in excited]
+    outcome = fit(problem, values[columns], known=(base, jacobian[:, columns]))
+    return Fitted(problem.parameters(outcome.values), outcome, kept,
+                  _poorly_identified(outcome, request) + _remarks(outcome))  # fmt: skip
+
+
+def _values(params: ModelParameters, names: list[str] | tuple[str, ...]) -> FloatArray:
+    return np.array([getattr(params, name) for name in names], dtype=float)
 
 
 def _excited(
-    problem: GroundProblem | PowertrainProblem,
+    jacobian: FloatArray,
+    values: FloatArray,
     names: list[str],
     request: Request,
     kept: dict[str, str],
 ) -> list[str]:
     """The names the data move; a requested one that it does not is an error."""
-    values = np.array([getattr(problem.start, name) for name in names])
-    _base, jacobian = sensitivities(problem, values)
     weak = unexcited(jacobian, values, names)
     if weak and request.names is not None:
         name = weak[0]
@@ -297,7 +381,13 @@ def _excited(
     return [name for name in names if name not in weak]
 
 
-def _check_identified(outcome: FitOutcome, request: Request, kept: dict[str, str]) -> None:
+def _poorly_identified(outcome: FitOutcome, request: Request) -> list[str]:
+    """A line for each fitted value known to worse than POORLY_IDENTIFIED (refused if asked).
+
+    Its value stays: it fits the data as well as any other (the held-out check guards the
+    prediction), but the number itself means little.
+    """
+    notes = []
     for index, name in enumerate(outcome.names):
         relative = outcome.relative(index)
         if relative <= POORLY_IDENTIFIED:
@@ -307,53 +397,319 @@ def _check_identified(outcome: FitOutcome, request: Request, kept: dict[str, str
                 f"too little excitation to identify {name}: fitted {outcome.values[index]:.4g} "
                 f"+/- {relative:.0%} ({EXCITATION_HINTS[name]})"
             )
-        kept[name] = f"poorly identified (+/- {relative:.0%}): {EXCITATION_HINTS[name]}"
+        notes.append(f"{name} is poorly identified (+/- {relative:.0%}): the value predicts, "
+                     f"but means little on its own ({EXCITATION_HINTS[name]})")  # fmt: skip
+    return notes
+
+
+def _remarks(outcome: FitOutcome) -> list[str]:
+    """Values at a bound of the table, and pairs the data cannot separate."""
+    notes = []
+    for index, name in enumerate(outcome.names):
+        bound, value = bound_of(name), float(outcome.values[index])
+        for limit, word in ((bound.lower, "minimum"), (bound.upper, "maximum")):
+            if math.isfinite(limit) and abs(value - limit) <= 1e-6 * max(1.0, abs(limit)):
+                notes.append(f"{name} ended at its {word} {limit:g}: the data push beyond what "
+                             "the parameter allows (another effect may be at work)")  # fmt: skip
+    correlation = outcome.correlation
+    for i, first in enumerate(outcome.names):
+        for j in range(i + 1, len(outcome.names)):
+            if abs(correlation[i, j]) >= CORRELATED:
+                notes.append(f"{first} and {outcome.names[j]} are correlated "
+                             f"({correlation[i, j]:+.2f}): the data cannot separate them, "
+                             "only their combination is known")  # fmt: skip
+    return notes
+
+
+# --- 4. the held-out check and the refit -----------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Check:
+    """Held-out cost (sum of squared scaled residuals) of the start and the fitted values."""
+
+    start_cost: float
+    fitted_cost: float
+    names: tuple[str, ...]  # of the fit checked
+
+    @property
+    def better(self) -> bool:
+        """Whether the fit predicts the held-out windows better than the start values."""
+        return self.fitted_cost < self.start_cost
+
+
+def held_out_cost(params: ModelParameters, data: Evidence) -> float:
+    """The held-out windows' cost of ``params``."""
+    problem = GroundProblem(params, (), None, data.test, data.scale)
+    gap, _ = problem.residuals(np.zeros(0))
+    return float(gap @ gap)
+
+
+def refit_on_everything(ground: Fitted, data: Evidence, request: Request) -> Fitted:
+    """The checked fit refitted on every window (held-out ones too), from its values."""
+    if ground.outcome is None or request.holdout == 0.0:
+        return ground
+    names = ground.outcome.names
+    problem = GroundProblem(request.start, names, None, data.everything, data.scale)
+    outcome = fit(problem, ground.outcome.values, evaluations=REFIT_EVALUATIONS)
+    return Fitted(problem.parameters(outcome.values), outcome, ground.kept,
+                  _poorly_identified(outcome, request) + _remarks(outcome))  # fmt: skip
+
+
+# --- 5. the drive ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class DriveSupport:
+    """How the measured wheels follow the commands, segment by segment (settled halves)."""
+
+    moving: int
+    faster: int  # a wheel faster than its command
+    reversing: int  # a wheel turning against its command
+    consistent: list[Segment]
+
+    @property
+    def inconsistent(self) -> int:
+        """Segments a speed loop with limits cannot produce."""
+        return self.faster + self.reversing
+
+    def reason(self) -> str:
+        """Why the drive is not fitted, or the empty string."""
+        if not self.moving or self.inconsistent <= INCONSISTENT_AT_MOST * self.moving:
+            return ""
+        return (f"the wheels do not follow the commands as a speed loop can: in "
+                f"{self.inconsistent} of {self.moving} moving segments a wheel turns faster "
+                f"than commanded ({self.faster}) or against its command ({self.reversing}); "
+                "the robot's own controller sits between the commands and the wheels, so the "
+                "drive is not fitted")  # fmt: skip
+
+
+def drive_support(recordings: list[Recording], segments: list[Segment]) -> DriveSupport:
+    """Which segments (fully valid, with commands) a speed loop with limits can explain."""
+    moving = faster = reversing = 0
+    consistent = []
+    for segment in segments:
+        recording = recordings[segment.recording]
+        if recording.commands is None or not recording.valid[segment.start : segment.stop].all():
+            continue
+        half = slice(segment.start + segment.samples // 2, segment.stop)
+        wheels = recording.wheel_speeds[half].mean(axis=0)
+        commands = recording.commands[half].mean(axis=0)
+        if np.all(np.abs(commands) < AT_REST) and np.all(np.abs(wheels) < AT_REST):
+            consistent.append(segment)
+            continue
+        moving += 1
+        against = (np.sign(wheels) != np.sign(commands)) & (np.abs(wheels) > COMMAND_FLOOR)
+        over = np.abs(wheels) > (1 + FASTER_THAN_COMMANDED) * np.abs(commands) + COMMAND_FLOOR
+        if against.any():
+            reversing += 1
+        elif over.any():
+            faster += 1
+        else:
+            consistent.append(segment)
+    return DriveSupport(moving, faster, reversing, consistent)
+
+
+def _drive_names(request: Request, recordings: list[Recording], kept: dict[str, str]) -> list[str]:
+    """The drive's names to fit (the default's omissions noted in ``kept``)."""
+    commands = all(recording.commands is not None for recording in recordings)
+    if request.names is not None:
+        drive = [name for name in request.names if name in POWERTRAIN_PARAMETERS]
+        if drive and not commands:
+            raise CalibrationError(f"--fit {', '.join(drive)} needs the commands: add --commands")
+        return drive
+    reason = ""
+    if not commands:
+        reason = "no --commands: the drive is not fitted"
+    elif request.start.powertrain != "motor":
+        reason = "powertrain 'ideal' in the params file (set it to 'motor' to fit the drive)"
+    if reason:
+        kept.update(dict.fromkeys(POWERTRAIN_PARAMETERS, reason))
+        return []
+    return list(POWERTRAIN_PARAMETERS)
+
+
+@dataclass(frozen=True)
+class Drive:
+    """The drive's fit, and its held-out rim-speed RMSE with the start and fitted values."""
+
+    fitted: Fitted
+    support: DriveSupport | None
+    wheel_rmse: tuple[float, float] | None  # start, fitted: m/s
+
+
+def fit_drive(
+    request: Request, selection: Selection, ground: ModelParameters, kept: dict[str, str]
+) -> Drive:
+    """The drive on the fitted ground, on the segments whose wheels follow their commands."""
+    names = _drive_names(request, selection.recordings, kept)
+    if not names:
+        return Drive(Fitted(ground, None, {}, []), None, None)
+    support = drive_support(selection.recordings, selection.segments)
+    reason = support.reason()
+    if reason and request.names is None:
+        kept.update(dict.fromkeys(names, "the wheels do not follow the commands (see above)"))
+        return Drive(Fitted(ground, None, {}, [reason]), support, None)
+    held = {selection.segments[window.segment] for window, out in
+            zip(selection.windows, selection.held, strict=True) if out}  # fmt: skip
+    train = [segment for segment in support.consistent if segment not in held]
+    test = [segment for segment in support.consistent if segment in held] or train
+    if not train:
+        missing = ("no segment has the commands, the wheel speeds and the reference (for the "
+                   "ground's load) throughout")  # fmt: skip
+        if request.names is not None:
+            raise CalibrationError(f"the drive cannot be fitted: {missing}")
+        kept.update(dict.fromkeys(names, "not fitted (see the note)"))
+        return Drive(Fitted(ground, None, {}, [f"the drive is not fitted: {missing}"]), support,
+                     None)  # fmt: skip
+    motor = dataclasses.replace(ground, powertrain="motor")
+    problem = PowertrainProblem(motor, names, segment_batch(selection.recordings, train))
+    problem = _torque_limit_in_reach(problem)
+    fitted = _fit(problem, request)
+    notes = [reason] if reason else []
+    if support.inconsistent:
+        notes.append(f"the drive is fitted on the {len(support.consistent)} segments whose "
+                     f"wheels follow their commands; {support.inconsistent} are left out "
+                     "(a wheel faster than commanded, or against its command)")  # fmt: skip
+    kept.update(fitted.kept)
+    drive = dataclasses.replace(fitted, notes=[*notes, *fitted.notes])
+    wheel_rmse = _wheel_rmse(segment_batch(selection.recordings, test), drive.params, ground)
+    return Drive(drive, support, wheel_rmse)
+
+
+def _torque_limit_in_reach(problem: PowertrainProblem) -> PowertrainProblem:
+    """Start the torque limit no higher than the recording shows the drive delivering.
+
+    A start far above what the drive ever delivered never saturates, so the recording would
+    look as if it did not depend on the limit.  The largest torque seen is that of the
+    measured wheels' acceleration and the ground's load, J dω/dt + r F.
+    """
+    start = problem.start
+    if "motor_max_torque" not in problem.names:
+        return problem
+    batch = problem.batch
+    rates = np.diff(batch.wheels, axis=1) / batch.period
+    torque = np.abs(start.drive_inertia * rates + start.wheel_radius * problem.loads)
+    mask = batch.predicted[:, 1:]
+    seen = float(torque[mask].max(initial=0.0))
+    if not 0.0 < 1.5 * seen < start.motor_max_torque:
+        return problem
+    moved = problem.narrowed(problem.names)  # its loads shared
+    moved.start = dataclasses.replace(start, motor_max_torque=1.5 * seen)
+    return moved
 
 
 def _wheel_rmse(
     test: SegmentBatch, fitted: ModelParameters, start: ModelParameters
 ) -> tuple[float, float] | None:
-    """Held-out rim-speed RMSE of the drive with the start and with the fitted values.
-
-    Both under the fitted ground's load: the drive's own parameters are what differs.
-    """
-    if not len(test) or test.commands is None:
+    """Held-out rim-speed RMSE of the drive with the start and with the fitted values."""
+    if not len(test):
         return None
     names = POWERTRAIN_PARAMETERS
-    drive = PowertrainProblem(fitted, names, test)
+    drive = PowertrainProblem(dataclasses.replace(fitted, powertrain="motor"), names, test)
     result = []
     for params in (start, fitted):
-        gap, _ = drive.residuals(np.array([getattr(params, name) for name in names]))
+        gap, _ = drive.residuals(_values(params, names))
         result.append(float(np.sqrt(np.mean(gap * gap))))
     return result[0], result[1]
 
 
-def _scores(
-    start: ModelParameters, fitted: ModelParameters, multiplier: float, data: Split
+# --- 6. scores and the outcome ---------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Scores:
+    """RMSE of (vx, vy, yaw rate) per predictor, over ``count`` held-out windows."""
+
+    count: int
+    rmse: dict[str, tuple[float, float, float]]
+
+
+@dataclass(frozen=True)
+class FigureData:
+    """What the figure draws: the windows' means, and the held-out predictions."""
+
+    training: SteadyData
+    held_out: WindowMeans
+    held_out_fitted: FloatArray
+    held_out_multiplier: FloatArray
+
+
+def _rmse(predicted: FloatArray, measured: FloatArray) -> tuple[float, float, float]:
+    if not len(measured):
+        return math.nan, math.nan, math.nan
+    gap = (predicted - measured).reshape(-1, 3)
+    value = np.sqrt(np.mean(gap * gap, axis=0))
+    return float(value[0]), float(value[1]), float(value[2])
+
+
+def held_out_scores(
+    selection: Selection, data: Evidence, start: ModelParameters, checked: ModelParameters
 ) -> tuple[Scores, Scores, FigureData]:
-    """The four predictors' RMSE on the held-out windows and samples, and the figure's data."""
-    steady, test = data.steady_test, data.test
-    usable = multiplier if math.isfinite(multiplier) else 1.0
-    steady_predictions = {
-        PREDICTORS[0]: kinematic_twist(steady.wheels, start, 1.0),
-        PREDICTORS[1]: kinematic_twist(steady.wheels, start, usable),
-        PREDICTORS[2]: steady_prediction(start, steady),
-        PREDICTORS[3]: steady_prediction(fitted, steady),
+    """The four predictors' RMSE on the held-out steady windows and on all held-out windows."""
+    test, table = _sorted(selection.test), data.test_table
+    usable = data.multiplier if math.isfinite(data.multiplier) else 1.0
+    predictions = {
+        PREDICTORS[0]: _window_kinematics(selection.recordings, test, start, 1.0),
+        PREDICTORS[1]: _window_kinematics(selection.recordings, test, start, usable),
+        PREDICTORS[2]: window_means(start, data.test),
+        PREDICTORS[3]: window_means(checked, data.test),
     }
-    mask = test.predicted
-    sample_predictions = {
-        PREDICTORS[0]: kinematic_twist(test.wheels, start, 1.0),
-        PREDICTORS[1]: kinematic_twist(test.wheels, start, usable),
-        PREDICTORS[2]: simulate_batch_segments(start, test),
-        PREDICTORS[3]: simulate_batch_segments(fitted, test),
-    }
-    steady_rmse = {name: _rmse(value, steady.twist) for name, value in steady_predictions.items()}
-    sample_rmse = {name: _rmse(value[mask], test.twist[mask])
-                   for name, value in sample_predictions.items()}  # fmt: skip
-    figure = FigureData(
-        training=data.steady_train, held_out=steady,
-        held_out_fitted=steady_predictions[PREDICTORS[3]],
-        samples_measured=test.twist[mask], samples_fitted=sample_predictions[PREDICTORS[3]][mask],
-        samples_multiplier=sample_predictions[PREDICTORS[1]][mask],
+    steady = table.steady
+    every = Scores(len(test), {name: _rmse(value, table.twist)
+                               for name, value in predictions.items()})  # fmt: skip
+    settled = Scores(int(steady.sum()), {name: _rmse(value[steady], table.twist[steady])
+                                         for name, value in predictions.items()})  # fmt: skip
+    figure = FigureData(data.train_table.steady_data(), table, predictions[PREDICTORS[3]],
+                        predictions[PREDICTORS[1]])  # fmt: skip
+    return settled, every, figure
+
+
+@dataclass
+class Calibration:
+    """The outcome: fitted parameters, what was kept and why, the scores, the figure's data."""
+
+    start: ModelParameters
+    fitted: ModelParameters  # what the params file gets
+    ground: FitOutcome | None  # the values written (refitted on every window)
+    powertrain: FitOutcome | None
+    kept: dict[str, str]
+    notes: list[str]
+    check: Check
+    multiplier: float
+    selection: Selection
+    steady_scores: Scores
+    window_scores: Scores
+    wheel_rmse: tuple[float, float] | None  # start, fitted: rim speed, m/s
+    figure: FigureData
+
+
+def calibrate(recordings: list[Recording], request: Request) -> Calibration:
+    """Fit the request's parameters to the recordings and score the fit on the held-out part."""
+    selection = select(recordings, request.holdout)
+    data = evidence(selection, request.start)
+    ground, verdict = fit_ground(request, data)
+    kept, notes = dict(ground.kept), list(ground.notes)
+    checked = ground.params
+    if ground.outcome is not None and not verdict.better:
+        notes = [f"the fit does not predict the held-out windows better than the start values "
+                 f"(cost {verdict.fitted_cost:.4g} against {verdict.start_cost:.4g}): the start "
+                 "values are kept"]  # fmt: skip
+        kept.update(dict.fromkeys(ground.outcome.names, "the fit is not better held out"))
+        ground, checked = Fitted(request.start, None, {}, []), request.start
+    else:
+        ground = refit_on_everything(ground, data, request)
+        notes = list(ground.notes)
+    if request.names is None and ground.outcome is not None:
+        for name in DEFAULT_GROUND:
+            if name not in ground.outcome.names and name not in kept:
+                kept[name] = "kept: the held-out windows are predicted better without it"
+    drive = fit_drive(request, selection, ground.params, kept)
+    settled, every, figure = held_out_scores(selection, data, request.start, checked)
+    return Calibration(
+        start=request.start, fitted=drive.fitted.params, ground=ground.outcome,
+        powertrain=drive.fitted.outcome, kept=kept, notes=[*notes, *drive.fitted.notes],
+        check=verdict, multiplier=data.multiplier, selection=selection,
+        steady_scores=settled, window_scores=every, wheel_rmse=drive.wheel_rmse,
+        figure=figure,
     )  # fmt: skip
-    return Scores(len(steady), steady_rmse), Scores(int(mask.sum()), sample_rmse), figure

@@ -118,17 +118,33 @@ def _unit(name: str) -> str:
     return bound_of(name).unit
 
 
+def _selection_line(outcome: Calibration) -> str:
+    """How much of the run the fit used, and why the rest was left out."""
+    selection = outcome.selection
+    windows = selection.windows
+    moving = [window for window in windows if not window.at_rest]
+    steady = sum(1 for window in moving if window.steady)
+    held = int(sum(1 for window, h in zip(windows, selection.held, strict=True)
+                   if h and not window.at_rest))  # fmt: skip
+    without = selection.without_window()
+    return (f"segments: {len(selection.segments)}; windows of reference motion: {len(moving)} "
+            f"({steady} steady, "
+            f"{len(moving) - steady} transient; {len(moving) - held} fitted, {held} held out, "
+            f"then all refitted), {len(windows) - len(moving)} at rest; moving segments the "
+            f"reference does not cover: {without}")  # fmt: skip
+
+
 def report(outcome: Calibration, recordings: list[Recording], elapsed: float) -> str:
-    """The text the tool prints: the data, the fitted values, the held-out table."""
+    """The text the tool prints: the data, the fitted values, the held-out table, the notes."""
     samples = sum(len(recording.time) for recording in recordings)
     seconds = sum(recording.duration for recording in recordings)
-    rejected = ", ".join(f"{count} {why}" for why, count in sorted(outcome.rejected.items()))
+    held = "a held reference (window means)" if any(r.held_reference for r in recordings) else (
+        "a reference per sample")  # fmt: skip
     lines = [
         f"data: {len(recordings)} bag(s), {samples} samples at {SAMPLE_RATE:g} Hz "
-        f"({seconds:.1f} s), {outcome.skipped} non-finite samples skipped",
-        f"segments: {outcome.segments} ({outcome.held_out_segments} held out); steady windows: "
-        f"{outcome.windows} fitted, {outcome.held_out_windows} held out; segments without a "
-        f"steady window: {sum(outcome.rejected.values())}" + (f" ({rejected})" if rejected else ""),
+        f"({seconds:.1f} s), {sum(r.skipped for r in recordings)} non-finite samples skipped; "
+        f"{held}",
+        _selection_line(outcome),
         "",
         f"{'parameter':<24} {'start':>10} {'fitted':>10} {'+/- 1 sigma':>12}  unit",
     ]
@@ -144,10 +160,10 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
         lines.append(f"{name:<24} {getattr(outcome.start, name):>10.4g} {'(kept)':>10}  {why}")
     evaluations = sum(fit.evaluations for fit in (outcome.ground, outcome.powertrain) if fit)
     lines += [
-        f"({evaluations} model evaluations, {elapsed:.1f} s)",
+        f"({evaluations} model evaluations in the written fit, {elapsed:.1f} s in all)",
         "",
-        f"wheel_separation_multiplier fitted on the {outcome.windows} training windows: "
-        f"{outcome.multiplier:.4f}",
+        f"wheel_separation_multiplier fitted on the {len(outcome.figure.training)} training "
+        f"steady windows: {outcome.multiplier:.4f}",
         "",
         _score_table(outcome),
     ]
@@ -156,18 +172,19 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
             f"drive, held-out rim speed RMSE: start {outcome.wheel_rmse[0]:.4f} m/s, fitted "
             f"{outcome.wheel_rmse[1]:.4f} m/s"
         )
+    lines += [f"note: {note}" for note in outcome.notes]
     return "\n".join(lines)
 
 
 def _score_table(outcome: Calibration) -> str:
-    steady, samples = outcome.steady_scores, outcome.sample_scores
+    steady, windows = outcome.steady_scores, outcome.window_scores
     head = (f"held-out RMSE{'':<21} steady windows ({steady.count}){'':<8} "
-            f"all samples ({samples.count})")  # fmt: skip
+            f"all windows ({windows.count})")  # fmt: skip
     columns = f"{'vx m/s':>8} {'vy m/s':>8} {'r rad/s':>8}"
     units = f"{'':<34} {columns}   {columns}"
     rows = [head, units]
     for letter, name in zip("abcd", PREDICTORS, strict=True):
-        first, second = steady.rmse[name], samples.rmse[name]
+        first, second = steady.rmse[name], windows.rmse[name]
         rows.append(f"({letter}) {name:<30} " + " ".join(f"{v:>8.4f}" for v in first) + "   "
                     + " ".join(f"{v:>8.4f}" for v in second))  # fmt: skip
     return "\n".join(rows)
@@ -178,6 +195,8 @@ def write_params_file(path: Path, source: Path, outcome: Calibration, bags: list
     values = ros_parameters_of(source)  # the section the start values came from
     lines = [f"# Fitted by {PROGRAM} from {', '.join(str(bag) for bag in bags)},",
              f"# starting from {source}. One standard deviation:"]  # fmt: skip
+    if outcome.ground is None and outcome.check.fitted_cost >= outcome.check.start_cost:
+        lines.append("#   (the ground's fit was not better on the held-out windows: start values)")
     for fitted in (outcome.ground, outcome.powertrain):
         if fitted is None:
             continue
@@ -221,12 +240,12 @@ def plot(outcome: Calibration, path: Path) -> None:
     turns.set(xlabel="r (ω_r − ω_l) / W, rad/s", ylabel="yaw rate, rad/s",
               title="steady yaw rate over the command space")  # fmt: skip
     speeds.set(xlabel="r (ω_l + ω_r) / 2, m/s", ylabel="vx, m/s", title="steady forward speed")
-    measured = data.samples_measured[:, 2]
-    steps = np.arange(len(measured)) / SAMPLE_RATE
-    for predicted, label in ((data.samples_multiplier, "diff-drive, fitted multiplier"),
-                             (data.samples_fitted, "fitted model")):  # fmt: skip
-        residuals.plot(steps, measured - predicted[:, 2], lw=0.7, label=label)
-    residuals.set(xlabel="held-out samples, s (segments end to end)",
+    measured = data.held_out.twist[:, 2]
+    order = np.arange(len(measured))
+    for predicted, label in ((data.held_out_multiplier, "diff-drive, fitted multiplier"),
+                             (data.held_out_fitted, "fitted model")):  # fmt: skip
+        residuals.plot(order, measured - predicted[:, 2], ".-", lw=0.7, label=label)
+    residuals.set(xlabel="held-out window (in time order)",
                   ylabel="yaw rate residual, rad/s", title="held-out residuals")  # fmt: skip
     for axis in (turns, speeds, residuals):
         axis.grid(True, alpha=0.3)

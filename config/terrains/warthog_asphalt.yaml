@@ -1,0 +1,12 @@
+# Clearpath Warthog on asphalt: the ground fitted by skidsteer_sim_calibrate (no --commands) from the
+# even command steps of DRIVE run warthog_wheels_asphalt_2024_8_8_11h46s24 (norlab-ulaval/DRIVE, BSD-3-Clause; Baril et al., ICRA 2024),
+# starting from config/robots/warthog.yaml. Load after the robot preset:
+#   skidsteer_sim_node --ros-args --params-file config/robots/warthog.yaml \
+#     --params-file config/terrains/warthog_asphalt.yaml
+# Held out (the odd steps, real_run_check.py, RMSE vx / vy / yaw rate):
+#   simulator 0.065 / 0.024 / 0.047, fitted multiplier (1.662) 0.068 / 0.024 / 0.046
+# One standard deviation in the comments; docs/calibration.md, "Real robot runs".
+/**:
+  ros__parameters:
+    wheel_radius: 0.3206      # [m] +/- 0.0036: the effective rolling radius
+    track_width: 1.252        # [m] +/- 0.08: the effective track (the tyre law kept: fitting it did not predict the held-out steps better)
