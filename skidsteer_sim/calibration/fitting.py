@@ -141,7 +141,7 @@ class SegmentBatch:
     commands: FloatArray | None
     mask: BoolArray
     period: float
-    fine_commands: FloatArray | None = None
+    fine_commands: FloatArray
 
     @cached_property
     def predicted(self) -> BoolArray:
@@ -401,13 +401,11 @@ class PowertrainProblem(_Problem):
         out = np.empty_like(batch.wheels)
         out[:, 0] = omegas
         length = batch.period / WHEEL_SUBSTEPS
-        fine = batch.fine_commands
         per_point = WHEEL_SUBSTEPS // FINE
         for k in range(self.loads.shape[1]):
             loads = self.loads[:, k]
             for substep in range(WHEEL_SUBSTEPS):
-                commands = (batch.commands[:, k] if fine is None
-                            else fine[:, k * FINE + substep // per_point])  # fmt: skip
+                commands = batch.fine_commands[:, k * FINE + substep // per_point]
                 omegas = powertrain.advance_wheels_of(commands, omegas, loads, length)
             out[:, k + 1] = omegas
         return out

@@ -241,7 +241,7 @@ class Window:
         return self.stop - self.start
 
 
-def _spans(mask: BoolArray) -> list[tuple[int, int]]:
+def spans_of(mask: BoolArray) -> list[tuple[int, int]]:
     """[start, stop) of every run of True in ``mask``."""
     edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
     return list(zip(np.flatnonzero(edges == 1).tolist(), np.flatnonzero(edges == -1).tolist(),
@@ -295,10 +295,11 @@ def windows_of(recordings: list[Recording], segments: list[Segment]) -> list[Win
             continue
         starts = np.array([segment.start for _number, segment in own])
         if recording.held_reference:
-            spans = _spans(recording.valid)
+            spans = spans_of(recording.valid)
         else:
             spans = [(segment.start + a, segment.start + b) for _number, segment in own
-                     for a, b in _spans(recording.valid[segment.start : segment.stop])]  # fmt: skip
+                     for a, b in spans_of(recording.valid[segment.start : segment.stop])
+                     ]  # fmt: skip
         for first, last in spans:
             for start, stop in _pieces(recording, first, last):
                 owner = int(np.searchsorted(starts, start, side="right")) - 1

@@ -51,6 +51,7 @@ from skidsteer_sim.calibration.recording import (
     Window,
     held_out,
     segments_of,
+    spans_of,
     windows_of,
 )
 from skidsteer_sim.model import ModelParameters, fit_track_multiplier, twist_for_wheel_speeds
@@ -176,73 +177,66 @@ def window_table(recordings: list[Recording], windows: list[Window]) -> WindowMe
     return WindowMeans(wheels, twist, samples, steady)
 
 
-def _wheel_spans(recording: Recording) -> npt.NDArray[np.int64]:
-    """Per sample, which run of valid wheel speeds it belongs to (-1 in a gap)."""
-    valid = recording.wheels_valid
-    starts = np.concatenate([[valid[0]], valid[1:] & ~valid[:-1]]) if len(valid) else valid
-    span = np.cumsum(starts) - 1
-    return np.where(valid, span, -1).astype(np.int64)
+def padded(pieces: list[FloatArray]) -> FloatArray:
+    """(len(pieces), longest, ...) with each piece padded by repeating its last row."""
+    longest = max((len(piece) for piece in pieces), default=0)
+    out = np.zeros((len(pieces), longest, *(pieces[0].shape[1:] if pieces else ())))
+    for row, piece in enumerate(pieces):
+        out[row, : len(piece)] = piece
+        out[row, len(piece) :] = piece[-1]
+    return out
+
+
+def _fine(values: FloatArray, first: int, last: int) -> FloatArray:
+    """The fine points of samples [first, last): both ends included."""
+    return values[first * FINE : (last - 1) * FINE + 1]
 
 
 def window_batch(
     recordings: list[Recording], windows: list[Window], radius: float
 ) -> WindowBatch:
-    """The windows' chunks: runs of valid wheels of at most CHUNK s, each with its burn-in."""
+    """The windows' chunks: runs of valid wheels of at most CHUNK s, each with its burn-in.
+
+    ``windows`` in time order, as :func:`windows_of` gives them.
+    """
     longest, burn_in = round(CHUNK * SAMPLE_RATE), round(BURN_IN * SAMPLE_RATE)
     chunks: list[tuple[int, int, int]] = []  # recording, first sample, last sample (excl.)
     placed: list[tuple[int, int, int]] = []  # chunk, first, last in the chunk
-    spans = [_wheel_spans(recording) for recording in recordings]
-    for window in sorted(windows, key=lambda item: (item.recording, item.start)):
-        span_of = spans[window.recording]
+    spans = [spans_of(recording.wheels_valid) for recording in recordings]
+    for window in windows:
+        span = next(span for span in spans[window.recording] if span[0] <= window.start < span[1])
         if chunks:
             recording, first, last = chunks[-1]
-            same = recording == window.recording and span_of[first] == span_of[window.start]
+            same = recording == window.recording and span[0] <= first
             if same and window.stop - first <= longest + burn_in:
                 chunks[-1] = (recording, first, max(last, window.stop))
                 placed.append((len(chunks) - 1, window.start - first, window.stop - first))
                 continue
-        span = np.flatnonzero(span_of == span_of[window.start])
-        first = max(int(span[0]), window.start - burn_in)
+        first = max(span[0], window.start - burn_in)
         chunks.append((window.recording, first, window.stop))
         placed.append((len(chunks) - 1, window.start - first, window.stop - first))
-    length = max((last - first for _r, first, last in chunks), default=1)
-    wheels = np.zeros((len(chunks), length, 2))
-    fine = np.zeros((len(chunks), (length - 1) * FINE + 1, 2))
-    for row, (number, first, last) in enumerate(chunks):
-        source, size = recordings[number], last - first
-        wheels[row, :size] = source.wheel_speeds[first:last]
-        wheels[row, size:] = wheels[row, size - 1]
-        fine_first, fine_last = first * FINE, (last - 1) * FINE + 1
-        fine[row, : fine_last - fine_first] = source.fine_wheels[fine_first:fine_last]
-        fine[row, fine_last - fine_first :] = fine[row, fine_last - fine_first - 1]
-    ordered = sorted(windows, key=lambda item: (item.recording, item.start))
-    table = window_table(recordings, ordered)
+    wheels = padded([recordings[r].wheel_speeds[first:last] for r, first, last in chunks])
+    fine = padded([_fine(recordings[r].fine_wheels, first, last) for r, first, last in chunks])
     where = np.array(placed, dtype=np.int64).reshape(-1, 3)
     return WindowBatch(wheels, fine, SAMPLE_PERIOD, substep_schedule(wheels, radius),
-                       where[:, 0], where[:, 1], where[:, 2], table.twist)  # fmt: skip
+                       where[:, 0], where[:, 1], where[:, 2],
+                       window_table(recordings, windows).twist)  # fmt: skip
 
 
 def segment_batch(recordings: list[Recording], segments: list[Segment]) -> SegmentBatch:
     """The segments padded to the longest (the padding repeats the last sample, masked out)."""
-    longest = max((segment.samples for segment in segments), default=0)
-    count = len(segments)
-    wheels, twist = np.zeros((count, longest, 2)), np.zeros((count, longest, 3))
-    mask = np.zeros((count, longest), dtype=bool)
-    commands = np.zeros((count, longest, 2))
-    fine = np.zeros((count, max(longest - 1, 0) * FINE + 1, 2))
-    for row, segment in enumerate(segments):
-        recording, span = recordings[segment.recording], slice(segment.start, segment.stop)
-        size = segment.samples
-        assert recording.commands is not None and recording.fine_commands is not None
-        for target, source in ((wheels, recording.wheel_speeds), (twist, recording.twist),
-                               (commands, recording.commands)):  # fmt: skip
-            target[row, :size] = source[span]
-            target[row, size:] = target[row, size - 1]
-        mask[row, :size] = True
-        first, last = segment.start * FINE, (segment.stop - 1) * FINE + 1
-        fine[row, : last - first] = recording.fine_commands[first:last]
-        fine[row, last - first :] = fine[row, last - first - 1]
-    return SegmentBatch(wheels, twist, commands, mask, SAMPLE_PERIOD, fine)
+    wheels, twist, commands, fine = [], [], [], []
+    for segment in segments:
+        source, span = recordings[segment.recording], slice(segment.start, segment.stop)
+        assert source.commands is not None and source.fine_commands is not None
+        wheels.append(source.wheel_speeds[span])
+        twist.append(source.twist[span])
+        commands.append(source.commands[span])
+        fine.append(_fine(source.fine_commands, segment.start, segment.stop))
+    lengths = np.array([segment.samples for segment in segments])
+    mask = np.arange(max(lengths, default=0))[None, :] < lengths[:, None]
+    return SegmentBatch(padded(wheels), padded(twist), padded(commands), mask, SAMPLE_PERIOD,
+                        padded(fine))  # fmt: skip
 
 
 def kinematic_twist(wheels: FloatArray, params: ModelParameters, multiplier: float) -> FloatArray:
@@ -279,14 +273,10 @@ class Evidence:
     scale: AxisScale
 
 
-def _sorted(windows: list[Window]) -> list[Window]:
-    return sorted(windows, key=lambda item: (item.recording, item.start))
-
-
 def evidence(selection: Selection, start: ModelParameters) -> Evidence:
     """The window batches, the multiplier fitted on the training steady windows, the scale."""
     recordings, radius = selection.recordings, start.wheel_radius
-    training, test = _sorted(selection.training), _sorted(selection.test)
+    training, test = selection.training, selection.test
     train_table, test_table = window_table(recordings, training), window_table(recordings, test)
     steady = train_table.steady_data()
     multiplier = fit_track_multiplier(steady.wheels[:, 0], steady.wheels[:, 1],
@@ -295,7 +285,7 @@ def evidence(selection: Selection, start: ModelParameters) -> Evidence:
     baseline = _window_kinematics(recordings, training, start, usable)
     return Evidence(
         window_batch(recordings, training, radius), window_batch(recordings, test, radius),
-        window_batch(recordings, _sorted(selection.windows), radius), train_table,
+        window_batch(recordings, selection.windows, radius), train_table,
         test_table, multiplier, AxisScale.of_errors(baseline - train_table.twist),
     )  # fmt: skip
 
@@ -647,7 +637,7 @@ def held_out_scores(
     selection: Selection, data: Evidence, start: ModelParameters, checked: ModelParameters
 ) -> tuple[Scores, Scores, FigureData]:
     """The four predictors' RMSE on the held-out steady windows and on all held-out windows."""
-    test, table = _sorted(selection.test), data.test_table
+    test, table = selection.test, data.test_table
     usable = data.multiplier if math.isfinite(data.multiplier) else 1.0
     predictions = {
         PREDICTORS[0]: _window_kinematics(selection.recordings, test, start, 1.0),
