@@ -18,6 +18,7 @@ from calibration_helpers import JOINTS, write_robot_bag
 from skidsteer_sim.bag.streams import Topics, read_streams
 from skidsteer_sim.calibration import (
     CalibrationError,
+    FitOutcome,
     Recording,
     Request,
     Streams,
@@ -307,3 +308,16 @@ def test_wheel_angles_without_velocities_give_the_wheel_speeds(tmp_path: Path) -
     # (a step's two neighbours see half of it, central differences).
     assert streams.wheel_speeds[10:90].ravel().tolist() == pytest.approx([2.0, 6.0] * 80)
     assert streams.wheel_speeds[120:190].ravel().tolist() == pytest.approx([-3.0, 3.0] * 70)
+
+
+def test_a_value_at_a_bound_and_an_inseparable_pair_are_named() -> None:
+    from skidsteer_sim.calibration.workflow import _remarks  # noqa: PLC0415
+
+    names = ("peak_slip", "sliding_ratio", "wheel_radius")
+    covariance = np.array([[1.0, -0.99, 0.0], [-0.99, 1.0, 0.0], [0.0, 0.0, 1.0]]) * 1e-4
+    outcome = FitOutcome(names, np.array([0.9996, 0.5, 0.3]), np.full(3, 0.01), 0.1, 10,
+                         covariance)  # fmt: skip
+    notes = _remarks(outcome)
+    assert any(note.startswith("peak_slip ended at its maximum 1") for note in notes), notes
+    assert any("peak_slip and sliding_ratio are correlated (-0.99)" in note for note in notes)
+    assert len(notes) == 2  # wheel_radius: neither at a bound nor correlated

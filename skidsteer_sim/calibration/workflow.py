@@ -62,6 +62,7 @@ PREDICTORS = ("ideal diff-drive", "diff-drive, fitted multiplier", "model, start
               "model, fitted parameters")  # fmt: skip
 EARNED = 0.1  # share of the held-out cost a larger candidate set must remove to be kept
 CORRELATED = 0.95  # |correlation| beyond which two fitted values are named as inseparable
+AT_BOUND = 1e-3  # a fitted value this close to a bound (relative) is said to end there
 REFIT_EVALUATIONS = 20  # the refit on every window starts at the checked values
 # The drive: a segment's settled half is inconsistent with a speed loop when a wheel turns
 # faster than its command by this share (plus the floor), or against a command.
@@ -398,7 +399,7 @@ def _remarks(outcome: FitOutcome) -> list[str]:
     for index, name in enumerate(outcome.names):
         bound, value = bound_of(name), float(outcome.values[index])
         for limit, word in ((bound.lower, "minimum"), (bound.upper, "maximum")):
-            if math.isfinite(limit) and abs(value - limit) <= 1e-6 * max(1.0, abs(limit)):
+            if math.isfinite(limit) and abs(value - limit) <= AT_BOUND * max(1.0, abs(limit)):
                 notes.append(f"{name} ended at its {word} {limit:g}: the data push beyond what "
                              "the parameter allows (another effect may be at work)")  # fmt: skip
     correlation = outcome.correlation
