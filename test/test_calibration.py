@@ -138,12 +138,16 @@ def test_held_out_windows_alternate_by_segment_and_rests_follow_theirs() -> None
     profile = _profile([Segment(3.0, 5.0, 5.0), Segment(1.0, 0.0, 0.0),
                               Segment(3.0, 2.0, 7.0), Segment(1.0, 0.0, 0.0),
                               Segment(3.0, -4.0, 4.0), Segment(3.0, 4.0, -4.0)])  # fmt: skip
-    recordings = _recording(profile)
-    windows = windows_of(recordings, segments_of(recordings))
-    held = held_out(windows, 0.5)
-    by_segment = {window.segment: bool(flag) for window, flag in zip(windows, held, strict=True)}
-    assert by_segment == {0: False, 1: False, 2: True, 3: True, 4: False, 5: True}
-    assert not held_out(windows, 0.0).any()
+    # A drive with a time constant: each rest starts with the robot slowing down.
+    slow = dataclasses.replace(TRUE, powertrain="motor", motor_time_constant=0.3)
+    for recordings in (_recording(profile), _recording(profile, slow)):
+        segments = segments_of(recordings)
+        windows = windows_of(recordings, segments)
+        held = held_out(windows, 0.5, recordings, segments)
+        by_segment = {window.segment: bool(flag)
+                      for window, flag in zip(windows, held, strict=True)}  # fmt: skip
+        assert by_segment == {0: False, 1: False, 2: True, 3: True, 4: False, 5: True}
+        assert not held_out(windows, 0.0, recordings, segments).any()
 
 
 def test_the_drive_is_judged_by_whether_the_wheels_follow_their_commands() -> None:

@@ -73,9 +73,10 @@ def test_the_node_records_and_the_tool_recovers_the_hidden_robot(
     _model_params, node_params = tables_from_params_file(HUSKY)
     topics = Topics("joint_states", "odom", node_params.wheel_joint_names, "wheel_speed_cmd")
     recordings = [resample(read_streams(bag, topics))]
-    windows = windows_of(recordings, segments_of(recordings))
-    training = [window for window, held in zip(windows, held_out(windows, 0.5), strict=True)
-                if not held]  # fmt: skip
+    segments = segments_of(recordings)
+    windows = windows_of(recordings, segments)
+    split = held_out(windows, 0.5, recordings, segments)
+    training = [window for window, held in zip(windows, split, strict=True) if not held]
     means = window_table(recordings, training)
     pairs = [",".join(repr(float(speed)) for speed in wheels)
              for wheels in means.wheels[means.steady]]  # fmt: skip

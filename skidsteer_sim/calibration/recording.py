@@ -317,20 +317,35 @@ def _steady(wheels: FloatArray) -> bool:
     return bool(np.all(wheels.std(axis=0) <= allowed))
 
 
-def held_out(windows: list[Window], fraction: float) -> BoolArray:
+def at_rest(recording: Recording, segment: Segment) -> bool:
+    """Whether the segment asks the robot to stand still.
+
+    Its commands are zero or, without commands, its wheels stand still over most of it
+    (both sides' medians).
+    """
+    span = slice(segment.start, segment.stop)
+    speeds = recording.commands[span] if recording.commands is not None else (
+        recording.wheel_speeds[span])  # fmt: skip
+    return bool(np.all(np.abs(np.median(speeds, axis=0)) < AT_REST))
+
+
+def held_out(
+    windows: list[Window], fraction: float, recordings: list[Recording], segments: list[Segment]
+) -> BoolArray:
     """Which windows are held out: whole segments, spread evenly over the moving ones.
 
-    ``fraction`` 0.5 holds out every other segment that has a window of motion; the windows
-    of a segment at rest go with the segment before (they hold that one's stop), so a run
-    of steps and rests splits by steps.
+    ``fraction`` 0.5 holds out every other moving segment that has a window; the windows
+    of a segment at rest (:func:`at_rest`, even if it starts with the robot slowing down) go
+    with the segment before (they hold that one's stop), so a run of steps and rests splits
+    by steps.
     """
     chosen = np.zeros(len(windows), dtype=bool)
-    groups: dict[tuple[int, int], list[int]] = {}
+    groups: dict[int, list[int]] = {}
     for index, window in enumerate(windows):
-        groups.setdefault((window.recording, window.segment), []).append(index)
+        groups.setdefault(window.segment, []).append(index)
     moving, previous = 0, False
-    for members in groups.values():
-        if all(windows[index].at_rest for index in members):
+    for segment, members in groups.items():
+        if at_rest(recordings[segments[segment].recording], segments[segment]):
             chosen[members] = previous
             continue
         previous = bool(np.floor((moving + 1) * fraction) > np.floor(moving * fraction))

@@ -49,6 +49,7 @@ from skidsteer_sim.calibration.recording import (
     Recording,
     Segment,
     Window,
+    at_rest,
     held_out,
     segments_of,
     spans_of,
@@ -122,12 +123,8 @@ class Selection:
         """Moving segments in which the reference has no window."""
         covered = {window.segment for window in self.windows}
         return sum(1 for index, segment in enumerate(self.segments)
-                   if index not in covered and not _at_rest(self.recordings, segment))  # fmt: skip
-
-
-def _at_rest(recordings: list[Recording], segment: Segment) -> bool:
-    wheels = recordings[segment.recording].wheel_speeds[segment.start : segment.stop]
-    return bool(np.all(np.abs(np.median(wheels, axis=0)) < AT_REST))
+                   if index not in covered
+                   and not at_rest(self.recordings[segment.recording], segment))  # fmt: skip
 
 
 def select(recordings: list[Recording], holdout: float) -> Selection:
@@ -141,7 +138,7 @@ def select(recordings: list[Recording], holdout: float) -> Selection:
             f"no window of reference motion found in {len(segments)} segments: the reference "
             "covers no moving part of the run"
         )
-    held = held_out(windows, holdout)
+    held = held_out(windows, holdout, recordings, segments)
     selection = Selection(recordings, segments, windows, held)
     if not selection.training:
         raise CalibrationError(f"--holdout {holdout:g} leaves no window to fit; lower it")
