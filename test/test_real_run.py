@@ -6,6 +6,7 @@ window means, present in the steady windows only, the commands are DRIVE's.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -16,6 +17,7 @@ from real_run import drive_windows, write_drive_bag
 from skidsteer_sim.bag.streams import Topics, read_streams
 from skidsteer_sim.calibration import Request, calibrate, resample
 from skidsteer_sim.calibration.recording import AT_REST
+from skidsteer_sim.calibration.workflow import drive_support, fit_drive, select
 from skidsteer_sim.cli.calibrate import main as calibrate_main
 from skidsteer_sim.cli.params_file import model_from_params_file, tables_from_params_file
 
@@ -65,12 +67,11 @@ def test_the_real_run_is_used_whole_and_the_fit_is_checked_held_out(
     if "the start values are kept" not in output:
         assert abs(written.wheel_radius / start.wheel_radius - 1.0) > 0.01, output
     # Item 3: the fit is written only if it predicts the held-out windows better.
-    outcome = calibrate(_recording(bag, preset), Request(start))
-    if outcome.check.better:
-        assert outcome.ground is not None and outcome.fitted != start
-    else:
-        assert outcome.ground is None and outcome.fitted == start
-        assert "the start values are kept" in outcome.notes[0]
+    kept = "the start values are kept" in output
+    assert (written == start) == kept, output
+    if not kept:
+        cost = re.search(r"\(cost ([\d.e+]+) against ([\d.e+]+)\)", output)
+        assert cost is None, output
 
 
 def test_a_fit_that_is_not_better_held_out_keeps_the_start_values(
@@ -91,16 +92,19 @@ def test_a_fit_that_is_not_better_held_out_keeps_the_start_values(
 def test_the_real_drive_is_judged_before_it_is_fitted(grass: tuple[Path, Path, int]) -> None:
     bag, preset, _moving = grass
     start, _node = tables_from_params_file(preset)
-    outcome = calibrate(_recording(bag, preset, "wheel_speed_cmd"), Request(start))
-    # DRIVE's commands pass the robot's own controller: where its wheels do not follow them
-    # as a speed loop can, the tool says so and fits only what they support.
-    lines = [note for note in outcome.notes if "drive" in note]
-    if outcome.powertrain is None:
-        assert lines and all(name in outcome.kept for name in ("motor_time_constant",
-                                                              "motor_max_torque")), outcome.notes
-    else:
-        assert outcome.wheel_rmse is not None
-        assert outcome.wheel_rmse[1] <= outcome.wheel_rmse[0]
+    recordings = _recording(bag, preset, "wheel_speed_cmd")
+    selection = select(recordings, 0.5)
+    support = drive_support(recordings, selection.segments)
+    # DRIVE's commands pass the robot's own controller: on grass, in 11 of 24 moving
+    # segments a wheel turns faster than commanded or against its command.
+    assert support.moving > 0 and support.inconsistent > 0.2 * support.moving
+    assert support.faster > 0 and support.reversing > 0
+    # The tool says why it does not fit the drive instead of fitting nonsense.
+    kept: dict[str, str] = {}
+    drive = fit_drive(Request(start), selection, start, kept)
+    assert drive.fitted.outcome is None and drive.fitted.params == start
+    assert "do not follow the commands" in drive.fitted.notes[0], drive.fitted.notes
+    assert {"motor_time_constant", "motor_max_torque", "motor_max_speed"} <= set(kept)
 
 
 @pytest.mark.parametrize("terrain", ["asphalt", "gravel", "grass"])

@@ -473,18 +473,24 @@ class DriveSupport:
 
 
 def drive_support(recordings: list[Recording], segments: list[Segment]) -> DriveSupport:
-    """Which segments (fully valid, with commands) a speed loop with limits can explain."""
+    """How the segments with commands bear out a speed loop with limits.
+
+    Every segment with commands is judged (the wheels and commands suffice); the consistent
+    ones that the reference also covers throughout (the fit needs the ground's load) are
+    those the drive can be fitted on.
+    """
     moving = faster = reversing = 0
     consistent = []
     for segment in segments:
         recording = recordings[segment.recording]
-        if recording.commands is None or not recording.valid[segment.start : segment.stop].all():
+        if recording.commands is None:
             continue
+        covered = bool(recording.valid[segment.start : segment.stop].all())
         half = slice(segment.start + segment.samples // 2, segment.stop)
         wheels = recording.wheel_speeds[half].mean(axis=0)
         commands = recording.commands[half].mean(axis=0)
         if np.all(np.abs(commands) < AT_REST) and np.all(np.abs(wheels) < AT_REST):
-            consistent.append(segment)
+            consistent += [segment] if covered else []
             continue
         moving += 1
         against = (np.sign(wheels) != np.sign(commands)) & (np.abs(wheels) > COMMAND_FLOOR)
@@ -493,7 +499,7 @@ def drive_support(recordings: list[Recording], segments: list[Segment]) -> Drive
             reversing += 1
         elif over.any():
             faster += 1
-        else:
+        elif covered:
             consistent.append(segment)
     return DriveSupport(moving, faster, reversing, consistent)
 
