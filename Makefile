@@ -14,7 +14,8 @@ export ROS_DOMAIN_ID ?= $(shell echo $$(( $$$$ % 90 + 10 )))
 
 venv: $(STAMP)
 
-$(STAMP): setup.py setup.cfg package.xml tools/bootstrap_venv.sh tools/build_interfaces.sh
+$(STAMP): setup.py setup.cfg package.xml tools/bootstrap_venv.sh tools/build_interfaces.sh \
+		skidsteer_sim/cli/build_interfaces.py
 	bash tools/bootstrap_venv.sh $(PYTHON) $(VENV)
 	touch $@
 

@@ -10,7 +10,17 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
-    package_data={package_name: ["py.typed"]},
+    # The interface definitions skidsteer_sim_build_interfaces builds (the wheels lack them).
+    package_data={
+        package_name: [
+            "py.typed",
+            "interfaces/*.cmake",
+            "interfaces/*/CMakeLists.txt",
+            "interfaces/*/package.xml",
+            "interfaces/*/msg/*.msg",
+            "interfaces/*/srv/*.srv",
+        ]
+    },
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
@@ -37,6 +47,7 @@ setup(
             "mcap",
             "mcap-ros2-support",
             "yourdfpy",  # a maintained URDF parser, for test_description
+            "markdown-it-py",  # a CommonMark parser, for test_readme
         ],
     },
     zip_safe=True,
@@ -52,7 +63,9 @@ setup(
             "skidsteer_sim_urdf = skidsteer_sim.cli.urdf:main",
             "skidsteer_sim_recover_bag = skidsteer_sim.cli.recover_bag:main",
             "skidsteer_sim_play = skidsteer_sim.cli.play:main",
+            "skidsteer_sim_drive = skidsteer_sim.cli.drive:main",
             "skidsteer_sim_calibrate = skidsteer_sim.cli.calibrate:main",
+            "skidsteer_sim_build_interfaces = skidsteer_sim.cli.build_interfaces:main",
         ],
         "pytest11": [
             "skidsteer_sim = skidsteer_sim.testing",

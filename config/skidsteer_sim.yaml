@@ -8,6 +8,7 @@
     wheelbase: 0.28  # [m] 0 < value <= 10
     mass: 5.0  # [kg] 0 < value <= 10000
     yaw_inertia: 0.45  # [kg*m^2] 0 < value <= 100000
+    wheel_mass: 0.2  # [kg] 0 < value <= 2500
     gravity: 9.81  # [m/s^2] 0 < value <= 30
     friction_stiffness: 6.0  # [1] 0 < value <= 50
     peak_slip: 0.15  # [1] 0 < value < 1
@@ -34,6 +35,7 @@
     max_clock_jump: 1.0  # [s] 0.001 <= value <= 3600
     odom_frame_id: "odom"  # a non-empty string
     base_frame_id: "base_link"  # a non-empty string
+    footprint_frame_id: "base_footprint"  # a string other than base_frame_id and odom_frame_id, or empty
     pose_covariance_diagonal: [0.001, 0.001, 0.001, 0.001, 0.001, 0.01]  # 6 numbers, each 0 <= value <= 1e+06
     twist_covariance_diagonal: [0.001, 0.001, 0.001, 0.001, 0.001, 0.01]  # 6 numbers, each 0 <= value <= 1e+06
     cmd_timeout: 0.5  # [s] 0 <= value <= 3600

@@ -2,21 +2,20 @@
 
 The node publishes it on ``robot_description`` and ``skidsteer_sim_urdf`` prints it: a base
 link with the body box at the mass centre, four wheel links on continuous joints named by
-``wheel_joint_names`` at the wheel positions of the model, inertias from the parameters.
+``wheel_joint_names`` at the wheel positions of the model, a ``base_footprint`` on the
+ground below, and masses and inertias that add up to the model's ``mass`` and
+``yaw_inertia``.
 Standard library and the model only.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from xml.sax.saxutils import quoteattr
 
 from skidsteer_sim.model import ModelParameters
 from skidsteer_sim.model.vehicle import wheel_positions
 from skidsteer_sim.runtime.parameters import NodeParameters
-
-# The model lumps the wheels' mass into ``mass``; the URDF gives each wheel link this share
-# of it (for simulators that need a positive mass) and the base the rest.
-WHEEL_MASS_SHARE = 0.01
 
 
 def frame(node_params: NodeParameters, name: str) -> str:
@@ -38,24 +37,44 @@ def body_box(model_params: ModelParameters) -> tuple[float, float, float]:
     radius = model_params.wheel_radius
     return (
         model_params.wheelbase + radius,
-        max(model_params.track_width - wheel_width(model_params), 0.5 * model_params.track_width),
+        max(model_params.track_width - model_params.wheel_width, 0.5 * model_params.track_width),
         radius,
     )
 
 
-def wheel_width(model_params: ModelParameters) -> float:
-    """A drawn wheel's width (not a parameter of the model): 0.4 r, at most a fifth of W."""
-    return min(0.4 * model_params.wheel_radius, 0.2 * model_params.track_width)
+@dataclass(frozen=True, slots=True)
+class BaseInertial:
+    """The base link's share of the model's mass and yaw inertia, at its own mass centre."""
+
+    mass: float  # kg: mass less the four wheels
+    com_x: float  # m ahead of base_link (the whole robot's mass centre)
+    moments: tuple[float, float, float]  # kg*m^2: principal ixx, iyy, izz about com_x
 
 
-def _box_inertia(mass: float, length: float, width: float, height: float) -> tuple[float, float]:
-    """(Ixx, Iyy) of a uniform box."""
-    return mass * (width**2 + height**2) / 12.0, mass * (length**2 + height**2) / 12.0
+def base_inertial(model_params: ModelParameters) -> BaseInertial:
+    """What is left of ``mass`` and ``yaw_inertia`` once the four wheel links take theirs.
+
+    The base's mass centre balances the wheels' about the robot's (the wheels sit about
+    ``com_offset_x`` behind it), and its yaw moment is what the wheels and that offset
+    leave (parallel axes).  Its roll and pitch moments are those of a uniform box of the
+    body's height whose footprint, of the body's proportions, has that yaw moment: a
+    physically valid inertia (the triangle inequality holds) whatever the totals.
+    """
+    wheels = 4.0 * model_params.wheel_mass
+    mass = model_params.mass - wheels
+    com_x = wheels * model_params.com_offset_x / mass
+    yaw = model_params.yaw_inertia - model_params.wheels_yaw_inertia - mass * com_x**2
+    length, width, height = body_box(model_params)
+    scale = 12.0 * yaw / (mass * (length**2 + width**2))  # footprint's squared scale
+    ixx = mass * (scale * width**2 + height**2) / 12.0
+    iyy = mass * (scale * length**2 + height**2) / 12.0
+    return BaseInertial(mass=mass, com_x=com_x, moments=(ixx, iyy, yaw))
 
 
-def _inertial(mass: float, ixx: float, iyy: float, izz: float) -> str:
+def _inertial(mass: float, moments: tuple[float, float, float], x: float = 0.0) -> str:
+    ixx, iyy, izz = moments
     return (
-        f'    <inertial><mass value="{mass:.9g}"/>'
+        f'    <inertial><origin xyz="{x:.9g} 0 0"/><mass value="{mass:.9g}"/>'
         f'<inertia ixx="{ixx:.9g}" ixy="0" ixz="0" iyy="{iyy:.9g}" iyz="0" izz="{izz:.9g}"/>'
         "</inertial>\n"
     )
@@ -67,14 +86,9 @@ def robot_description(
     """The URDF of the robot these parameters describe (frames with ``tf_frame_prefix``)."""
     base = frame(node_params, node_params.base_frame_id)
     length, width, height = body_box(model_params)
-    wheel_mass = WHEEL_MASS_SHARE * model_params.mass
-    base_mass = model_params.mass - 4.0 * wheel_mass
-    ixx, iyy = _box_inertia(base_mass, length, width, height)
-    radius, thickness = model_params.wheel_radius, wheel_width(model_params)
-    # The spin inertia of a wheel: half its side's drive inertia (the motor powertrain's);
-    # the other axes as a uniform disc.
-    spin = max(0.5 * model_params.drive_inertia, 0.5 * wheel_mass * radius**2)
-    across = wheel_mass * (3.0 * radius**2 + thickness**2) / 12.0
+    body = base_inertial(model_params)
+    radius, thickness = model_params.wheel_radius, model_params.wheel_width
+    across, spin = model_params.wheel_inertia
     parts = [
         '<?xml version="1.0"?>\n',
         f"<robot name={quoteattr(name)}>\n",
@@ -83,9 +97,18 @@ def robot_description(
         "</visual>\n",
         f'    <collision><geometry><box size="{length:.9g} {width:.9g} {height:.9g}"/>'
         "</geometry></collision>\n",
-        _inertial(base_mass, ixx, iyy, model_params.yaw_inertia),
+        _inertial(body.mass, body.moments, body.com_x),
         "  </link>\n",
     ]
+    if node_params.footprint_frame_id:
+        footprint = frame(node_params, node_params.footprint_frame_id)
+        parts += [  # REP-105: on the ground under base_link, which is at the axles' height
+            f"  <link name={quoteattr(footprint)}/>\n",
+            f'  <joint name={quoteattr(footprint + "_joint")} type="fixed">\n',
+            f"    <parent link={quoteattr(base)}/><child link={quoteattr(footprint)}/>\n",
+            f'    <origin xyz="0 0 {-radius:.9g}" rpy="0 0 0"/>\n',
+            "  </joint>\n",
+        ]
     cylinder = f'<cylinder radius="{radius:.9g}" length="{thickness:.9g}"/>'
     joints = node_params.wheel_joint_names
     links = wheel_link_names(node_params)
@@ -97,7 +120,7 @@ def robot_description(
             "</visual>\n",
             f'    <collision><origin rpy="1.5707963267949 0 0"/><geometry>{cylinder}'
             "</geometry></collision>\n",
-            _inertial(wheel_mass, across, spin, across),
+            _inertial(model_params.wheel_mass, (across, spin, across)),
             "  </link>\n",
             f'  <joint name={quoteattr(joint)} type="continuous">\n',
             f"    <parent link={quoteattr(base)}/><child link={quoteattr(wheel)}/>\n",

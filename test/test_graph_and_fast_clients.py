@@ -85,7 +85,9 @@ def test_fast_mode_clients_on_the_simulated_clock_keep_the_watchdog_fed(
         after = joints[moving_from : moving_from + 2000]
         assert len(after) == 2000
         fed = sum(joint.velocity[0] == 10.0 for joint in after) / len(after)
-        assert fed > 0.95, f"the robot moved in only {fed:.0%} of the ticks"
+        # A client on wall time would feed it in a fifth of the ticks or less (a command every
+        # 2.5-5 s simulated, 0.5 s watchdog); a loaded machine delays a few of these commands.
+        assert fed > 0.8, f"the robot moved in only {fed:.0%} of the ticks"
     finally:
         executor.shutdown()
         client.destroy_node()

@@ -94,5 +94,5 @@ def test_node_without_tf2_msgs_says_once_that_tf_is_off_and_runs() -> None:
     assert result.returncode == 0, result.stderr
     tf_lines = [line for line in result.stderr.splitlines() if "/tf is off" in line]
     assert len(tf_lines) == 1, result.stderr
-    assert "tools/build_interfaces.sh" in tf_lines[0] and "tf2_msgs" in tf_lines[0]
+    assert "skidsteer_sim_build_interfaces" in tf_lines[0] and "tf2_msgs" in tf_lines[0]
     assert "~/set_pose is off" in result.stderr

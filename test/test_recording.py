@@ -25,7 +25,8 @@ from ros_harness import probe
 from skidsteer_sim.bag import BATCH_ENTRIES, BagReadError, BagRecorder, bag_spec, read_run
 from skidsteer_sim.cli.analyze import main as analyze
 from skidsteer_sim.cli.analyze import summarize
-from skidsteer_sim.model import rpm, solve_steady_state
+from skidsteer_sim.description import robot_description
+from skidsteer_sim.model import model_parameters, rpm, solve_steady_state
 from skidsteer_sim.node_process import (
     SimulatorProcess,
     executable_path,
@@ -33,6 +34,8 @@ from skidsteer_sim.node_process import (
     play_scenario,
     ros_environment,
 )
+from skidsteer_sim.ros.node import FAST_MODE_QUEUE_BATCHES
+from skidsteer_sim.runtime import NodeParameters
 
 pytestmark = pytest.mark.ros
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"
@@ -93,6 +96,29 @@ def test_bag_holds_every_tick_of_every_topic(paper_bag: Path) -> None:
     steady = solve_steady_state(rpm(60), rpm(120))
     assert final.twist.twist.angular.z == pytest.approx(steady.yaw_rate, abs=1e-6)
     assert messages["/icr/left"][-1][1].header.frame_id == "base_link"
+
+
+def test_robot_description_is_recorded_once_and_offered_latched(paper_bag: Path) -> None:
+    """A played-back bag gives RViz the robot model: the URDF with tick 0, transient local.
+
+    The QoS is in metadata.yaml as ``ros2 bag record`` writes it (offered_qos_profiles), which
+    ``ros2 bag play`` reads to offer the topic the same way (late subscribers get it).
+    """
+    descriptions = rosbags_messages(paper_bag)["/robot_description"]
+    assert [stamp for stamp, _m in descriptions] == [0]
+    assert descriptions[0][1].data == robot_description(model_parameters(), NodeParameters())
+    metadata = yaml.safe_load((paper_bag / "metadata.yaml").read_text())
+    topics = {
+        entry["topic_metadata"]["name"]: entry["topic_metadata"]
+        for entry in metadata["rosbag2_bagfile_information"]["topics_with_message_count"]
+    }
+    for name, topic in topics.items():
+        (profile,) = topic["offered_qos_profiles"]  # Jazzy's version 9: a list of mappings
+        assert profile["reliability"] == "reliable" and profile["history"] == "keep_last", name
+        latched = name == "/robot_description"
+        assert profile["durability"] == ("transient_local" if latched else "volatile"), name
+        assert profile["depth"] == (1 if latched else 10), name
+        assert profile["deadline"] == {"sec": 9223372036, "nsec": 854775807}, name  # infinite
 
 
 def test_independent_mcap_reader_agrees(paper_bag: Path) -> None:
@@ -295,14 +321,17 @@ def test_sigkill_of_the_node_still_leaves_a_closed_bag(
     """A hard crash of the node: its writer process sees the pipe close and closes the bag.
 
     Fast mode: what is lost is what the node had not handed over, the open batch of
-    ticks and what still waited for the sender thread (a batch or two on a busy machine).
+    ticks and what still waited for the sender thread: a short queue in fast mode, so a
+    loaded machine, where the writer falls behind, loses a bounded few hundred ticks.
     """
     bag = tmp_path / "killed"
     simulator = _recording_long_run(tmp_path, bag, ros_domain_id)
     seen = _wait_for_sim_time(ros_context, simulator, 3.0)
     stamps, counts = _killed_run(simulator, bag)
     assert stamps == [index * 10_000_000 for index in range(len(stamps))]
-    assert len(stamps) >= _stamp_ns(seen) // 10_000_000 + 1 - 3 * BATCH_ENTRIES
+    # Lost at most: the open batch, the one the sender thread holds, and the queued ones.
+    lost_at_most = (FAST_MODE_QUEUE_BATCHES + 2) * BATCH_ENTRIES
+    assert len(stamps) >= _stamp_ns(seen) // 10_000_000 + 1 - lost_at_most
     assert max(counts) - min(counts) <= 1  # at most the tick in flight is partial
 
 
@@ -382,3 +411,29 @@ def test_analysis_refuses_an_unusable_params_file(
     error = capsys.readouterr().err.strip()
     assert error.startswith("skidsteer_sim_analyze: ") and "wheel_radius" in error
     assert len(error.splitlines()) == 1
+
+
+def test_analysis_says_why_the_track_multiplier_is_nan_when_both_sides_saturate(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The paper's 60/120 rpm on the Husky: both above its 6.06 rad/s top speed, so straight."""
+    bag = tmp_path / "husky_left_turn"
+    husky = SCENARIOS.parent / "robots" / "husky.yaml"
+    assert record(bag, "paper_left_turn", "--params-file", str(husky)).returncode == 0
+    assert analyze([str(bag), "--no-figures", "--output", str(tmp_path / "out")]) == 0
+    printed = capsys.readouterr().out
+    assert "exceed the drive's top speed (motor_max_speed = 6.06 rad/s)" in printed
+    assert "track multiplier nan: the robot does not turn" in printed
+    assert "both sides saturate at the same speed" in printed
+
+
+def test_analysis_of_a_bag_without_metadata_names_the_recovery_tool(
+    paper_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    killed = tmp_path / "killed"
+    shutil.copytree(paper_bag, killed)
+    (killed / "metadata.yaml").unlink()
+    assert analyze([str(killed), "--no-figures", "--output", str(tmp_path / "out")]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1
+    assert f"skidsteer_sim_recover_bag {killed} {killed}_recovered" in error

@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 import rclpy
 import yourdfpy
@@ -25,7 +26,7 @@ from ros_harness import Harness, harness, probe, stamp_ns, stamp_seconds
 from skidsteer_sim.model import solve_steady_state
 
 pytestmark = pytest.mark.ros
-tf2_msgs = pytest.importorskip("tf2_msgs.msg", reason="tf2_msgs: run tools/build_interfaces.sh")
+tf2_msgs = pytest.importorskip("tf2_msgs.msg", reason="run skidsteer_sim_build_interfaces")
 TFMessage = tf2_msgs.TFMessage
 
 
@@ -105,6 +106,12 @@ def test_imu_reads_gravity_at_rest_and_the_centripetal_acceleration_in_a_steady_
         assert acceleration.x == pytest.approx(-steady.vy * rate, abs=1e-4)
         heading = _yaw(h.received["/odom"][-1].pose.pose.orientation)
         assert _yaw(turning.orientation) == pytest.approx(heading, abs=1e-9)
+        # REP-145: all zeros reads as "unknown", -1 as "not estimated"; noise-free is known.
+        for covariance in (turning.orientation_covariance, turning.angular_velocity_covariance,
+                           turning.linear_acceleration_covariance):  # fmt: skip
+            matrix = np.reshape(covariance, (3, 3))
+            assert np.all(np.diag(matrix) > 0.0) and np.all(matrix == np.diag(np.diag(matrix)))
+            assert np.all(np.diag(matrix) <= 1e-6)  # small: the simulation knows them exactly
 
 
 def test_imu_noise_fills_the_covariances_and_a_seed_repeats_the_noise() -> None:
@@ -127,7 +134,7 @@ def test_imu_noise_fills_the_covariances_and_a_seed_repeats_the_noise() -> None:
 
 
 def test_initialpose_and_set_pose_put_the_robot_at_rest_at_the_pose() -> None:
-    set_pose = pytest.importorskip("robot_localization.srv", reason="tools/build_interfaces.sh")
+    set_pose = pytest.importorskip("robot_localization.srv", reason="build_interfaces")
     SetPose = set_pose.SetPose  # noqa: N806
 
     with harness() as h:

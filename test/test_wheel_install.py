@@ -76,3 +76,26 @@ def test_the_demo_runs_from_the_wheel_without_pytest(wheel_python: Path, tmp_pat
     assert f"--params-file {prefix}/share/skidsteer_sim/config/skidsteer_sim.yaml" in result.stdout
     assert "model parameters: recorded in the bag" in result.stdout
     assert "bag:" in result.stdout and list((tmp_path / "out").glob("*_analysis/run.png"))
+
+
+def test_the_interface_build_is_a_command_of_the_installed_package(
+    wheel_python: Path, tmp_path: Path
+) -> None:
+    """The /tf-off hint names skidsteer_sim_build_interfaces: a pip install has it and its sources.
+
+    (Its build itself runs in test_packaging, through tools/build_interfaces.sh.)
+    """
+    command = wheel_python.parent / "skidsteer_sim_build_interfaces"
+    assert command.is_file()
+    bare = tmp_path / "bare"  # an environment without tf2_msgs and robot_localization
+    run([sys.executable, "-m", "venv", "--without-pip", str(bare)])
+    result = run([str(command), "--dry-run", "--prefix", str(bare)])
+    sources = Path(
+        run([str(wheel_python), "-c", "import skidsteer_sim; print(skidsteer_sim.__file__)"],
+            cwd=tmp_path).stdout.strip()
+    ).parent / "interfaces"  # fmt: skip
+    assert f"would build tf2_msgs, robot_localization from {sources} into" in result.stdout
+    assert sources.is_relative_to(wheel_python.parent.parent)  # the wheel's copy
+    for definition in ("tf2_msgs/msg/TFMessage.msg", "robot_localization/srv/SetPose.srv",
+                       "tf2_msgs/CMakeLists.txt", "interface_package.cmake"):  # fmt: skip
+        assert (sources / definition).is_file(), definition

@@ -8,6 +8,7 @@
     wheelbase: 0.512          # [m] URDF wheelbase
     mass: 56.58               # [kg] URDF base 46.034 + 4 wheels x 2.637
     yaw_inertia: 3.68         # [kg*m^2] URDF base izz 2.0296 + wheels 4 x (2.637 (x^2 + y^2) + 0.02467)
+    wheel_mass: 2.637         # [kg] URDF wheel mass
     com_offset_x: -0.0005     # [m] URDF inertial origin x -0.00065, with the wheels' mass
     friction_stiffness: 6.0   # [1] rubber on hard ground (docs/model.md §9); not published
     peak_slip: 0.15           # [1] idem

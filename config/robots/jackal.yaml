@@ -8,6 +8,7 @@
     wheelbase: 0.262          # [m] URDF wheelbase
     mass: 18.43               # [kg] URDF chassis 16.523 + 4 wheels x 0.477
     yaw_inertia: 0.554        # [kg*m^2] URDF chassis izz 0.4485 + wheels 4 x (0.477 (x^2 + y^2) + 0.0013)
+    wheel_mass: 0.477         # [kg] URDF wheel mass
     com_offset_x: 0.0108      # [m] URDF chassis centre of mass x 0.012, with the wheels' mass
     friction_stiffness: 6.0   # [1] rubber on hard ground (docs/model.md §9); not published
     peak_slip: 0.15           # [1] idem

@@ -9,6 +9,7 @@
     wheelbase: 0.92           # [m] axle_x_offset 0.46 each way
     mass: 260.0               # [kg] chassis 100 + 2 diff units x 50 + 4 wheels x 15
     yaw_inertia: 98.4         # [kg*m^2] chassis, diff units and wheels as boxes and cylinders at their offsets
+    wheel_mass: 15.0          # [kg] wheel mass, as in mass
     com_offset_x: -0.0154     # [m] the wheels and diff units sit 0.04 m ahead of the chassis origin
     friction_stiffness: 6.0   # [1] rubber on hard ground (docs/model.md §9)
     peak_slip: 0.15           # [1] idem

@@ -24,13 +24,21 @@ import queue
 import signal
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import partial
 from multiprocessing.connection import Connection
 from pathlib import Path
 
 from rosbags.interfaces import Connection as BagConnection
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
@@ -76,7 +84,9 @@ class BagSpec:
     """What to record: a new bag at ``path`` with these topics (name -> message type).
 
     ``flush_period`` is the simulated time between durable flushes, s; ``custom_data``
-    goes to metadata.yaml.  An unknown ``storage`` is a RecordingError.
+    goes to metadata.yaml.  ``latched`` topics were offered transient local (as
+    robot_description is), and their QoS in the metadata says so, so that ``ros2 bag play``
+    offers them the same way.  An unknown ``storage`` is a RecordingError.
     """
 
     path: Path
@@ -84,6 +94,7 @@ class BagSpec:
     storage: str = "mcap"
     flush_period: float = 1.0
     custom_data: dict[str, str] = field(default_factory=dict)
+    latched: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
         if self.storage not in STORAGES:
@@ -100,9 +111,34 @@ def bag_spec(
     storage: str = "mcap",
     flush_period: float = 1.0,
     custom_data: Mapping[str, str] | None = None,
+    latched: Iterable[str] = (),
 ) -> BagSpec:
     """A :class:`BagSpec` from keywords (any mappings, a path as text)."""
-    return BagSpec(Path(path), dict(topics), storage, flush_period, dict(custom_data or {}))
+    return BagSpec(
+        Path(path), dict(topics), storage, flush_period, dict(custom_data or {}), frozenset(latched)
+    )
+
+
+_INFINITE = QosTime(sec=9223372036, nsec=854775807)  # rmw's "no limit", as rosbag2 records it
+
+
+def offered_qos(*, latched: bool) -> Qos:
+    """The QoS a topic was offered with, as ``ros2 bag record`` writes it in the metadata.
+
+    The node's publishers are reliable, keep-last; robot_description is transient local
+    with depth 1 (robot_state_publisher's), every other topic volatile.
+    """
+    return Qos(
+        history=QosHistory.KEEP_LAST,
+        depth=1 if latched else 10,
+        reliability=QosReliability.RELIABLE,
+        durability=QosDurability.TRANSIENT_LOCAL if latched else QosDurability.VOLATILE,
+        deadline=_INFINITE,
+        lifespan=_INFINITE,
+        liveliness=QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=_INFINITE,
+        avoid_ros_namespace_conventions=False,
+    )
 
 
 class BagRecorder:
@@ -124,6 +160,7 @@ class BagRecorder:
                 f"bag_path '{self.path}': cannot create the bag: {error}"
             ) from error
         self._topics = dict(spec.topics)
+        self._latched = spec.latched
         # A topic's connection is declared with its first message: a channel without messages
         # (cmd_vel in a run driven by wheel speeds) is what MCAP checkers report as an error.
         self._connections: dict[str, BagConnection] = {}
@@ -135,7 +172,10 @@ class BagRecorder:
         connection = self._connections.get(topic)
         if connection is None:
             connection = self._connections[topic] = self._writer.add_connection(
-                topic, self._topics[topic], typestore=self._typestore
+                topic,
+                self._topics[topic],
+                typestore=self._typestore,
+                offered_qos_profiles=[offered_qos(latched=topic in self._latched)],
             )
         self._writer.write(connection, stamp_ns, data)
         self.counts[topic] += 1

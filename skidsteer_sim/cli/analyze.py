@@ -56,6 +56,30 @@ class Summary:
     encoder_drift: float  # m, final position of odom/wheel from the truth (NaN if absent)
     encoder_heading_error: float  # rad
     parameters_source: str  # where the model's parameters came from, for the table
+    notes: tuple[str, ...] = ()  # why a value is what it is (saturated commands, no turn)
+
+
+def _notes(
+    model: ModelParameters, omega_left: float, omega_right: float, turning: bool
+) -> list[str]:
+    """What explains the table: commands beyond the drive's top speed, a run without a turn."""
+    notes = []
+    top, parameter = vehicle_model(model).powertrain.top_speed()
+    saturated = [side for side, omega in (("left", omega_left), ("right", omega_right))
+                 if abs(omega) > top]  # fmt: skip
+    if saturated:
+        notes.append(
+            f"the final commands {omega_left:.4g}/{omega_right:.4g} rad/s exceed the drive's top "
+            f"speed ({parameter} = {top:g} rad/s): the {' and '.join(saturated)} wheels turn at "
+            "that speed, not as commanded"
+        )
+    if not turning:
+        reason = "the robot does not turn in the steady window"
+        same = len(saturated) == 2 and omega_left * omega_right > 0.0
+        if same:
+            reason += " (both sides saturate at the same speed, so it drives straight)"
+        notes.append(f"track multiplier nan: {reason}; the multiplier is defined for turns only")
+    return notes
 
 
 def steady_window(series: dict[str, FloatArray]) -> int:
@@ -121,6 +145,7 @@ def summarize(run: Run, model: ModelParameters | None = None, source: str = "") 
         ),
         encoder_heading_error=float(series["wheel_yaw"][-1] - series["yaw"][-1]),
         parameters_source=source,
+        notes=tuple(_notes(model, omega_left, omega_right, turning)),
     )
 
 
@@ -155,6 +180,7 @@ def format_summary(summary: Summary, bag: str) -> str:
         "turn, r (omega_r - omega_l) / W over the actual yaw rate"
     )
     lines.append(f"model parameters: {summary.parameters_source}")
+    lines += [f"note: {note}" for note in summary.notes]
     return "\n".join(lines)
 
 

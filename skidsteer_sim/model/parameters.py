@@ -101,6 +101,18 @@ class ModelParameters:
             minimum_exclusive=True,
         ),
     )
+    wheel_mass: float = declare(
+        0.2,
+        ParameterSpec(
+            "kg",
+            "Mass of one wheel, part of mass (the dynamics lump it there): it splits mass "
+            "and yaw_inertia between the base and wheel links of robot_description. The "
+            "paper gives none; the presets take their URDF's.",
+            minimum=0.0,
+            maximum=2500.0,
+            minimum_exclusive=True,
+        ),
+    )
     gravity: float = declare(
         9.81,
         ParameterSpec(
@@ -314,12 +326,51 @@ class ModelParameters:
                 f"must lie between the axles, |value| < wheelbase/2 = {limit:g} m"
             )
             raise ParameterError(message)
+        self._check_wheels_fit_in_the_totals()
         if self.model == "reduced" and not self.reduced_model_skid < limit:
             message = (
                 f"parameter 'reduced_model_skid' = {self.reduced_model_skid!r} m is invalid: "
                 f"the operative constraint needs 0 < S < wheelbase/2 = {limit:g} m"
             )
             raise ParameterError(message)
+
+    def _check_wheels_fit_in_the_totals(self) -> None:
+        """The four wheels' mass and yaw inertia leave the base a positive share of both."""
+        if not 4.0 * self.wheel_mass < self.mass:
+            message = (
+                f"parameter 'wheel_mass' = {self.wheel_mass!r} kg is invalid: the four wheels "
+                f"must weigh less than mass = {self.mass:g} kg, value < {self.mass / 4.0:g} kg"
+            )
+            raise ParameterError(message)
+        if not self.wheels_yaw_inertia < self.yaw_inertia:
+            message = (
+                f"parameter 'wheel_mass' = {self.wheel_mass!r} kg is invalid: four such wheels "
+                f"at the wheel positions have a yaw inertia of {self.wheels_yaw_inertia:.6g} "
+                f"kg*m^2, at least yaw_inertia = {self.yaw_inertia:g} kg*m^2 (the whole robot's)"
+            )
+            raise ParameterError(message)
+
+    @property
+    def wheel_width(self) -> float:
+        """A wheel's width (drawn, and in its inertia): 0.4 r, at most a fifth of W."""
+        return min(0.4 * self.wheel_radius, 0.2 * self.track_width)
+
+    @property
+    def wheel_inertia(self) -> tuple[float, float]:
+        """Principal moments (across, spin) of one wheel, a uniform disc of wheel_mass, kg*m^2."""
+        radius, width = self.wheel_radius, self.wheel_width
+        across = self.wheel_mass * (3.0 * radius**2 + width**2) / 12.0
+        return across, 0.5 * self.wheel_mass * radius**2
+
+    @property
+    def wheels_yaw_inertia(self) -> float:
+        """The four wheels' share of yaw_inertia, about the mass centre (parallel axes), kg*m^2."""
+        across, _spin = self.wheel_inertia
+        half_base, half_track = 0.5 * self.wheelbase, 0.5 * self.track_width
+        levers = sum(
+            (x - self.com_offset_x) ** 2 + half_track**2 for x in (half_base, -half_base)
+        )
+        return 4.0 * across + 2.0 * self.wheel_mass * levers
 
     @property
     def normal_load(self) -> float:

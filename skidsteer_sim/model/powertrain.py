@@ -63,6 +63,10 @@ class Powertrain(Registered, ABC):
         del commands, omegas, side_forces
         return 0.0, 0.0
 
+    def top_speed(self) -> tuple[float, str]:
+        """The fastest wheel speed it follows, rad/s, and the parameter that sets it ('' none)."""
+        return math.inf, ""
+
 
 class IdealPowertrain(Powertrain, name="ideal"):
     """Perfect speed sources: the wheel speed is the command, whatever the load."""
@@ -133,6 +137,10 @@ class MotorPowertrain(Powertrain, name="motor"):
     ) -> tuple[State, float]:
         """The substep of velocities and wheel speeds together."""
         return driven_substep(state, commands, duration, model, self)
+
+    def top_speed(self) -> tuple[float, str]:
+        """``motor_max_speed``: commands beyond it are followed at it."""
+        return self.max_speed, "motor_max_speed"
 
     def reference(self, command: float) -> float:
         """The speed the loop tracks: the command within the top speed."""

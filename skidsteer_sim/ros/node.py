@@ -79,6 +79,9 @@ NODE_NAME = "skidsteer_sim"
 SPIN_TIMEOUT = 0.1  # s: how long a stop request may wait for the executor
 CLOCK_WAIT_NOTICE = 1.0  # s of wall time without /clock before the node says it waits
 FAST_MODE_WRITER_WAIT = 10.0  # s a fast-mode tick waits for room in the bag writer's queue
+# Batches queued behind the sender thread in fast mode.  Fast mode waits for the writer, so a
+# long queue buys no throughput; it is what a SIGKILL of the node loses, so it stays short.
+FAST_MODE_QUEUE_BATCHES = 4
 
 
 class SkidSteerSimNode(Node):
@@ -188,6 +191,7 @@ class SkidSteerSimNode(Node):
             ) from error
         topics = self._outputs.topic_types()
         topics.update(dict.fromkeys(self._command_topics, "std_msgs/msg/Float64"))
+        topics[self._description.topic] = "std_msgs/msg/String"
         topics[self._cmd_vel_topic] = (
             "geometry_msgs/msg/TwistStamped" if node_params.cmd_vel_stamped
             else "geometry_msgs/msg/Twist"
@@ -203,11 +207,20 @@ class SkidSteerSimNode(Node):
             storage=node_params.bag_storage,
             flush_period=node_params.bag_flush_period,
             custom_data={PARAMETERS_KEY: yaml.safe_dump(parameters, sort_keys=False)},
+            latched=(self._description.topic,),
         )
         # Fast mode waits for a writer that falls behind: a run off the wall clock loses time
         # rather than messages.  Real time never waits (the ticks keep their schedule).
-        wait = FAST_MODE_WRITER_WAIT if node_params.fast_mode else 0.0
-        return BagWriterProcess(spec, full_queue_wait=wait)
+        if node_params.fast_mode:
+            return BagWriterProcess(
+                spec, queue_batches=FAST_MODE_QUEUE_BATCHES, full_queue_wait=FAST_MODE_WRITER_WAIT
+            )
+        return BagWriterProcess(spec)
+
+    def _record_description(self) -> None:
+        """robot_description into the bag with tick 0, and at each change after it."""
+        if self._schedule.started:
+            self._record(self._description.topic, self._now_ns(), self._description.message)
 
     def _record(self, topic: str, stamp_ns: int, message: Any) -> None:
         if self._recorder is not None:
@@ -276,7 +289,8 @@ class SkidSteerSimNode(Node):
         self._node_params = node_params
         self._simulator.configure(model_params, node_params)
         self._outputs.configure(node_params, self._simulator.model)
-        self._description.update(model_params, node_params)
+        if self._description.update(model_params, node_params):
+            self._record_description()
         self._twist.limiter.configure(node_params)
         if rate_changed and self._tick_timer is not None:
             self.destroy_timer(self._tick_timer)
@@ -347,6 +361,7 @@ class SkidSteerSimNode(Node):
         self._schedule.start(anchor_ns)
         self._wall_start = time.monotonic()
         self._diagnostics.start(anchor_ns, self._wall_start)
+        self._record_description()
         self._publish_tick()
 
     def _on_tick(self) -> None:

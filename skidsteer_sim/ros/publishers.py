@@ -42,7 +42,7 @@ def tf_message_type() -> tuple[Any, str]:
     except ImportError as error:
         return None, (
             f"/tf is off: tf2_msgs is not importable ({error}); source a ROS 2 install, or "
-            "build it into this environment with tools/build_interfaces.sh"
+            "build it into this environment with skidsteer_sim_build_interfaces"
         )
     return TFMessage, ""
 
@@ -68,17 +68,28 @@ def type_name(message_type: Any) -> str:
     return f"{module[0]}/msg/{message_type.__name__}"
 
 
-def imu_covariances(node_params: NodeParameters) -> tuple[float, ...]:
-    """Orientation (0: unknown, REP-145), angular velocity and linear acceleration covariances.
+# The variance published for a quantity the simulation knows exactly (a noise-free axis; roll
+# and pitch; the yaw before any gyro noise): small but positive, since REP-145 reads an
+# all-zero covariance as "unknown", and -1 as "not estimated".
+EXACT_VARIANCE = 1e-9
 
-    Each sample's white-noise variance, density^2 * update_rate, on the diagonal.
+
+def imu_covariances(node_params: NodeParameters) -> tuple[float, ...]:
+    """Orientation, angular velocity and linear acceleration covariances (REP-145).
+
+    Orientation is estimated (the yaw integrated from the gyro, roll = pitch = 0), so its
+    diagonal is positive; the yaw drifts with the gyro's noise from a start that is exact,
+    so it gets :data:`EXACT_VARIANCE` like roll and pitch.  The rates and accelerations
+    have each sample's white-noise variance, density^2 * update_rate, on the diagonal, at
+    least :data:`EXACT_VARIANCE`.
     """
     gyro, accelerometer = imu_densities(node_params)
-    blocks: list[float] = [0.0] * 9
+    blocks: list[float] = [EXACT_VARIANCE, 0.0, 0.0, 0.0, EXACT_VARIANCE, 0.0, 0.0, 0.0,
+                           EXACT_VARIANCE]  # fmt: skip
     for densities in (gyro, accelerometer):
         block = [0.0] * 9
         for axis, variance in enumerate(densities.variances(node_params.tick_period)):
-            block[4 * axis] = variance
+            block[4 * axis] = max(variance, EXACT_VARIANCE)
         blocks += block
     return tuple(blocks)
 

@@ -32,14 +32,19 @@ class DescriptionPublisher:
 
     def __init__(self, node: Node) -> None:
         self._publisher = node.create_publisher(String, "robot_description", DESCRIPTION_QOS)
+        self.topic = self._publisher.topic_name
         self.urdf = ""
+        self.message = String()
 
-    def update(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
-        """Publish the URDF of these parameters if it differs from the last one."""
+    def update(self, model_params: ModelParameters, node_params: NodeParameters) -> bool:
+        """Publish the URDF of these parameters if it differs from the last one; True if so."""
         urdf = robot_description(model_params, node_params)
-        if urdf != self.urdf:
-            self.urdf = urdf
-            self._publisher.publish(String(data=urdf))
+        if urdf == self.urdf:
+            return False
+        self.urdf = urdf
+        self.message = String(data=urdf)
+        self._publisher.publish(self.message)
+        return True
 
 
 def planar_pose(message: PoseWithCovarianceStamped) -> tuple[float, float, float] | None:
@@ -57,7 +62,7 @@ class PoseInputs:
     """``initialpose`` (Nav2, RViz's 2D Pose Estimate) and ``~/set_pose``.
 
     ~/set_pose has robot_localization's type ``robot_localization/srv/SetPose``; where that
-    is not importable (tools/build_interfaces.sh builds it) only the topic is offered and
+    is not importable (skidsteer_sim_build_interfaces builds it) only the topic is offered and
     ``unavailable`` says why.  Both hand (x, y, yaw) to ``place`` and the robot is put at
     rest there; a pose in another frame than odom is refused with a warning.
     """
@@ -72,7 +77,7 @@ class PoseInputs:
         except ImportError as error:
             self.unavailable = (
                 f"~/set_pose is off: robot_localization/srv/SetPose is not importable ({error}); "
-                "initialpose works; tools/build_interfaces.sh builds the type"
+                "initialpose works; skidsteer_sim_build_interfaces builds the type"
             )
             return
         node.create_service(SetPose, "~/set_pose", self._on_service)

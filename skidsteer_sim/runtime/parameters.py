@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from skidsteer_sim.parameter_spec import ParameterSpec, declare, validate_fields
+from skidsteer_sim.parameter_spec import ParameterError, ParameterSpec, declare, validate_fields
 
 
 def _per_axis(unit: str, description: str, maximum: float) -> Any:
@@ -69,6 +69,15 @@ class NodeParameters:
             "centre, x forward, y left (REP-103).",
             non_empty=True,
             allowed_text="a non-empty string",
+        ),
+    )
+    footprint_frame_id: str = declare(
+        "base_footprint",
+        ParameterSpec(
+            "",
+            "The REP-105 footprint frame of robot_description: on the ground under "
+            "base_frame_id (a fixed joint, wheel_radius below it). Empty = none.",
+            allowed_text="a string other than base_frame_id and odom_frame_id, or empty",
         ),
     )
     pose_covariance_diagonal: tuple[float, ...] = declare(
@@ -229,7 +238,7 @@ class NodeParameters:
             "",
             "Publish the odom -> base transform on /tf every tick (tf2_msgs/TFMessage), as "
             "diff_drive_controller's enable_odom_tf. Needs tf2_msgs (a ROS install, or "
-            "tools/build_interfaces.sh); without it the node says once that /tf is off.",
+            "skidsteer_sim_build_interfaces); without it the node says once that /tf is off.",
             allowed_text="true or false",
             read_only=True,
         ),
@@ -417,6 +426,22 @@ class NodeParameters:
 
     def __post_init__(self) -> None:
         validate_fields(self)
+        self._check_frames_differ()
+
+    def _check_frames_differ(self) -> None:
+        """odom, base and footprint frames are three frames: a tree cannot repeat a name."""
+        if self.base_frame_id == self.odom_frame_id:
+            message = (
+                f"parameter 'base_frame_id' = {self.base_frame_id!r} is invalid: it must "
+                "differ from odom_frame_id (odom -> base is the transform published)"
+            )
+            raise ParameterError(message)
+        if self.footprint_frame_id in (self.base_frame_id, self.odom_frame_id):
+            message = (
+                f"parameter 'footprint_frame_id' = {self.footprint_frame_id!r} is invalid: "
+                "it must differ from base_frame_id and odom_frame_id (or be empty)"
+            )
+            raise ParameterError(message)
 
     @property
     def tick_period(self) -> float:
