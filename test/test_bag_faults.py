@@ -25,6 +25,7 @@ from ros_harness import probe, stamp_seconds
 from skidsteer_sim.bag import BagSpec, BagWriterProcess, read_run
 from skidsteer_sim.cli.recover_bag import main as recover_main
 from skidsteer_sim.node_process import SimulatorProcess
+from skidsteer_sim.ros.node import EXIT_BAG_INCOMPLETE
 from skidsteer_sim.tick_messages import TICK_TOPICS
 
 pytestmark = pytest.mark.ros
@@ -95,8 +96,11 @@ def test_a_killed_writer_stops_the_recording_not_the_simulation(
                   if status.level == b"\x02"]  # fmt: skip
         assert errors and "recording stopped (the simulation goes on)" in errors[-1]
         assert "bag writer process stopped" in errors[-1]
-    assert recording.stop() == 0
-    assert "recording stopped, the simulation goes on" in recording.output()
+    assert recording.stop() == EXIT_BAG_INCOMPLETE  # the run ends saying its bag is incomplete
+    output = recording.output()
+    assert "recording stopped, the simulation goes on" in output
+    assert "[ERROR]" in output and f"skidsteer_sim_recover_bag {tmp_path / 'run'}" in output
+    assert "bag closed" not in output  # no INFO line counting messages that were lost
     # The MCAP has no summary and no metadata.yaml: recovered, it reads again.
     recovered = tmp_path / "recovered"
     assert recover_main([str(tmp_path / "run"), str(recovered)]) == 0
@@ -126,7 +130,7 @@ def test_a_stopped_writer_never_stalls_the_ticks_and_shutdown_is_bounded(
         finally:
             with contextlib.suppress(ProcessLookupError):
                 os.kill(writer, signal.SIGCONT)
-    assert code == 0
+    assert code == EXIT_BAG_INCOMPLETE
     assert "did not finish within 5 s and was killed" in recording.output()
 
 
@@ -218,9 +222,10 @@ def test_a_full_disk_stops_the_recording_and_keeps_what_was_flushed(
     assert simulator.process is not None
     code = simulator.process.wait(timeout=120)
     output = simulator.output()
-    assert code == 0, output  # the scenario ran to its end
+    assert code == EXIT_BAG_INCOMPLETE, output  # the scenario ran to its end, the bag did not
+    assert "simulated 5.00 s" in output or "real-time factor" in output, output
     # Said when it happens, or, when the disk fills in the last batches, when the bag closes.
-    assert "recording stopped" in output or "the bag is incomplete" in output, output
+    assert "recording stopped" in output or "is incomplete" in output, output
     # MCAP: ENOSPC from the file; sqlite3 says it in its own words.
     assert "No space left on device" in output or "database or disk is full" in output, output
     recovered = tmp_path / "recovered"

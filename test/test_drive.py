@@ -59,7 +59,7 @@ def test_drive_moves_the_node_then_sends_rest(
             if how == "Ctrl-C":
                 driver.send_signal(signal.SIGINT)
             assert driver.wait(timeout=30) == 0, driver.communicate()[1]
-            moved = speeds.index(commanded)
+            moved = next(index for index, pair in enumerate(speeds) if pair == commanded)
             assert _spin_until(watcher, lambda: (0.0, 0.0) in speeds[moved:])
             _out, errors = driver.communicate()
             assert "Traceback" not in errors

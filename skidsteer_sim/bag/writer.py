@@ -256,11 +256,12 @@ class _TickWriter:
 def _serve(connection: Connection, spec: BagSpec) -> None:
     """Writer process: receive batches, write them with :class:`BagRecorder`, close on EOF.
 
-    Ignores SIGINT/SIGTERM (a Ctrl-C reaches the whole process group): the node decides
-    when the bag ends.  If the node dies, the pipe's EOF still closes the bag properly.
+    Ignores SIGINT, SIGTERM and SIGHUP (a Ctrl-C, or a closed terminal, reaches the whole
+    process group): the node decides when the bag ends.  If the node dies, the pipe's EOF
+    still closes the bag properly.
     """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_IGN)
     names = list(spec.topics)
     try:
         recorder = BagRecorder(spec)

@@ -168,9 +168,20 @@ def run(program: str, argv: list[str] | None, check: CheckArguments) -> int:
     except InputError as error:
         print(f"{program}: {error}", file=sys.stderr)
         return 2
+    from rclpy.exceptions import ParameterException  # noqa: PLC0415
+
+    from skidsteer_sim.ros import clock_guard  # noqa: PLC0415 (rclpy on demand)
+    from skidsteer_sim.ros.parameters import ros_parameter_refusal  # noqa: PLC0415
+
+    clock_guard.install(program)
     # Ctrl-C stays a KeyboardInterrupt with the context alive, so rest can still be sent.
     rclpy.init(args=[program, *raw], signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node(program)
+    try:
+        node = rclpy.create_node(program)
+    except ParameterException as error:  # use_sim_time:=abc
+        rclpy.try_shutdown()
+        print(f"{program}: {ros_parameter_refusal(error)}", file=sys.stderr)
+        return 2
     track = model_params.track_width * node_params.wheel_separation_multiplier
     player = Player(node, scenario, arguments, track, model_params.wheel_radius)
     node.get_logger().info(

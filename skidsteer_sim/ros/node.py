@@ -17,6 +17,7 @@ import rclpy
 import yaml
 from geometry_msgs.msg import Twist, TwistStamped
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
@@ -32,10 +33,12 @@ from skidsteer_sim.errors import InputError, MissingDependencyError
 from skidsteer_sim.model import State, wheel_speeds_for_twist
 from skidsteer_sim.node_entry_point import stop_on_signals
 from skidsteer_sim.parameter_spec import ParameterError
+from skidsteer_sim.ros import clock_guard
 from skidsteer_sim.ros.parameters import (
     PARAMETERS,
     Tables,
     declare_tables,
+    ros_parameter_refusal,
     start_up_overrides,
     tables_with,
     to_ros_value,
@@ -78,6 +81,7 @@ if TYPE_CHECKING:
 NODE_NAME = "skidsteer_sim"
 SPIN_TIMEOUT = 0.1  # s: how long a stop request may wait for the executor
 CLOCK_WAIT_NOTICE = 1.0  # s of wall time without /clock before the node says it waits
+EXIT_BAG_INCOMPLETE = 3  # exit code of a run whose bag writer failed (README: recording)
 FAST_MODE_WRITER_WAIT = 10.0  # s a fast-mode tick waits for room in the bag writer's queue
 # Batches queued behind the sender thread in fast mode.  Fast mode waits for the writer, so a
 # long queue buys no throughput; it is what a SIGKILL of the node loses, so it stays short.
@@ -253,6 +257,11 @@ class SkidSteerSimNode(Node):
             return 0.0
         return self._schedule.elapsed_ns() / NS_PER_S / wall
 
+    @property
+    def bag_incomplete(self) -> bool:
+        """Whether recording failed (the bag lacks its summary or messages)."""
+        return self._recorder is not None and self._recorder.failure is not None
+
     def destroy_node(self) -> None:
         """Close the bag (summary and metadata written), then destroy the node."""
         if self._schedule.started:
@@ -262,9 +271,14 @@ class SkidSteerSimNode(Node):
             )
         if self._recorder is not None:
             info = self._recorder.close()
-            self._log.info(f"bag closed: {info.path} ({sum(info.counts.values())} messages)")
             if self._recorder.failure:
-                self._log.error(f"the bag is incomplete: {self._recorder.failure}")
+                self._log.error(
+                    f"the bag {info.path} is incomplete: {self._recorder.failure}; recover what "
+                    f"was written with: skidsteer_sim_recover_bag {info.path} "
+                    f"{info.path}_recovered (exit code {EXIT_BAG_INCOMPLETE})"
+                )
+            else:
+                self._log.info(f"bag closed: {info.path} ({sum(info.counts.values())} messages)")
             if self._recorder.dropped:
                 self._log.warn(f"{self._recorder.dropped} bag entries were dropped")
         super().destroy_node()  # type: ignore[no-untyped-call]
@@ -551,6 +565,7 @@ def main(args: list[str] | None = None, *, stop: threading.Event | None = None) 
         return _refuse(str(error).split(", at ")[0])
     executor: Executor | None = None
     node = None
+    clock_guard.install(NODE_NAME)
     try:
         if stop.is_set():
             return 0
@@ -564,13 +579,15 @@ def main(args: list[str] | None = None, *, stop: threading.Event | None = None) 
         pass
     except InputError as error:  # a bad parameter, scenario file or bag path
         return _refuse(error)
+    except ParameterException as error:  # ROS's own parameters at start: use_sim_time:=abc
+        return _refuse(ros_parameter_refusal(error))
     finally:
         if executor is not None:
             executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return EXIT_BAG_INCOMPLETE if node is not None and node.bag_incomplete else 0
 
 
 if __name__ == "__main__":

@@ -127,3 +127,9 @@ def tables_with(changes: Iterable[Any], current: Tables) -> Tables:
         if change.name in PARAMETERS
     }
     return tables_from(values, current)
+
+
+def ros_parameter_refusal(error: Exception) -> str:
+    """One line for a ROS parameter rclpy refuses at start (use_sim_time:=abc: its type)."""
+    reason = str(error.args[0] if error.args else error)
+    return f"invalid ROS parameter: {reason} (see --ros-args -p NAME:=VALUE)"

@@ -1,0 +1,133 @@
+"""Reliability, round three (issue 19): a closed terminal, hostile clocks, ROS's own parameters.
+
+Real processes, real signals, real DDS on loopback.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from nav_msgs.msg import Odometry
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+from rosgraph_msgs.msg import Clock
+
+from ros_harness import probe, stamp_ns
+from skidsteer_sim.bag import read_run
+from skidsteer_sim.node_process import SimulatorProcess, executable_path, ros_environment
+from skidsteer_sim.ros.clock_guard import LATEST_CLOCK_SEC, refusal
+
+pytestmark = pytest.mark.ros
+PLAY = Path(sys.executable).with_name("skidsteer_sim_play")
+STRAIGHT = Path(__file__).resolve().parent.parent / "config" / "scenarios" / "straight.yaml"
+
+
+def _spin_until(watcher: Any, condition: Any, timeout: float = 30.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while not condition() and time.monotonic() < deadline:
+        watcher.executor.spin_once(timeout_sec=0.05)
+    return bool(condition())
+
+
+def test_closing_the_terminal_keeps_the_recorded_run(
+    ros_domain_id: int, ros_context: Any, tmp_path: Path
+) -> None:
+    """SIGHUP to the process group (what a closed terminal sends) reaches the writer too.
+
+    The writer ignores it as it ignores Ctrl-C; the node closes the bag as for Ctrl-C, so
+    every odom message a subscriber saw before the signal is in the bag.
+    """
+    bag = tmp_path / "b1"
+    log = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115
+    process = subprocess.Popen(
+        [executable_path(), "--ros-args", "-p", f"bag_path:={bag}", "-p", "cmd_timeout:=0.0"],
+        env=ros_environment(ros_domain_id), stdout=log, stderr=subprocess.STDOUT, text=True,
+        start_new_session=True,
+    )  # fmt: skip
+    try:
+        with probe(ros_context, "terminal_watcher") as watcher:
+            seen: list[Odometry] = []
+            watcher.node.create_subscription(Odometry, "/odom", seen.append, 1000)
+            assert _spin_until(watcher, lambda: len(seen) >= 100)
+            os.killpg(process.pid, signal.SIGHUP)
+            assert process.wait(timeout=30) == 0
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    log.seek(0)
+    output = log.read()
+    assert (bag / "metadata.yaml").is_file(), output
+    assert "incomplete" not in output and "bag closed" in output, output
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        odom = [c for c in reader.connections if c.topic == "/odom"]
+        recorded = {stamp for _c, stamp, _raw in reader.messages(connections=odom)}
+    seen_stamps = {stamp_ns(message) for message in seen}
+    assert seen_stamps <= recorded  # what was published before the signal is in the bag
+    assert len(read_run(bag).series["time"]) == len(recorded)
+
+
+def test_a_clock_no_ros_time_can_hold_is_ignored_and_the_simulation_goes_on(
+    ros_domain_id: int, ros_context: Any
+) -> None:
+    """Sec = -1 and sec = 2**31 (which arrives negative) were fatal in rclpy's time source."""
+    simulator = SimulatorProcess(domain_id=ros_domain_id, parameters={"use_sim_time": True})
+    simulator.start()
+    with probe(ros_context, "hostile_clock") as clock:
+        publisher = clock.node.create_publisher(Clock, "/clock", 10)
+        odoms: list[Odometry] = []
+        clock.node.create_subscription(Odometry, "/odom", odoms.append, 100)
+        now = [5_000_000_000]
+
+        def publish(sec: int, nanosec: int = 0) -> None:
+            message = Clock()
+            message.clock.sec, message.clock.nanosec = sec, nanosec
+            publisher.publish(message)
+
+        def advance() -> None:
+            now[0] += 10_000_000
+            publish(*divmod(now[0], 1_000_000_000))
+
+        timer = clock.node.create_timer(0.01, advance)
+        assert _spin_until(clock, lambda: len(odoms) > 20), simulator.output()
+        timer.cancel()
+        for _ in range(5):
+            publish(-1)
+            publish(-(2**31))  # 2**31 as the int32 field carries it
+            clock.executor.spin_once(timeout_sec=0.02)
+        timer.reset()
+        count = len(odoms)
+        assert _spin_until(clock, lambda: len(odoms) > count + 20), simulator.output()
+        assert simulator.process is not None and simulator.process.poll() is None
+    assert simulator.stop() == 0
+    output = simulator.output()
+    assert "Traceback" not in output
+    assert output.count("/clock message ignored: sec = -1 is negative") == 1  # throttled
+
+
+def test_the_clock_guard_refuses_only_what_a_stamp_cannot_hold() -> None:
+    assert refusal(0, 0) == "" and refusal(LATEST_CLOCK_SEC, 999_999_999) == ""
+    assert "negative" in refusal(-1, 0)
+    assert "nanosec" in refusal(1, 1_000_000_000)
+    assert "no room" in refusal(LATEST_CLOCK_SEC + 1, 0)
+
+
+@pytest.mark.parametrize("name", ["use_sim_time", "start_type_description_service"])
+@pytest.mark.parametrize("program", ["node", "play"])
+def test_a_bad_value_of_a_ros_parameter_is_one_line_and_exit_code_2(
+    ros_domain_id: int, name: str, program: str
+) -> None:
+    command = [executable_path()] if program == "node" else [str(PLAY), str(STRAIGHT)]
+    result = subprocess.run([*command, "--ros-args", "-p", f"{name}:=abc"],
+                            capture_output=True, text=True, timeout=60, check=False,
+                            env=ros_environment(ros_domain_id))  # fmt: skip
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1, result.stderr
+    assert f"invalid ROS parameter: Trying to set parameter '{name}' to 'abc'" in result.stderr
