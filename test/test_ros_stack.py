@@ -76,9 +76,16 @@ def test_robot_description_is_latched_and_wheel_tf_turns_the_urdf_wheels(tmp_pat
         path = tmp_path / "robot.urdf"
         path.write_text(descriptions[0].data)
         robot = yourdfpy.URDF.load(str(path), load_meshes=False)
-        children = {joint.child: joint for joint in robot.robot.joints}
+        children = {joint.child: joint for joint in robot.robot.joints if joint.type != "fixed"}
         last = transforms[-1].transforms
         assert [t.child_frame_id for t in last] == ["base_link", *children]
+        # The fixed joint, as robot_state_publisher gives it: once, latched, on /tf_static.
+        statics = _collect(h, TFMessage, "/tf_static", latched)
+        assert h.spin_until(lambda: bool(statics))
+        (footprint,) = statics[0].transforms
+        fixed = robot.joint_map["base_footprint_joint"]
+        assert (footprint.header.frame_id, footprint.child_frame_id) == (fixed.parent, fixed.child)
+        assert footprint.transform.translation.z == pytest.approx(fixed.origin[2, 3])
         for wheel in last[1:]:
             joint = children[wheel.child_frame_id]
             assert wheel.header.frame_id == joint.parent
@@ -149,11 +156,9 @@ def test_initialpose_and_set_pose_put_the_robot_at_rest_at_the_pose() -> None:
         publisher = h.node.create_publisher(PoseWithCovarianceStamped, "/initialpose", 10)
         odoms = h.received["/odom"]
 
-        def placed() -> bool:
-            publisher.publish(pose)
-            return bool(abs(odoms[-1].pose.pose.position.x - 3.0) < 0.05)
-
-        assert h.spin_until(placed)
+        assert h.spin_until(lambda: publisher.get_subscription_count() > 0)
+        publisher.publish(pose)  # once: a queued copy would undo the set_pose below
+        assert h.spin_until(lambda: abs(odoms[-1].pose.pose.position.x - 3.0) < 0.05)
         assert _yaw(odoms[-1].pose.pose.orientation) == pytest.approx(1.2, abs=0.02)
         request = SetPose.Request()
         request.pose.header.frame_id = "odom"
@@ -163,6 +168,13 @@ def test_initialpose_and_set_pose_put_the_robot_at_rest_at_the_pose() -> None:
         assert h.spin_until(lambda: stamp_seconds(odoms[-1]) > asked)
         assert odoms[-1].pose.pose.position.x == pytest.approx(-7.0, abs=0.05)
         assert _yaw(odoms[-1].pose.pose.orientation) == pytest.approx(0.0, abs=0.02)
+        # A pose beyond initial_x's range (+-1e6 m) is refused, not placed for the guard to
+        # halt the simulation on the next tick.
+        request.pose.pose.pose.position.x = 1e308
+        h.call(SetPose, "/skidsteer_sim/set_pose", request)
+        asked = stamp_seconds(odoms[-1])
+        assert h.spin_until(lambda: stamp_seconds(odoms[-1]) > asked + 0.2)
+        assert abs(odoms[-1].pose.pose.position.x) < 10.0  # still where it was, and simulating
 
 
 def test_cmd_vel_acceleration_limit_ramps_the_wheels() -> None:

@@ -27,6 +27,7 @@ from skidsteer_sim.runtime import (
     period_ns,
     speed_limit,
 )
+from skidsteer_sim.runtime.parameters import pose_refusal
 
 TICK = 0.01
 MS = 1_000_000
@@ -341,3 +342,10 @@ def test_fast_mode_polls_every_tick_for_commands_and_by_wall_time_in_a_scenario(
     assert scenario.due(10.05)
     assert not scenario.due(10.06)
     assert scenario.due(11.0)  # however long a tick took
+
+
+def test_a_pose_is_placed_within_the_initial_poses_range_only() -> None:
+    assert pose_refusal(1e6, -1e6) == ""
+    refused = pose_refusal(1e308, 0.0)
+    assert refused == "x = 1e+308 m is outside -1e+06 <= x <= 1e+06 (initial_x's range)"
+    assert "initial_y's range" in pose_refusal(0.0, -2e6)

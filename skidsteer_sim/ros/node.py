@@ -140,7 +140,7 @@ class SkidSteerSimNode(Node):
         if tf_off and (node_params.publish_tf or node_params.publish_wheel_tf):
             self._log.warn(tf_off)
         self._outputs = TickPublishers(self, node_params, self._simulator.model, tf_type=tf_type)
-        self._description = DescriptionPublisher(self)
+        self._description = DescriptionPublisher(self, tf_type)
         self._description.update(model_params, node_params)
         self._pose_inputs = PoseInputs(
             self, self._place_at, lambda: frame(self._node_params, self._node_params.odom_frame_id)
@@ -195,7 +195,7 @@ class SkidSteerSimNode(Node):
             ) from error
         topics = self._outputs.topic_types()
         topics.update(dict.fromkeys(self._command_topics, "std_msgs/msg/Float64"))
-        topics[self._description.topic] = "std_msgs/msg/String"
+        topics.update(self._description.topic_types())
         topics[self._cmd_vel_topic] = (
             "geometry_msgs/msg/TwistStamped" if node_params.cmd_vel_stamped
             else "geometry_msgs/msg/Twist"
@@ -211,7 +211,7 @@ class SkidSteerSimNode(Node):
             storage=node_params.bag_storage,
             flush_period=node_params.bag_flush_period,
             custom_data={PARAMETERS_KEY: yaml.safe_dump(parameters, sort_keys=False)},
-            latched=(self._description.topic,),
+            latched=tuple(self._description.topic_types()),
         )
         # Fast mode waits for a writer that falls behind: a run off the wall clock loses time
         # rather than messages.  Real time never waits (the ticks keep their schedule).
@@ -222,9 +222,10 @@ class SkidSteerSimNode(Node):
         return BagWriterProcess(spec)
 
     def _record_description(self) -> None:
-        """robot_description into the bag with tick 0, and at each change after it."""
+        """robot_description (and /tf_static) into the bag with tick 0, and at each change."""
         if self._schedule.started:
-            self._record(self._description.topic, self._now_ns(), self._description.message)
+            for topic, message in self._description.latched():
+                self._record(topic, self._now_ns(), message)
 
     def _record(self, topic: str, stamp_ns: int, message: Any) -> None:
         if self._recorder is not None:

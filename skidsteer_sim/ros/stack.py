@@ -11,14 +11,15 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-from geometry_msgs.msg import PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 
-from skidsteer_sim.description import robot_description
+from skidsteer_sim.description import frame, robot_description
 from skidsteer_sim.model import ModelParameters
 from skidsteer_sim.runtime import NodeParameters
+from skidsteer_sim.runtime.parameters import pose_refusal
 
 # What robot_state_publisher offers: one message, kept for late subscribers.
 DESCRIPTION_QOS = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -28,23 +29,67 @@ PlacePose = Callable[[float, float, float], str]  # x, y, yaw -> what was done, 
 
 
 class DescriptionPublisher:
-    """robot_description (std_msgs/String, transient local), republished when it changes."""
+    """robot_description and, standing in for robot_state_publisher, /tf_static.
 
-    def __init__(self, node: Node) -> None:
+    Both are transient local (what robot_state_publisher offers: kept for late subscribers)
+    and republished when a parameter changes them.  /tf_static carries the URDF's fixed
+    joint, base -> footprint, when the node publishes the wheels' transforms itself
+    (``publish_wheel_tf``) and tf2_msgs is importable.
+    """
+
+    def __init__(self, node: Node, tf_type: Any) -> None:
+        self._node = node
         self._publisher = node.create_publisher(String, "robot_description", DESCRIPTION_QOS)
+        self._tf_type = tf_type
+        self._static = (
+            node.create_publisher(tf_type, "/tf_static", DESCRIPTION_QOS) if tf_type else None
+        )
         self.topic = self._publisher.topic_name
         self.urdf = ""
         self.message = String()
+        self.static_message: Any = None  # the /tf_static message in force, if any
+
+    def topic_types(self) -> dict[str, str]:
+        """The latched topics, for the bag."""
+        topics = {self.topic: "std_msgs/msg/String"}
+        if self._static is not None:
+            topics[self._static.topic_name] = "tf2_msgs/msg/TFMessage"
+        return topics
+
+    def latched(self) -> list[tuple[str, Any]]:
+        """(topic, message) of what is in force, to record."""
+        messages: list[tuple[str, Any]] = [(self.topic, self.message)]
+        if self._static is not None and self.static_message is not None:
+            messages.append((self._static.topic_name, self.static_message))
+        return messages
 
     def update(self, model_params: ModelParameters, node_params: NodeParameters) -> bool:
         """Publish the URDF of these parameters if it differs from the last one; True if so."""
         urdf = robot_description(model_params, node_params)
-        if urdf == self.urdf:
+        static = self._static is not None and bool(
+            node_params.publish_wheel_tf and node_params.footprint_frame_id
+        )
+        if urdf == self.urdf and static == (self.static_message is not None):
             return False
-        self.urdf = urdf
-        self.message = String(data=urdf)
-        self._publisher.publish(self.message)
+        if urdf != self.urdf:
+            self.urdf = urdf
+            self.message = String(data=urdf)
+            self._publisher.publish(self.message)
+        self.static_message = None
+        if static:
+            self._publish_static(model_params, node_params)
         return True
+
+    def _publish_static(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
+        assert self._static is not None
+        transform = TransformStamped()
+        transform.header.stamp = self._node.get_clock().now().to_msg()
+        transform.header.frame_id = frame(node_params, node_params.base_frame_id)
+        transform.child_frame_id = frame(node_params, node_params.footprint_frame_id)
+        transform.transform.translation.z = -model_params.wheel_radius
+        transform.transform.rotation.w = 1.0
+        self.static_message = self._tf_type(transforms=[transform])
+        self._static.publish(self.static_message)
 
 
 def planar_pose(message: PoseWithCovarianceStamped) -> tuple[float, float, float] | None:
@@ -92,6 +137,10 @@ class PoseInputs:
         pose = planar_pose(message)
         if pose is None:
             self._log.warn(f"{source}: pose ignored: not finite, or a zero quaternion")
+            return
+        refused = pose_refusal(pose[0], pose[1])
+        if refused:
+            self._log.warn(f"{source}: pose ignored: {refused}")
             return
         self._log.info(f"{source}: {self._place(*pose)}")
 

@@ -10,7 +10,13 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from skidsteer_sim.parameter_spec import ParameterError, ParameterSpec, declare, validate_fields
+from skidsteer_sim.parameter_spec import (
+    ParameterError,
+    ParameterSpec,
+    declare,
+    declared_parameters,
+    validate_fields,
+)
 
 
 def _per_axis(unit: str, description: str, maximum: float) -> Any:
@@ -447,3 +453,21 @@ class NodeParameters:
     def tick_period(self) -> float:
         """1 / update_rate, s."""
         return 1.0 / self.update_rate
+
+
+def pose_refusal(x: float, y: float) -> str:
+    """Why a pose cannot be placed ('' if it can): the range of initial_x and initial_y.
+
+    initialpose and ~/set_pose place the robot as the initial pose does, so one range
+    holds for both (a pose of 1e308 m would trip the numerical guard on the first tick).
+    """
+    specs = {item.name: item.spec for item in declared_parameters(NodeParameters)}
+    for axis, value in (("x", x), ("y", y)):
+        spec = specs[f"initial_{axis}"]
+        low, high = spec.minimum, spec.maximum
+        if low is not None and high is not None and not low <= value <= high:
+            return (
+                f"{axis} = {value:g} m is outside {low:g} <= {axis} <= {high:g} "
+                f"(initial_{axis}'s range)"
+            )
+    return ""
