@@ -225,6 +225,26 @@ def test_a_rate_change_makes_the_current_tick_tick_zero_of_the_new_schedule() ->
     assert ticks.tick_time_ns() == 5_120 * MS
 
 
+def test_a_rate_change_after_a_pause_makes_up_the_pause_instead_of_reading_a_jump() -> None:
+    """update_rate 0.1, 3 s later 100: the 3 s since the last tick are simulated (300 ticks).
+
+    Before, they read as a clock jump of +3 s (a WARN) and were never simulated.
+    """
+    ticks = schedule(rate=0.1)
+    start = ticks.tick_time_ns()
+    ticks.change_period(period_ns(100.0), catch_up_limit(100.0), start + 3_000 * MS)
+    total = 0
+    while total < 300:
+        ran = run_due(ticks, start + 3_000 * MS)
+        assert ran > 0
+        total += ran
+    assert total == 300 and ticks.clock_jumps == 0 and ticks.take_jump() == 0
+    assert ticks.elapsed_ns() == 3_000 * MS
+    assert run_due(ticks, start + 3_010 * MS) == 1
+    # A real jump after the change is still one.
+    assert run_due(ticks, start + 9_000 * MS) == 0 and ticks.clock_jumps == 1
+
+
 def test_tick_zero_is_the_timers_scheduled_time_not_the_late_callback() -> None:
     # The callback runs 3 ms late; the next call is due in 7 ms: tick 0 was scheduled 3 ms ago.
     assert first_tick_time(1_003 * MS, 7 * MS, 10 * MS) == 1_000 * MS
@@ -349,3 +369,26 @@ def test_a_pose_is_placed_within_the_initial_poses_range_only() -> None:
     refused = pose_refusal(1e308, 0.0)
     assert refused == "x = 1e+308 m is outside -1e+06 <= x <= 1e+06 (initial_x's range)"
     assert "initial_y's range" in pose_refusal(0.0, -2e6)
+
+
+def test_switching_to_the_reduced_model_while_turning_projects_onto_its_constraint() -> None:
+    """ros2 param set ... model reduced at 30/45 rad/s: vy = -S r, as if started in it.
+
+    Before, the full model's vy (-0.62 m/s) was kept forever, where the constraint gives
+    -S r = -0.02 m/s, and S read from it grew to tens of metres.
+    """
+    full = Simulator.from_parameters(ModelParameters(powertrain="ideal"), NodeParameters())
+    for _ in range(300):
+        full.tick((30.0, 45.0), 0.01)
+    assert abs(full.state.vy) > 0.1  # the full model skids sideways in this turn
+    reduced_params = ModelParameters(powertrain="ideal", model="reduced")
+    full.configure(reduced_params, NodeParameters())
+    skid = reduced_params.reduced_model_skid
+    assert full.state.vy == pytest.approx(-skid * full.state.yaw_rate, rel=1e-12)
+    started_reduced = Simulator.from_parameters(reduced_params, NodeParameters())
+    for _ in range(500):
+        full.tick((30.0, 45.0), 0.01)
+        started_reduced.tick((30.0, 45.0), 0.01)
+    for switched, native in zip(full.state[3:6], started_reduced.state[3:6], strict=True):
+        assert switched == pytest.approx(native, rel=1e-6, abs=1e-9)  # the same steady turn
+    assert full.state.vy == pytest.approx(-skid * full.state.yaw_rate, rel=1e-9)

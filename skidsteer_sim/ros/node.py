@@ -299,7 +299,8 @@ class SkidSteerSimNode(Node):
         rate = node_params.update_rate
         rate_changed = rate != self._node_params.update_rate
         if rate_changed:
-            self._schedule.change_period(period_ns(rate), catch_up_limit(rate))
+            now_ns = None if self.fast_mode else self.get_clock().now().nanoseconds
+            self._schedule.change_period(period_ns(rate), catch_up_limit(rate), now_ns)
         self._schedule.max_jump_ns = jump_ns(node_params)
         self._node_params = node_params
         self._simulator.configure(model_params, node_params)

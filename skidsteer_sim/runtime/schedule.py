@@ -54,6 +54,7 @@ class TickSchedule:
     max_jump_ns: int = NS_PER_S  # lateness beyond this is a clock jump, not load
     clock_jumps: int = 0
     pending_jump_ns: int = 0  # clock jumps since the last take_jump(), ns (+ forward)
+    owed_ticks: int = 0  # ticks already due when the rate changed: lateness, not a jump
 
     @property
     def started(self) -> bool:
@@ -82,7 +83,8 @@ class TickSchedule:
         period = self.period_ns
         due = (now_ns - self.anchor_ns + period // 2) // period
         behind = due - self.tick_index
-        if behind < 0 or behind * period > self.max_jump_ns:
+        owed = max(self.owed_ticks - self.tick_index, 0)
+        if behind < 0 or (behind - owed) * period > self.max_jump_ns:
             self._jump(now_ns)
             return 0
         if behind > 1:
@@ -106,12 +108,19 @@ class TickSchedule:
         """One tick has been run."""
         self.tick_index += 1
 
-    def change_period(self, period: int, catch_up: int) -> None:
-        """A new rate from the current tick on: it becomes tick 0 of the new schedule."""
+    def change_period(self, period: int, catch_up: int, now_ns: int | None = None) -> None:
+        """A new rate from the current tick on: it becomes tick 0 of the new schedule.
+
+        The time from the last tick to ``now_ns`` (the clock at the change) is owed at the
+        new rate and made up, not read as a clock jump: a run at 0.1 Hz set to 100 Hz three
+        seconds after its last tick simulates those three seconds.
+        """
         if self.anchor_ns is not None:
             self.anchor_ns += self.tick_index * self.period_ns
         self.tick_index = 0
         self.period_ns, self.catch_up_limit = period, catch_up
+        owed = 0 if now_ns is None or self.anchor_ns is None else now_ns - self.anchor_ns
+        self.owed_ticks = max(owed, 0) // period
 
 
 @dataclass

@@ -184,8 +184,16 @@ class Simulator:
         return self.model.parameters
 
     def configure(self, model_params: ModelParameters, node_params: NodeParameters) -> None:
-        """New parameters at run time: the model, the command delay, the derived limits."""
+        """New parameters at run time: the model, the command delay, the derived limits.
+
+        The state is projected onto the new model's constraints (a switch to 'reduced'
+        while turning: vy becomes -S r, as if the run had started in it); vx, the yaw
+        rate and the pose are kept.
+        """
         self.model = vehicle_model(model_params)
+        state = self.state
+        vx, vy, yaw_rate = self.model.constrained(state.vx, state.vy, state.yaw_rate)
+        self.state = state._replace(vx=vx, vy=vy, yaw_rate=yaw_rate)
         if self.delay.dead_time != model_params.command_dead_time:
             self.delay = CommandDelay(model_params.command_dead_time)
         self.derive_limits(model_params, node_params)
