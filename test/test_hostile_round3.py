@@ -6,6 +6,7 @@ Real processes, real signals, real DDS on loopback.
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -14,6 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from nav_msgs.msg import Odometry
 from rosbags.highlevel import AnyReader
@@ -22,12 +24,20 @@ from rosgraph_msgs.msg import Clock
 
 from ros_harness import probe, stamp_ns
 from skidsteer_sim.bag import read_run
-from skidsteer_sim.node_process import SimulatorProcess, executable_path, ros_environment
+from skidsteer_sim.cli.recover_bag import main as recover_main
+from skidsteer_sim.node_process import (
+    SimulatorProcess,
+    executable_path,
+    play_scenario,
+    ros_environment,
+)
 from skidsteer_sim.ros.clock_guard import LATEST_CLOCK_SEC, refusal
 
 pytestmark = pytest.mark.ros
 PLAY = Path(sys.executable).with_name("skidsteer_sim_play")
-STRAIGHT = Path(__file__).resolve().parent.parent / "config" / "scenarios" / "straight.yaml"
+CONFIG = Path(__file__).resolve().parent.parent / "config"
+STRAIGHT = CONFIG / "scenarios" / "straight.yaml"
+PAPER = CONFIG / "robots" / "paper.yaml"
 
 
 def _spin_until(watcher: Any, condition: Any, timeout: float = 30.0) -> bool:
@@ -109,7 +119,8 @@ def test_a_clock_no_ros_time_can_hold_is_ignored_and_the_simulation_goes_on(
     assert simulator.stop() == 0
     output = simulator.output()
     assert "Traceback" not in output
-    assert output.count("/clock message ignored: sec = -1 is negative") == 1  # throttled
+    # One warning for the ten (throttled); rclpy keeps only the newest /clock (depth 1).
+    assert output.count("/clock message ignored: sec = -") == 1, output
 
 
 def test_the_clock_guard_refuses_only_what_a_stamp_cannot_hold() -> None:
@@ -131,3 +142,77 @@ def test_a_bad_value_of_a_ros_parameter_is_one_line_and_exit_code_2(
     assert result.returncode == 2, result.stderr
     assert result.stderr.count("\n") == 1, result.stderr
     assert f"invalid ROS parameter: Trying to set parameter '{name}' to 'abc'" in result.stderr
+
+
+TOOLS = {
+    "calibrate": ["skidsteer_sim_calibrate", "no_bag"],
+    "play": ["skidsteer_sim_play", str(STRAIGHT), "--cmd-vel"],
+    "urdf": ["skidsteer_sim_urdf"],
+    "track_table": ["skidsteer_sim_track_table"],
+    "analyze": ["skidsteer_sim_analyze", "no_bag"],
+}
+BAD_PARAMS_FILES = {
+    "not UTF-8": (b"/**:\n  ros__parameters:\n    mass: 5.0  # \xff\xfe\n",
+                  "cannot read it: 'utf-8'"),
+    "a key twice": (b"/**:\n  ros__parameters:\n    mass: 5.0\n    mass: 6.0\n",
+                    ":4: 'mass' is given twice"),
+    "a typo": (b"/**:\n  ros__parameters:\n    wheel_radus: 0.1\n",
+               "unknown parameter 'wheel_radus' — did you mean 'wheel_radius'?"),
+}
+
+
+@pytest.mark.parametrize("problem", sorted(BAD_PARAMS_FILES))
+@pytest.mark.parametrize("tool", sorted(TOOLS))
+def test_every_tool_refuses_a_bad_params_file_in_one_line(
+    tool: str, problem: str, tmp_path: Path
+) -> None:
+    """As the node does: a non-UTF-8 file traced back in five tools, a typo passed in play."""
+    content, says = BAD_PARAMS_FILES[problem]
+    params = tmp_path / "robot.yaml"
+    params.write_bytes(content)
+    program, *arguments = TOOLS[tool]
+    command = [str(Path(sys.executable).with_name(program)), *arguments, "--params-file",
+               str(params)]  # fmt: skip
+    result = subprocess.run(command, capture_output=True, text=True, timeout=60, check=False,
+                            cwd=tmp_path)  # fmt: skip
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and says in result.stderr, result.stderr
+
+
+@pytest.fixture(scope="module")
+def damaged_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A recorded run whose MCAP has its middle third zeroed (a disk error, a torn copy)."""
+    bag = tmp_path_factory.mktemp("damaged") / "run"
+    assert play_scenario(STRAIGHT, bag=bag).returncode == 0
+    (mcap,) = bag.glob("*.mcap")
+    size = mcap.stat().st_size
+    with mcap.open("r+b") as stream:
+        stream.seek(size // 3)
+        stream.write(bytes(size // 3))
+    return bag
+
+
+@pytest.mark.parametrize("tool", ["analyze", "calibrate"])
+def test_a_damaged_bag_is_one_line_naming_the_recovery(
+    damaged_bag: Path, tool: str, tmp_path: Path
+) -> None:
+    program = {"analyze": [str(damaged_bag), "--no-figures", "--output", str(tmp_path / "o")],
+               "calibrate": [str(damaged_bag), "--params-file", str(PAPER)]}[tool]  # fmt: skip
+    command = [str(Path(sys.executable).with_name(f"skidsteer_sim_{tool}")), *program]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1, result.stderr
+    assert "is damaged" in result.stderr
+    assert f"skidsteer_sim_recover_bag {damaged_bag} {damaged_bag}_recovered" in result.stderr
+
+
+def test_recover_bag_keeps_what_precedes_the_damage(damaged_bag: Path, tmp_path: Path) -> None:
+    copy = tmp_path / "copy"
+    shutil.copytree(damaged_bag, copy)
+    (copy / "metadata.yaml").unlink()  # as a writer that died mid-run leaves it
+    recovered = tmp_path / "recovered"
+    assert recover_main([str(copy), str(recovered)]) == 0
+    run = read_run(recovered)
+    ticks = len(run.series["time"])
+    assert 50 < ticks < 1001  # a prefix of the 10 s run: what precedes the zeros
+    np.testing.assert_allclose(np.diff(run.series["time"]), 0.01, atol=1e-9)  # no gap in it

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Callable
+import struct
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag2 import ReaderError
 from rosbags.typesys import Stores, get_typestore
 
 from skidsteer_sim.bag.writer import PARAMETERS_KEY
@@ -120,7 +122,7 @@ def read_run(
         if not topics:  # topics are declared with their first message
             raise _empty_run(bag)
         prefix = _odom_namespace(topics, namespace)
-        collector = _collect(reader, prefix, progress)
+        collector = _collect(reader, bag, prefix, progress)
         parameters = _recorded_parameters(bag)
         message_count = reader.message_count
     finally:
@@ -149,6 +151,24 @@ def open_bag(bag: Path) -> AnyReader:
     return reader
 
 
+def messages_of(
+    reader: AnyReader, bag: Path, connections: list[Any]
+) -> Iterator[tuple[Any, int, bytes]]:
+    """reader.messages(connections), with damage in the file as a BagReadError.
+
+    A bag with a stretch of zeros or garbage (a disk error, a torn copy) fails part-way
+    through in rosbags (ReaderError) or in its decoder (struct.error); the message names
+    the tool that recovers what precedes the damage.
+    """
+    try:
+        yield from reader.messages(connections=connections)
+    except (ReaderError, struct.error, ValueError, IndexError, EOFError) as error:
+        raise BagReadError(
+            f"BAG '{bag}' is damaged ({error}); recover the messages before the damage with: "
+            f"skidsteer_sim_recover_bag {bag} {bag}_recovered"
+        ) from error
+
+
 def topic_types(reader: AnyReader) -> dict[str, str]:
     """Topic -> message type of every connection of an opened bag."""
     return {connection.topic: connection.msgtype for connection in reader.connections}
@@ -170,7 +190,7 @@ def _recorded_parameters(bag: Path) -> dict[str, Any]:
 
 
 def _collect(
-    reader: AnyReader, prefix: str, progress: Callable[[int, int], None] | None
+    reader: AnyReader, bag: Path, prefix: str, progress: Callable[[int, int], None] | None
 ) -> _Collector:
     collector = _Collector()
     wanted = {f"{prefix}/odom", f"{prefix}/odom/wheel"} | {
@@ -178,7 +198,8 @@ def _collect(
     }
     connections = [connection for connection in reader.connections if connection.topic in wanted]
     total = sum(connection.msgcount for connection in connections)
-    for index, (connection, timestamp, raw) in enumerate(reader.messages(connections=connections)):
+    messages = messages_of(reader, bag, connections)
+    for index, (connection, timestamp, raw) in enumerate(messages):
         if progress is not None and index % 20000 == 0:
             progress(index, total)
         name = connection.topic[len(prefix) + 1 :]

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from rosbags.highlevel import AnyReader
 
-from skidsteer_sim.bag.reader import BagReadError, open_bag, topic_types
+from skidsteer_sim.bag.reader import BagReadError, messages_of, open_bag, topic_types
 from skidsteer_sim.calibration.recording import Streams
 from skidsteer_sim.model import wheel_speeds_for_twist
 
@@ -97,7 +97,7 @@ def _read(reader: AnyReader, path: Path, topics: Topics) -> Streams:
     connections = [connection for connection in reader.connections if connection.topic in names]
     collected = _Collected()
     indices: list[int] | None = None
-    for connection, timestamp, raw in reader.messages(connections=connections):
+    for connection, timestamp, raw in messages_of(reader, path, connections):
         message: Any = reader.deserialize(raw, connection.msgtype)
         topic, log_time = connection.topic, timestamp * NS
         if topic == wheels:

@@ -5,11 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from skidsteer_sim.model import ModelParameters
 from skidsteer_sim.parameter_spec import ParameterError, declared_parameters, from_mapping
 from skidsteer_sim.runtime import NodeParameters
+from skidsteer_sim.runtime.ros_arguments import load_params_file, unknown_parameter
 
 __all__ = ["model_from_params_file", "ros_parameters_of", "tables_from_params_file"]
 
@@ -20,24 +19,26 @@ def model_from_params_file(path: Path) -> ModelParameters:
 
 
 def ros_parameters_of(path: Path) -> dict[str, Any]:
-    """The first ros__parameters section of a ROS params file (``/**`` or any node's)."""
-    try:
-        document: Any = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as error:
-        raise ParameterError(f"{path}: cannot read the params file ({error})") from error
-    sections = [
-        node["ros__parameters"]
-        for node in (document.values() if isinstance(document, dict) else ())
-        if isinstance(node, dict) and "ros__parameters" in node
-    ]
+    """The first ros__parameters section of a ROS params file (``/**`` or any node's).
+
+    Read as the node reads it (:func:`load_params_file`: UTF-8, YAML, a key given twice
+    refused, each with the file and line), so a tool refuses what the node refuses.
+    """
+    sections = load_params_file(path)
     if not sections:
         raise ParameterError(f"{path}: no ros__parameters section")
-    return dict(sections[0])
+    return dict(next(iter(sections.values())))
 
 
 def tables_from_params_file(path: Path) -> tuple[ModelParameters, NodeParameters]:
-    """Both parameter tables of a ROS params file; names of neither table are left out."""
+    """Both parameter tables of a ROS params file; a name of neither is refused (a typo)."""
     section = ros_parameters_of(path)
+    known = [item.name for table in (ModelParameters, NodeParameters)
+             for item in declared_parameters(table)]  # fmt: skip
+    for name in section:
+        reason = unknown_parameter(name, known)
+        if reason:
+            raise ParameterError(f"--params-file {path}: {reason}")
     tables = []
     for table in (ModelParameters, NodeParameters):
         names = {item.name for item in declared_parameters(table)}

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import sqlite3
+import struct
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -47,8 +48,9 @@ def _mcap_records(path: Path) -> Iterator[Record]:
                 elif isinstance(record, stream_reader.Message) and record.channel_id in channels:
                     topic, message_type = channels[record.channel_id]
                     yield topic, message_type, record.log_time, bytes(record.data)
-        except (exceptions.McapError, EOFError, ValueError, OSError):
-            return  # the truncated end: everything before it is recovered
+        except (exceptions.McapError, EOFError, ValueError, OSError, struct.error, KeyError,
+                IndexError):  # fmt: skip
+            return  # a truncated end or damage (zeros, garbage): everything before it is kept
 
 
 def _sqlite_records(path: Path) -> Iterator[Record]:

@@ -84,6 +84,8 @@ def _sections(path: Path, root: yaml.Node | None, loader: yaml.SafeLoader) -> di
     sections: dict[str, dict[str, Any]] = {}
     for key, value in root.value:
         node_key = str(key.value)
+        if node_key in sections:
+            raise RosArgumentError(f"{path}:{_line(key)}: node key '{node_key}' is given twice")
         parameters = None
         if isinstance(value, yaml.MappingNode):
             for inner_key, inner_value in value.value:
@@ -103,6 +105,8 @@ def _flatten(
     values: dict[str, Any] = {}
     for key, value in node.value:
         name = f"{prefix}{key.value}"
+        if name in values or any(known.startswith(f"{name}.") for known in values):
+            raise RosArgumentError(f"{path}:{_line(key)}: '{name}' is given twice")
         if isinstance(value, yaml.MappingNode):
             values.update(_flatten(path, value, f"{name}.", loader))
             continue
