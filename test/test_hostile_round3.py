@@ -32,6 +32,7 @@ from skidsteer_sim.node_process import (
     ros_environment,
 )
 from skidsteer_sim.ros.clock_guard import LATEST_CLOCK_SEC, refusal
+from skidsteer_sim.runtime import ScenarioError, load_scenario
 
 pytestmark = pytest.mark.ros
 PLAY = Path(sys.executable).with_name("skidsteer_sim_play")
@@ -216,3 +217,36 @@ def test_recover_bag_keeps_what_precedes_the_damage(damaged_bag: Path, tmp_path:
     ticks = len(run.series["time"])
     assert 50 < ticks < 1001  # a prefix of the 10 s run: what precedes the zeros
     np.testing.assert_allclose(np.diff(run.series["time"]), 0.01, atol=1e-9)  # no gap in it
+
+
+@pytest.mark.parametrize(
+    ("arguments", "says"),
+    [
+        (["--plot", "fit.xyz"], "--plot fit.xyz: 'xyz' is not an image format matplotlib writes"),
+        (["--output", "."], "--output .: is a folder; give a file name in it"),
+        (["--same-bag-twice"], "is given twice (also as"),
+    ],
+    ids=["plot format", "output folder", "same bag twice"],
+)
+def test_calibrate_refuses_before_the_fit_what_would_fail_after_it(
+    damaged_bag: Path, tmp_path: Path, arguments: list[str], says: str
+) -> None:
+    """The bag is damaged: a refusal that names the option came before any reading."""
+    bags = [str(damaged_bag)]
+    if arguments == ["--same-bag-twice"]:
+        arguments, bags = [], [str(damaged_bag), str(damaged_bag / ".." / damaged_bag.name)]
+    command = [str(Path(sys.executable).with_name("skidsteer_sim_calibrate")), *bags,
+               "--params-file", str(PAPER), *arguments]  # fmt: skip
+    result = subprocess.run(command, capture_output=True, text=True, timeout=60, check=False,
+                            cwd=tmp_path)  # fmt: skip
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert says in result.stderr and "is damaged" not in result.stderr, result.stderr
+
+
+def test_a_huge_flow_style_scenario_is_refused_before_parsing(tmp_path: Path) -> None:
+    """150,000 segments in 5 MB: PyYAML took 21 s and 484 MB to reach the count."""
+    path = tmp_path / "huge.yaml"
+    path.write_text("segments: [" + ", ".join(["{duration: 1, left: 1, right: 1}"] * 150_000)
+                    + "]\n")  # fmt: skip
+    with pytest.raises(ScenarioError, match="150000 'duration' keys.*refused before parsing"):
+        load_scenario(path)

@@ -137,8 +137,13 @@ def test_too_many_segments_or_bytes_are_refused_before_work(
 ) -> None:
     monkeypatch.setattr(scenario_module, "MAX_SEGMENTS", 3)
     path = _write(tmp_path, "segments:\n" + "  - {duration: 1, left: 1, right: 1}\n" * 4)
-    with pytest.raises(ScenarioError, match=r":2: 4 segments: at most 3 are allowed"):
+    with pytest.raises(ScenarioError, match=r"4 'duration' keys.*refused before parsing"):
         load_scenario(path)
+    # Aliases repeat a segment without repeating its text: counted after parsing.
+    aliased = tmp_path / "aliased.yaml"
+    aliased.write_text("segments:\n  - &s {duration: 1, left: 1, right: 1}\n" + "  - *s\n" * 3)
+    with pytest.raises(ScenarioError, match=r":2: 4 segments: at most 3 are allowed"):
+        load_scenario(aliased)
     monkeypatch.setattr(scenario_module, "MAX_FILE_BYTES", 100)
     with pytest.raises(ScenarioError, match=r"bytes: scenario files of at most 100 bytes"):
         load_scenario(path)

@@ -76,16 +76,37 @@ def _names(text: str | None) -> tuple[str, ...] | None:
     return names
 
 
+def check_before_the_fit(arguments: argparse.Namespace) -> None:
+    """What would fail after the fit, refused before it: the outputs, a bag given twice."""
+    if arguments.plot:
+        require_matplotlib("--plot")
+        from matplotlib.figure import Figure  # noqa: PLC0415  (after require_matplotlib)
+
+        formats = Figure().canvas.get_supported_filetypes()
+        suffix = arguments.plot.suffix.lstrip(".").lower()
+        if suffix not in formats:
+            raise InputError(f"--plot {arguments.plot}: '{suffix}' is not an image format "
+                             f"matplotlib writes (allowed: {', '.join(sorted(formats))})")
+    for option, path in (("--output", arguments.output), ("--plot", arguments.plot)):
+        if path is None:
+            continue
+        if path.is_dir():
+            raise InputError(f"{option} {path}: is a folder; give a file name in it")
+        if not path.resolve().parent.is_dir():
+            raise InputError(f"{option} {path}: the folder {path.parent} does not exist")
+    seen: dict[Path, Path] = {}
+    for bag in arguments.bags:
+        same = seen.setdefault(bag.resolve(), bag)
+        if same is not bag:
+            raise InputError(f"BAG {bag} is given twice (also as {same}): it would count twice")
+
+
 def main(argv: list[str] | None = None) -> int:
     """CLI entry point: 0 on success, 2 with one line on bad input."""
     arguments = parser().parse_args(argv)
     began = time.perf_counter()
     try:
-        if arguments.plot:
-            require_matplotlib("--plot")
-        for option, path in (("--output", arguments.output), ("--plot", arguments.plot)):
-            if path is not None and not path.resolve().parent.is_dir():
-                raise InputError(f"{option} {path}: the folder {path.parent} does not exist")
+        check_before_the_fit(arguments)
         start, node = tables_from_params_file(arguments.params_file)
         request = Request(start, _names(arguments.fit), arguments.holdout)
         topics = Topics(

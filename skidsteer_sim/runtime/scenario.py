@@ -41,6 +41,7 @@ _SPECIAL = re.compile(r"[-+]?\.(inf|Inf|INF)|\.(nan|NaN|NAN)")
 _BOOLEANS = {"true": True, "True": True, "TRUE": True, "false": False, "False": False,
              "FALSE": False}  # fmt: skip
 _TOP_KEYS = {"name", "units", "segments"}
+_DURATION_KEY = re.compile(r"""["']?\bduration["']?\s*:""")
 _SEGMENT_KEYS = {"duration", "left", "right", "ramp"}
 
 
@@ -160,6 +161,12 @@ def load_scenario(path: str | Path, *, top_speed: float | None = None) -> Scenar
             f"{source}:{line}: not UTF-8 text (byte {error.object[error.start]:#04x} at offset "
             f"{error.start}); scenario files are YAML in UTF-8"
         ) from error
+    # Before parsing: every segment names its duration, so more 'duration' keys than allowed
+    # segments is a file refused without PyYAML's ~40 us and ~3 kB per segment.
+    keys = len(_DURATION_KEY.findall(text))
+    if keys > MAX_SEGMENTS:
+        raise ScenarioError(f"{source}: {keys} 'duration' keys, so at least as many segments: at "
+                            f"most {MAX_SEGMENTS} are allowed (refused before parsing)")
     try:
         root = yaml.compose(text, Loader=_LOADER)
     except yaml.YAMLError as error:
