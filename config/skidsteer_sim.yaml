@@ -8,7 +8,7 @@
     wheelbase: 0.28  # [m] 0 < value <= 10
     mass: 5.0  # [kg] 0 < value <= 10000
     yaw_inertia: 0.45  # [kg*m^2] 0 < value <= 100000
-    wheel_mass: 0.2  # [kg] 0 < value <= 2500
+    wheel_mass: 0.0  # [kg] 0 <= value <= 2500
     gravity: 9.81  # [m/s^2] 0 < value <= 30
     friction_stiffness: 6.0  # [1] 0 < value <= 50
     peak_slip: 0.15  # [1] 0 < value < 1

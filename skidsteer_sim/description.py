@@ -60,7 +60,7 @@ def base_inertial(model_params: ModelParameters) -> BaseInertial:
     body's height whose footprint, of the body's proportions, has that yaw moment: a
     physically valid inertia (the triangle inequality holds) whatever the totals.
     """
-    wheels = 4.0 * model_params.wheel_mass
+    wheels = 4.0 * model_params.wheel_link_mass
     mass = model_params.mass - wheels
     com_x = wheels * model_params.com_offset_x / mass
     yaw = model_params.yaw_inertia - model_params.wheels_yaw_inertia - mass * com_x**2
@@ -120,7 +120,7 @@ def robot_description(
             "</visual>\n",
             f'    <collision><origin rpy="1.5707963267949 0 0"/><geometry>{cylinder}'
             "</geometry></collision>\n",
-            _inertial(model_params.wheel_mass, (across, spin, across)),
+            _inertial(model_params.wheel_link_mass, (across, spin, across)),
             "  </link>\n",
             f'  <joint name={quoteattr(joint)} type="continuous">\n',
             f"    <parent link={quoteattr(base)}/><child link={quoteattr(wheel)}/>\n",

@@ -93,7 +93,7 @@ def test_every_link_is_physically_valid_and_the_links_add_up_to_the_model(
     np.testing.assert_allclose(centre, 0.0, atol=1e-9)
     assert inertia[2, 2] == pytest.approx(model_params.yaw_inertia, rel=1e-9)
     for link in wheel_link_names(node_params):
-        assert robot.link_map[link].inertial.mass == model_params.wheel_mass
+        assert robot.link_map[link].inertial.mass == model_params.wheel_link_mass
 
 
 def test_the_husky_wheels_weigh_what_its_urdf_says() -> None:
@@ -113,6 +113,9 @@ def test_a_footprint_frame_equal_to_the_base_frame_is_refused() -> None:
         NodeParameters(footprint_frame_id="base_link")
     with pytest.raises(ParameterError, match="'base_frame_id' = 'odom'"):
         NodeParameters(base_frame_id="odom")
+    automatic = model_parameters(track_width=10.0, wheel_radius=2.0)  # wheels far out
+    assert automatic.wheels_yaw_inertia == pytest.approx(0.5 * automatic.yaw_inertia)
+    assert model_parameters().wheel_link_mass == pytest.approx(0.05)  # 1 % of 5 kg
     assert "base_footprint" not in robot_description(
         model_parameters(), NodeParameters(footprint_frame_id="")
     )

@@ -113,7 +113,8 @@ def _extremes(declared: DeclaredParameter) -> list[float]:
 def test_every_allowed_extreme_value_runs(table: type) -> None:
     """An allowed value must run: each number parameter at each end of its range, 20 ticks.
 
-    The one refusal is com_offset_x beyond wheelbase/2, a cross-check with its own message.
+    The refusals are cross-checks with their own messages: com_offset_x beyond wheelbase/2,
+    and a wheel_mass the default robot's mass and yaw inertia cannot hold.
     """
     for declared in declared_parameters(table):
         if declared.value_type not in (float, int):
@@ -127,7 +128,8 @@ def test_every_allowed_extreme_value_runs(table: type) -> None:
                 else:
                     node_params = from_mapping(NodeParameters, {declared.name: number})
             except ParameterError as error:
-                assert declared.name == "com_offset_x" and "wheelbase/2" in str(error)
+                crossed = {"com_offset_x": "wheelbase/2", "wheel_mass": "must weigh less than"}
+                assert crossed.get(declared.name, "-") in str(error), error
                 continue
             simulator = Simulator.from_parameters(model_params, node_params)
             for _ in range(20):

@@ -238,9 +238,9 @@ def test_same_scenario_twice_gives_bit_identical_odometry_and_bags(tmp_path: Pat
     _record_fast(first, "accelerate_brake")
     _record_fast(second, "accelerate_brake")
     one = canonical_messages(first)
-    # Twelve topics of 801 ticks, 9 diagnostics, and both command inputs at each change: the
-    # 200 ticks of the ramp, the cruise and the brake.
-    assert len(one) == 12 * 801 + 9 + 2 * 202
+    # Twelve topics of 801 ticks, 9 diagnostics, both command inputs at each change (the 200
+    # ticks of the ramp, the cruise and the brake), and robot_description with tick 0.
+    assert len(one) == 12 * 801 + 9 + 2 * 202 + 1
     assert one == canonical_messages(second)  # every field of every message, bit for bit
     batch = simulate(load_scenario(SCENARIOS / "accelerate_brake.yaml").profile)
     recorded = odom_states(read_bag(first))

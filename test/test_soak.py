@@ -24,20 +24,28 @@ from skidsteer_sim.node_process import SimulatorProcess, executable_path, ros_en
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 MEMORY_BOUND_MB = 50.0  # growth of resident memory allowed over a run
+# The bag writer holds the MCAP summary's chunk index until it closes the bag: one chunk per
+# bag_flush_period of simulated time, about 0.4 kB each (16-24 channels' offsets); what it
+# may grow beyond that is a leak.
+CHUNK_INDEX_KB = 0.6
+WRITER_SLACK_MB = 15.0
+
+
+def process_rss_mb(pid: int) -> float:
+    """Resident set size of one process, MB (0 once it is gone)."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return 0.0
+    for line in status.splitlines():
+        if line.startswith("VmRSS:"):
+            return float(line.split()[1]) / 1024.0
+    return 0.0
 
 
 def rss_mb(pid: int) -> float:
     """Resident set size of a process and its children (the bag writer), MB."""
-    total = 0.0
-    for process in [pid, *_children(pid)]:
-        try:
-            status = Path(f"/proc/{process}/status").read_text()
-        except OSError:
-            continue
-        for line in status.splitlines():
-            if line.startswith("VmRSS:"):
-                total += float(line.split()[1]) / 1024.0
-    return total
+    return sum(process_rss_mb(process) for process in [pid, *_children(pid)])
 
 
 def _children(pid: int) -> list[int]:
@@ -65,9 +73,11 @@ def test_one_hour_of_simulated_time_with_recording(tmp_path: Path, ros_domain_id
         stderr=subprocess.STDOUT,
         text=True,
     )
-    samples: list[tuple[float, float]] = []
+    samples: list[tuple[float, float, float]] = []  # wall s, node MB, writer MB
     while process.poll() is None:
-        samples.append((time.monotonic() - started, rss_mb(process.pid)))
+        writers = _children(process.pid)
+        writer = sum(process_rss_mb(child) for child in writers)
+        samples.append((time.monotonic() - started, process_rss_mb(process.pid), writer))
         with contextlib.suppress(subprocess.TimeoutExpired):
             process.wait(timeout=2.0)  # sampling period, not a synchronisation
     output = process.stdout.read() if process.stdout else ""
@@ -81,13 +91,17 @@ def test_one_hour_of_simulated_time_with_recording(tmp_path: Path, ros_domain_id
     assert (
         counts["/odom"] == 360001 and counts["/clock"] == 360001 and counts["/diagnostics"] == 3601
     )
-    settled = [rss for elapsed, rss in samples if elapsed > 10.0]
-    growth = max(settled) - settled[0]
+    settled = [(node, writer) for elapsed, node, writer in samples if elapsed > 10.0 and writer]
+    node_growth = max(node for node, _ in settled) - settled[0][0]
+    writer_growth = max(writer for _, writer in settled) - settled[0][1]
     size = sum(path.stat().st_size for path in bag.iterdir()) / 2**20
+    index_mb = 3600 / 1.0 * CHUNK_INDEX_KB / 1024  # bag_flush_period 1 s
     print(f"\n1 h simulated in {wall:.0f} s (RTF {3600 / wall:.1f}); bag {size:.0f} MiB, "
-          f"{metadata['message_count']} messages; "
-          f"RSS node+writer {settled[0]:.0f} -> {max(settled):.0f} MB")  # fmt: skip
-    assert growth < MEMORY_BOUND_MB
+          f"{metadata['message_count']} messages; RSS node {settled[0][0]:.0f} -> "
+          f"{settled[0][0] + node_growth:.0f} MB, writer {settled[0][1]:.0f} -> "
+          f"{settled[0][1] + writer_growth:.0f} MB (chunk index {index_mb:.1f} MB)")  # fmt: skip
+    assert node_growth < MEMORY_BOUND_MB
+    assert writer_growth < index_mb + WRITER_SLACK_MB
 
 
 FLOODER = textwrap.dedent(

@@ -7,7 +7,6 @@
     wheelbase: 0.28           # [m] paper, section 4 (L)
     mass: 5.0                 # [kg] paper, section 4
     yaw_inertia: 0.45         # [kg*m^2] paper, section 4 (I_g)
-    wheel_mass: 0.2           # [kg] not in the paper: a 160 mm wheel of a 5 kg robot
     friction_stiffness: 6.0   # [1] not in the paper: rubber on hard ground (docs/model.md §9)
     peak_slip: 0.15           # [1] idem
     sliding_ratio: 0.8        # [1] idem

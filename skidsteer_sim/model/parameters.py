@@ -102,15 +102,15 @@ class ModelParameters:
         ),
     )
     wheel_mass: float = declare(
-        0.2,
+        0.0,
         ParameterSpec(
             "kg",
             "Mass of one wheel, part of mass (the dynamics lump it there): it splits mass "
-            "and yaw_inertia between the base and wheel links of robot_description. The "
-            "paper gives none; the presets take their URDF's.",
+            "and yaw_inertia between the base and wheel links of robot_description. 0 = "
+            "automatic: 1 % of mass each, less where the wheel positions would then take "
+            "over half of yaw_inertia. The presets take their URDF's.",
             minimum=0.0,
             maximum=2500.0,
-            minimum_exclusive=True,
         ),
     )
     gravity: float = declare(
@@ -335,7 +335,9 @@ class ModelParameters:
             raise ParameterError(message)
 
     def _check_wheels_fit_in_the_totals(self) -> None:
-        """The four wheels' mass and yaw inertia leave the base a positive share of both."""
+        """A wheel_mass given leaves the base a positive share of mass and yaw_inertia."""
+        if not self.wheel_mass:
+            return  # automatic: fits by construction
         if not 4.0 * self.wheel_mass < self.mass:
             message = (
                 f"parameter 'wheel_mass' = {self.wheel_mass!r} kg is invalid: the four wheels "
@@ -356,21 +358,32 @@ class ModelParameters:
         return min(0.4 * self.wheel_radius, 0.2 * self.track_width)
 
     @property
+    def wheel_link_mass(self) -> float:
+        """wheel_mass, or the automatic one (1 % of mass, at most half of yaw_inertia in all)."""
+        if self.wheel_mass:
+            return self.wheel_mass
+        fitting = 0.5 * self.yaw_inertia / self._wheels_yaw_inertia_per_kg()
+        return min(0.01 * self.mass, fitting)
+
+    @property
     def wheel_inertia(self) -> tuple[float, float]:
-        """Principal moments (across, spin) of one wheel, a uniform disc of wheel_mass, kg*m^2."""
-        radius, width = self.wheel_radius, self.wheel_width
-        across = self.wheel_mass * (3.0 * radius**2 + width**2) / 12.0
-        return across, 0.5 * self.wheel_mass * radius**2
+        """Principal moments (across, spin) of one wheel, a uniform disc, kg*m^2."""
+        radius, width, mass = self.wheel_radius, self.wheel_width, self.wheel_link_mass
+        return mass * (3.0 * radius**2 + width**2) / 12.0, 0.5 * mass * radius**2
 
     @property
     def wheels_yaw_inertia(self) -> float:
         """The four wheels' share of yaw_inertia, about the mass centre (parallel axes), kg*m^2."""
-        across, _spin = self.wheel_inertia
+        return self.wheel_link_mass * self._wheels_yaw_inertia_per_kg()
+
+    def _wheels_yaw_inertia_per_kg(self) -> float:
+        """The four wheels' yaw inertia per kg of one wheel: own discs plus positions."""
         half_base, half_track = 0.5 * self.wheelbase, 0.5 * self.track_width
         levers = sum(
             (x - self.com_offset_x) ** 2 + half_track**2 for x in (half_base, -half_base)
         )
-        return 4.0 * across + 2.0 * self.wheel_mass * levers
+        own = (3.0 * self.wheel_radius**2 + self.wheel_width**2) / 12.0
+        return 4.0 * own + 2.0 * levers
 
     @property
     def normal_load(self) -> float:
