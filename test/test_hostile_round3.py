@@ -5,6 +5,7 @@ Real processes, real signals, real DDS on loopback.
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 import signal
@@ -12,6 +13,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -19,11 +21,13 @@ import numpy as np
 import pytest
 from nav_msgs.msg import Odometry
 from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import Writer
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 
 from ros_harness import probe, stamp_ns
 from skidsteer_sim.bag import read_run
+from skidsteer_sim.cli.analyze import main as analyze
 from skidsteer_sim.cli.recover_bag import main as recover_main
 from skidsteer_sim.node_process import (
     SimulatorProcess,
@@ -32,6 +36,7 @@ from skidsteer_sim.node_process import (
     ros_environment,
 )
 from skidsteer_sim.ros.clock_guard import LATEST_CLOCK_SEC, refusal
+from skidsteer_sim.ros.node import finite_wheel_speeds_for_twist
 from skidsteer_sim.runtime import ScenarioError, load_scenario
 
 pytestmark = pytest.mark.ros
@@ -250,3 +255,80 @@ def test_a_huge_flow_style_scenario_is_refused_before_parsing(tmp_path: Path) ->
                     + "]\n")  # fmt: skip
     with pytest.raises(ScenarioError, match="150000 'duration' keys.*refused before parsing"):
         load_scenario(path)
+
+
+@pytest.mark.parametrize(
+    ("override", "says"),
+    [
+        ("wheel_radius:=", "-p 'wheel_radius:=': a parameter override is NAME:=VALUE"),
+        ("bag_path:=' '", "parameter 'bag_path' = ' ' is invalid: allowed is a path without"),
+        ("base_frame_id:=odom", "parameter 'base_frame_id' = 'odom' is invalid"),
+    ],
+    ids=["empty value", "blank bag path", "base frame is odom"],
+)
+def test_a_bad_start_parameter_is_one_line_of_the_nodes_own(
+    ros_domain_id: int, override: str, says: str
+) -> None:
+    """Rcl printed an [ERROR] [rcl] line of its own before the node's for an empty value."""
+    result = subprocess.run([executable_path(), "--ros-args", "-p", override],
+                            capture_output=True, text=True, timeout=60, check=False,
+                            env=ros_environment(ros_domain_id))  # fmt: skip
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and says in result.stderr, result.stderr
+
+
+def test_a_finite_cmd_vel_too_large_is_clamped_like_a_wheel_command() -> None:
+    """cmd_vel 1e308 m/s was refused as non-finite while a 1e308 rad/s wheel command is clamped."""
+    speeds = finite_wheel_speeds_for_twist(1e308, 0.0, wheel_radius=0.08, track=0.43, beyond=100.0)
+    assert speeds == (100.0, 100.0)
+    left, right = finite_wheel_speeds_for_twist(1e308, -1e308, wheel_radius=0.08, track=0.43,
+                                                beyond=100.0)  # fmt: skip
+    assert left == 100.0  # the faster side at the bound, the turn's proportions kept:
+    assert right / left == pytest.approx((1.0 - 0.215) / (1.0 + 0.215))  # v = -w, W/2 = 0.215
+    nan = finite_wheel_speeds_for_twist(math.nan, 0.0, wheel_radius=0.08, track=0.43, beyond=1.0)
+    assert not all(math.isfinite(value) for value in nan)  # non-finite stays refused
+
+
+def test_track_table_refuses_an_overflowing_wheel_speed_in_one_line() -> None:
+    program = str(Path(sys.executable).with_name("skidsteer_sim_track_table"))
+    result = subprocess.run([program, "--wheel-speeds=1e308,1 1,2"], capture_output=True,
+                            text=True, timeout=60, check=False)  # fmt: skip
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "'1e308,1' is invalid" in result.stderr and "Warning" not in result.stderr
+
+
+def test_analyze_of_a_foreign_bag_says_n_a_and_why_without_numpy_warnings(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Odometry alone (another recorder's bag): the rows of missing topics read n/a."""
+    bag = tmp_path / "foreign"
+    store = get_typestore(Stores.ROS2_JAZZY)
+    odometry = store.types["nav_msgs/msg/Odometry"]
+    with Writer(bag, version=9) as writer:
+        connection = writer.add_connection("/odom", "nav_msgs/msg/Odometry", typestore=store)
+        for index in range(200):
+            message = odometry(
+                header=store.types["std_msgs/msg/Header"](
+                    stamp=store.types["builtin_interfaces/msg/Time"](
+                        sec=index // 100, nanosec=index % 100 * 10_000_000), frame_id="odom"),
+                child_frame_id="base_link",
+                pose=store.types["geometry_msgs/msg/PoseWithCovariance"](
+                    pose=store.types["geometry_msgs/msg/Pose"](
+                        position=store.types["geometry_msgs/msg/Point"](x=0.01 * index, y=0, z=0),
+                        orientation=store.types["geometry_msgs/msg/Quaternion"](x=0, y=0, z=0,
+                                                                                w=1)),
+                    covariance=np.zeros(36)),
+                twist=store.types["geometry_msgs/msg/TwistWithCovariance"](
+                    twist=store.types["geometry_msgs/msg/Twist"](
+                        linear=store.types["geometry_msgs/msg/Vector3"](x=1.0, y=0, z=0),
+                        angular=store.types["geometry_msgs/msg/Vector3"](x=0, y=0, z=0)),
+                    covariance=np.zeros(36)),
+            )  # fmt: skip
+            writer.write(connection, index * 10_000_000,
+                         store.serialize_cdr(message, "nav_msgs/msg/Odometry"))  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a numpy RuntimeWarning fails the test
+        assert analyze([str(bag), "--no-figures", "--output", str(tmp_path / "out")]) == 0
+    printed = capsys.readouterr().out
+    assert "slip left                              n/a" in printed
+    assert "the bag has no slip/left, slip/right, skid, odom/wheel" in printed

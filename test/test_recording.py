@@ -423,7 +423,7 @@ def test_analysis_says_why_the_track_multiplier_is_nan_when_both_sides_saturate(
     assert analyze([str(bag), "--no-figures", "--output", str(tmp_path / "out")]) == 0
     printed = capsys.readouterr().out
     assert "exceed the drive's top speed (motor_max_speed = 6.06 rad/s)" in printed
-    assert "track multiplier nan: the robot does not turn" in printed
+    assert "track multiplier n/a: the robot does not turn" in printed
     assert "both sides saturate at the same speed" in printed
 
 

@@ -59,6 +59,26 @@ class Summary:
     notes: tuple[str, ...] = ()  # why a value is what it is (saturated commands, no turn)
 
 
+# Series of the node's own topics that a bag from another recorder may lack.
+_OWN_TOPICS = {"slip_left": "slip/left", "slip_right": "slip/right", "skid": "skid",
+               "wheel_x": "odom/wheel"}  # fmt: skip
+
+
+def _mean(values: FloatArray) -> float:
+    """The mean of the finite values; NaN, quietly, when there are none (a topic not recorded)."""
+    finite = values[np.isfinite(values)]
+    return float(finite.mean()) if finite.size else math.nan
+
+
+def _missing(series: dict[str, FloatArray]) -> list[str]:
+    """A note naming the node's topics the bag lacks (their rows read n/a)."""
+    absent = [topic for name, topic in _OWN_TOPICS.items() if not np.isfinite(series[name]).any()]
+    if not absent:
+        return []
+    return [f"the bag has no {', '.join(absent)} (not recorded by skidsteer_sim_node?): "
+            "their rows read n/a"]
+
+
 def _notes(
     model: ModelParameters, omega_left: float, omega_right: float, turning: bool
 ) -> list[str]:
@@ -78,7 +98,7 @@ def _notes(
         same = len(saturated) == 2 and omega_left * omega_right > 0.0
         if same:
             reason += " (both sides saturate at the same speed, so it drives straight)"
-        notes.append(f"track multiplier nan: {reason}; the multiplier is defined for turns only")
+        notes.append(f"track multiplier n/a: {reason}; the multiplier is defined for turns only")
     return notes
 
 
@@ -129,9 +149,9 @@ def summarize(run: Run, model: ModelParameters | None = None, source: str = "") 
         duration=float(series["time"][-1]),
         distance=float(steps.sum()),
         window_start=float(series["time"][start]),
-        slip_left=float(np.nanmean(series["slip_left"][window])),
-        slip_right=float(np.nanmean(series["slip_right"][window])),
-        skid=float(np.nanmean(series["skid"][window])),
+        slip_left=_mean(series["slip_left"][window]),
+        slip_right=_mean(series["slip_right"][window]),
+        skid=_mean(series["skid"][window]),
         yaw_rate=yaw_rate,
         turn_radius=speed / yaw_rate if turning else math.inf,
         effective_track_multiplier=kinematic / yaw_rate if turning and kinematic else math.nan,
@@ -145,7 +165,7 @@ def summarize(run: Run, model: ModelParameters | None = None, source: str = "") 
         ),
         encoder_heading_error=float(series["wheel_yaw"][-1] - series["yaw"][-1]),
         parameters_source=source,
-        notes=tuple(_notes(model, omega_left, omega_right, turning)),
+        notes=tuple(_missing(series) + _notes(model, omega_left, omega_right, turning)),
     )
 
 
@@ -174,7 +194,8 @@ def format_summary(summary: Summary, bag: str) -> str:
     ]
     for name, unit, value, model_value in rows:
         model_text = "" if model_value is None else f"{model_value:>13.5g}"
-        lines.append(f"{name:<22} {unit:<6} {value:>12.5g} {model_text}")
+        shown = f"{value:>12.5g}" if not math.isnan(value) else f"{'n/a':>12}"
+        lines.append(f"{name:<22} {unit:<6} {shown} {model_text}")
     lines.append(
         "track multiplier: the wheel_separation_multiplier diff-drive odometry needs for this "
         "turn, r (omega_r - omega_l) / W over the actual yaw rate"

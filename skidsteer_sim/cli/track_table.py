@@ -32,6 +32,8 @@ from skidsteer_sim.model import (
     stable_equilibria,
     vehicle_model,
 )
+from skidsteer_sim.parameter_spec import declared_parameters
+from skidsteer_sim.runtime import NodeParameters
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -111,6 +113,15 @@ def format_table(params: ModelParameters, rows: list[Row], speed: float) -> str:
     return "\n".join(lines)
 
 
+# The largest wheel speed the node accepts at all (max_wheel_speed's own maximum): beyond it
+# the steady-state solver's slips and forces overflow.
+MAX_WHEEL_SPEED: float = next(
+    item.spec.maximum or math.inf
+    for item in declared_parameters(NodeParameters)
+    if item.name == "max_wheel_speed"
+)
+
+
 def parse_wheel_speeds(pairs: list[str]) -> tuple[FloatArray, FloatArray]:
     """(omega_left, omega_right) arrays of 'LEFT,RIGHT' pairs (InputError naming a bad one)."""
     left, right = [], []
@@ -122,8 +133,9 @@ def parse_wheel_speeds(pairs: list[str]) -> tuple[FloatArray, FloatArray]:
             values = [float(part) for part in parts]
         except ValueError:
             values = []
-        if len(values) != 2 or not all(math.isfinite(value) for value in values):
-            raise InputError(f"--wheel-speeds: '{pair}' is invalid: allowed is LEFT,RIGHT in rad/s")
+        if len(values) != 2 or not all(abs(value) <= MAX_WHEEL_SPEED for value in values):
+            raise InputError(f"--wheel-speeds: '{pair}' is invalid: allowed is LEFT,RIGHT in "
+                             f"rad/s, each within +-{MAX_WHEEL_SPEED:g} (max_wheel_speed's range)")
         left.append(values[0])
         right.append(values[1])
     return np.array(left), np.array(right)

@@ -8,6 +8,7 @@ and frames are the interface contract in README.md.
 from __future__ import annotations
 
 import gc
+import math
 import sys
 import threading
 import time
@@ -342,14 +343,15 @@ class SkidSteerSimNode(Node):
         """cmd_vel: no-slip inverse kinematics to both sides; the latest command wins."""
         twist = message.twist if isinstance(message, TwistStamped) else message
         simulator = self._simulator
-        speeds = wheel_speeds_for_twist(
+        now_ns = self._now_ns()
+        limit = self._node_params.max_wheel_speed
+        speeds = finite_wheel_speeds_for_twist(
             twist.linear.x,
             twist.angular.z,
             wheel_radius=simulator.parameters.wheel_radius,
             track=simulator.odometry_track,  # the same effective track as the encoders
+            beyond=2.0 * limit,
         )
-        now_ns = self._now_ns()
-        limit = self._node_params.max_wheel_speed
         outcome = self._commands.receive_pair(speeds, now_ns / NS_PER_S, limit)
         if outcome is not CommandOutcome.ACCEPTED:
             what = ("refused as a whole (the last command stays)"
@@ -541,6 +543,26 @@ def _spin(node: SkidSteerSimNode, executor: Executor, stop: threading.Event) -> 
         if polls.due(time.monotonic()):
             executor.spin_once(timeout_sec=0.0)  # commands and requests arrive between ticks
         node.fast_tick()
+
+
+def finite_wheel_speeds_for_twist(
+    linear: float, angular: float, *, wheel_radius: float, track: float, beyond: float
+) -> tuple[float, float]:
+    """The no-slip wheel speeds of a twist, finite for a finite twist.
+
+    A finite twist whose speeds overflow keeps its direction at ``beyond`` rad/s, so it is
+    clamped as a 1e308 wheel command is: one rule, finite commands clamped, others refused.
+    """
+    speeds = wheel_speeds_for_twist(linear, angular, wheel_radius=wheel_radius, track=track)
+    if all(math.isfinite(value) for value in (*speeds, linear, angular)) or not (
+        math.isfinite(linear) and math.isfinite(angular)
+    ):
+        return speeds
+    scale = max(abs(linear), abs(angular))
+    left, right = wheel_speeds_for_twist(linear / scale, angular / scale,
+                                         wheel_radius=wheel_radius, track=track)  # fmt: skip
+    largest = max(abs(left), abs(right))
+    return left / largest * beyond, right / largest * beyond
 
 
 def _refuse(error: object) -> int:

@@ -155,7 +155,7 @@ class NodeParameters:
             "",
             "Record a rosbag2 of every published topic and every received command to this "
             "new directory (an existing one is refused). Empty: no recording.",
-            allowed_text="a path; empty = no recording",
+            allowed_text="a path without leading or trailing spaces; empty = no recording",
             read_only=True,
         ),
     )
@@ -433,6 +433,16 @@ class NodeParameters:
     def __post_init__(self) -> None:
         validate_fields(self)
         self._check_frames_differ()
+        self._check_bag_path()
+
+    def _check_bag_path(self) -> None:
+        """A blank or space-padded bag_path is a typo, not a folder named by spaces."""
+        if self.bag_path != self.bag_path.strip():
+            message = (
+                f"parameter 'bag_path' = {self.bag_path!r} is invalid: allowed is a path "
+                "without leading or trailing spaces, or empty (no recording)"
+            )
+            raise ParameterError(message)
 
     def _check_frames_differ(self) -> None:
         """odom, base and footprint frames are three frames: a tree cannot repeat a name."""

@@ -39,6 +39,27 @@ def params_files(arguments: Sequence[str]) -> list[Path]:
     return files
 
 
+def check_parameter_overrides(arguments: Sequence[str]) -> None:
+    """Each ``-p`` of the ROS arguments is NAME:=VALUE with both parts.
+
+    rcl logs an ERROR line of its own before refusing an empty one; refused here first.
+    """
+    in_ros_arguments = False
+    for index, argument in enumerate(arguments):
+        if argument == "--ros-args":
+            in_ros_arguments = True
+        elif argument == "--":
+            in_ros_arguments = False
+        elif in_ros_arguments and argument in ("-p", "--param"):
+            rule = arguments[index + 1] if index + 1 < len(arguments) else ""
+            name, separator, value = rule.partition(":=")
+            if not (name and separator and value):
+                raise RosArgumentError(
+                    f"{argument} {rule!r}: a parameter override is NAME:=VALUE, with a value "
+                    "(YAML: 0.1, true, 'text', [1, 2])"
+                )
+
+
 def _line(node: yaml.Node) -> int:
     return int(node.start_mark.line) + 1
 
@@ -142,7 +163,11 @@ ParamsFiles = dict[Path, dict[str, dict[str, Any]]]  # file -> node key -> param
 
 
 def check_params_files(arguments: Sequence[str]) -> ParamsFiles:
-    """Every ``--params-file`` of the command line, loaded (RosArgumentError if one fails)."""
+    """Every ``--params-file`` of the command line, loaded, and every ``-p`` well formed.
+
+    RosArgumentError if one fails, before rcl sees them.
+    """
+    check_parameter_overrides(arguments)
     return {path: load_params_file(path) for path in params_files(arguments)}
 
 
