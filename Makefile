@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= $(shell echo $$(( $$$$ % 90 + 10 )))
 
-.PHONY: venv test lint typecheck pytest soak demo run reproduce bench docs calibration-example clean
+.PHONY: venv test check lint typecheck pytest soak demo run reproduce bench docs calibration-example clean
 
 venv: $(STAMP)
 
@@ -20,6 +20,11 @@ $(STAMP): setup.py setup.cfg package.xml tools/bootstrap_venv.sh tools/build_int
 	touch $@
 
 test: lint typecheck pytest
+
+# The edit loop's tier: lint, types, and the tests that start no process, no DDS and build
+# nothing (pytest.ini's markers); `make test` runs everything, as CI does.
+check: lint typecheck $(STAMP)
+	$(VPY) -m pytest -m "not ros and not process and not heavy and not slow"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check skidsteer_sim test bench tools

@@ -43,7 +43,7 @@
     initial_x: 0.0  # [m] -1e+06 <= value <= 1e+06
     initial_y: 0.0  # [m] -1e+06 <= value <= 1e+06
     initial_yaw: 0.0  # [rad] -3.14159 <= value <= 3.14159
-    bag_path: ""  # a path; empty = no recording
+    bag_path: ""  # a path without leading or trailing spaces; empty = no recording
     bag_storage: "mcap"  # one of 'mcap', 'sqlite3'
     bag_flush_period: 1.0  # [s] 0.01 <= value <= 3600
     scenario_file: ""  # a path; empty = listen to the topics

@@ -22,6 +22,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from skidsteer_sim.node_entry_point import EXECUTABLE
+
 __all__ = [
     "DOMAIN_IDS",
     "EXECUTABLE",
@@ -33,7 +35,6 @@ __all__ = [
     "ros_value",
 ]
 
-EXECUTABLE = "skidsteer_sim_node"
 # Jazzy's documentation calls 0-101 safe on every platform; 0 is everyone's default domain
 # (where real robots talk), so the tests take 1-101.
 DOMAIN_IDS = range(1, 102)

@@ -17,11 +17,11 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple
 
 from skidsteer_sim import cdr
+from skidsteer_sim.runtime.schedule import NS_PER_S
 
 if TYPE_CHECKING:
     from skidsteer_sim.model.observables import MotionOutputs
 
-NS_PER_S = 1_000_000_000
 # The per-tick topics, in the order they are published and recorded (relative names, but
 # /tf, which tf2 listeners expect in the root namespace).  /tf and imu can be switched off.
 TICK_TOPICS = ("odom", "slip/left", "slip/right", "skid", "icr/left", "icr/right", "icr/body",

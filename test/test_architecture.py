@@ -80,6 +80,7 @@ def modules_of(part: str) -> list[str]:
 
 
 @pytest.mark.parametrize("part", ["model", "calibration", "runtime", "bag"])
+@pytest.mark.process
 def test_importing_a_part_loads_nothing_beyond_its_wall(part: str) -> None:
     loaded = loaded_modules(modules_of(part))
     offending = sorted(
@@ -88,6 +89,7 @@ def test_importing_a_part_loads_nothing_beyond_its_wall(part: str) -> None:
     assert not offending, offending
 
 
+@pytest.mark.process
 def test_the_node_loads_rosbags_only_to_record_and_no_solver_at_start() -> None:
     loaded = loaded_modules(["skidsteer_sim.ros"])
     assert "rclpy" in loaded
@@ -127,6 +129,7 @@ def test_no_file_points_outside_the_repository() -> None:
     assert not mentions, mentions
 
 
+@pytest.mark.process
 def test_readme_model_example_runs_without_ros() -> None:
     """The README's example of the model alone, in a fresh interpreter that has no rclpy."""
     readme = (PACKAGE.parent / "README.md").read_text()

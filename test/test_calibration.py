@@ -175,6 +175,7 @@ def _fitted(output: str, name: str) -> float:
     return float(line.split()[2])
 
 
+@pytest.mark.heavy
 def test_round_trip_recovers_the_ground_and_beats_the_multiplier_on_pivots(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -219,6 +220,7 @@ def test_cmd_vel_commands_become_wheel_speeds(tmp_path: Path) -> None:
     assert streams.commands.ravel().tolist() == pytest.approx([2.0, 6.0, -3.0, 3.0])
 
 
+@pytest.mark.heavy
 def test_non_finite_samples_are_skipped_and_counted(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -277,6 +279,7 @@ def test_every_bad_input_is_one_line_and_exit_code_2(
     assert "--fit names peak_slip twice" in message
 
 
+@pytest.mark.heavy
 def test_a_requested_parameter_the_data_cannot_see_is_refused() -> None:
     # Wheels that spin up slowly never slide beyond the peak: nothing depends on peak_slip.
     soft = dataclasses.replace(TRUE, powertrain="motor", motor_time_constant=1.0)

@@ -121,6 +121,7 @@ def test_a_footprint_frame_equal_to_the_base_frame_is_refused() -> None:
     )
 
 
+@pytest.mark.process
 def test_skidsteer_sim_urdf_prints_the_same_urdf_for_a_preset() -> None:
     printed = subprocess.run(
         [sys.executable, "-m", "skidsteer_sim.cli.urdf", "--params-file", str(HUSKY)],
@@ -130,6 +131,7 @@ def test_skidsteer_sim_urdf_prints_the_same_urdf_for_a_preset() -> None:
     assert printed == robot_description(model_params, node_params)
 
 
+@pytest.mark.process
 def test_skidsteer_sim_urdf_refuses_a_missing_file_in_one_line() -> None:
     result = subprocess.run(
         [sys.executable, "-m", "skidsteer_sim.cli.urdf", "--params-file", "/nonexistent.yaml"],

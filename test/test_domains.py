@@ -27,6 +27,7 @@ def test_domains_are_in_the_safe_range_distinct_and_avoid_ros_domain_id(
     assert len(set(domains)) == 30 and 57 not in domains and 0 not in domains
 
 
+@pytest.mark.process
 def test_parallel_processes_never_share_a_domain() -> None:
     command = [sys.executable, "-c", HOLD_AND_PRINT]
     processes = [

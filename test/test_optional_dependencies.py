@@ -10,6 +10,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+pytestmark = pytest.mark.process
+
 
 def run_without(module: str, code: str) -> subprocess.CompletedProcess[str]:
     """Run ``code`` in a fresh interpreter where ``module`` is not importable."""

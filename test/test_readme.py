@@ -55,6 +55,7 @@ def _demo_table(text: str) -> list[str]:
     return [line.rstrip() for line in lines[start:end]]
 
 
+@pytest.mark.process
 def test_the_readme_demo_table_is_what_make_demo_prints(
     tmp_path: Path,
     capsys: pytest.CaptureFixture[str],

@@ -24,6 +24,8 @@ from skidsteer_sim.cli.params_file import model_from_params_file, tables_from_pa
 ROOT = Path(__file__).resolve().parent.parent
 WARTHOG = ROOT / "config" / "robots" / "warthog.yaml"
 
+pytestmark = pytest.mark.heavy
+
 
 @pytest.fixture(scope="module")
 def grass(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, int]:

@@ -23,6 +23,8 @@ REPOSITORY = Path(__file__).resolve().parent.parent
 NOT_SOURCES = shutil.ignore_patterns(".venv", ".git", "out", "build", "install", "log",
                                      "*.egg-info", "__pycache__", ".*_cache")  # fmt: skip
 
+pytestmark = pytest.mark.process
+
 
 def run(command: list[str], **options: object) -> subprocess.CompletedProcess[str]:
     result = subprocess.run(

@@ -22,6 +22,7 @@ from rosbags.rosbag2 import ReaderError
 from rosbags.typesys import Stores, get_typestore
 
 from skidsteer_sim.bag.writer import PARAMETERS_KEY
+from skidsteer_sim.errors import InputError
 from skidsteer_sim.model import ModelParameters
 from skidsteer_sim.parameter_spec import ParameterError, declared_parameters
 
@@ -36,7 +37,7 @@ _ICR_TOPICS = {"icr/left": "icr_left_y", "icr/right": "icr_right_y", "icr/body":
 _COMMAND_TOPICS = {"wheel_speed_cmd/left": 0, "wheel_speed_cmd/right": 1}
 
 
-class BagReadError(RuntimeError):
+class BagReadError(InputError, RuntimeError):
     """The bag cannot be read as a skidsteer_sim run; the message says why."""
 
 

@@ -45,8 +45,8 @@ from rosbags.typesys import Stores, get_typestore
 from skidsteer_sim import cdr
 from skidsteer_sim.errors import InputError
 from skidsteer_sim.model import ModelParameters, motion_outputs, vehicle_model
+from skidsteer_sim.runtime.schedule import NS_PER_S
 from skidsteer_sim.tick_messages import (
-    NS_PER_S,
     TICK_TOPICS,
     TickEncoder,
     TickFrames,

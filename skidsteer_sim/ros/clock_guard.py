@@ -17,7 +17,8 @@ from typing import Any
 from rclpy.logging import get_logger
 from rclpy.time_source import TimeSource
 
-NS_PER_S = 1_000_000_000
+from skidsteer_sim.runtime.schedule import NS_PER_S
+
 LATEST_CLOCK_SEC = 2**31 - 1 - 86_400  # s: a day of ticks still fits in an int32 stamp
 WARNING_PERIOD = 5.0  # s of wall time between two warnings
 _last_warning = [-float("inf")]
