@@ -6,6 +6,7 @@ simulator process); :func:`harness` adds a fresh Context and in-process simulato
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -77,6 +78,13 @@ class Probe:
             return self.wait(found, timeout, f"a matching message on {topic}")
         finally:
             self.node.destroy_subscription(subscription)
+
+    def spin_until(self, condition: Callable[[], bool], timeout: float = 30.0) -> bool:
+        """Spin until ``condition()`` holds or ``timeout`` s pass; whether it holds."""
+        deadline = time.monotonic() + timeout
+        while not condition() and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.05)
+        return bool(condition())
 
     def call(self, service_type: Any, name: str, request: Any, timeout: float = 10.0) -> Any:
         """Call the service ``name`` once it is there; its response."""

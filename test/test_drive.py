@@ -9,7 +9,6 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -55,25 +54,18 @@ def test_drive_moves_the_node_then_sends_rest(
         driver = _driver(ros_domain_id, "60", "120", "--units", "rpm", *extra)
         try:
             commanded = pytest.approx((rpm(60), rpm(120)))
-            assert _spin_until(watcher, lambda: commanded in speeds), simulator.output()
+            assert watcher.spin_until(lambda: commanded in speeds), simulator.output()
             if how == "Ctrl-C":
                 driver.send_signal(signal.SIGINT)
             assert driver.wait(timeout=30) == 0, driver.communicate()[1]
             moved = next(index for index, pair in enumerate(speeds) if pair == commanded)
-            assert _spin_until(watcher, lambda: (0.0, 0.0) in speeds[moved:])
+            assert watcher.spin_until(lambda: (0.0, 0.0) in speeds[moved:])
             _out, errors = driver.communicate()
             assert "Traceback" not in errors
         finally:
             if driver.poll() is None:
                 driver.kill()
             assert simulator.stop() == 0, simulator.output()
-
-
-def _spin_until(watcher: Any, condition: Any, timeout: float = 30.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while not condition() and time.monotonic() < deadline:
-        watcher.executor.spin_once(timeout_sec=0.05)
-    return bool(condition())
 
 
 def test_drive_with_stamped_cmd_vel_reaches_a_node_that_takes_twist_stamped(
@@ -90,7 +82,7 @@ def test_drive_with_stamped_cmd_vel_reaches_a_node_that_takes_twist_stamped(
         simulator.wait_for_odom(ros_context)
         driver = _driver(ros_domain_id, "5", "10", "--cmd-vel", "--stamped", "--duration", "3")
         try:
-            assert _spin_until(watcher, lambda: pytest.approx((5.0, 10.0)) in speeds)
+            assert watcher.spin_until(lambda: pytest.approx((5.0, 10.0)) in speeds)
             assert driver.wait(timeout=30) == 0, driver.communicate()[1]
         finally:
             if driver.poll() is None:

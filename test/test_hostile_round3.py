@@ -12,7 +12,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import time
 import warnings
 from pathlib import Path
 from typing import Any
@@ -46,13 +45,6 @@ STRAIGHT = CONFIG / "scenarios" / "straight.yaml"
 PAPER = CONFIG / "robots" / "paper.yaml"
 
 
-def _spin_until(watcher: Any, condition: Any, timeout: float = 30.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while not condition() and time.monotonic() < deadline:
-        watcher.executor.spin_once(timeout_sec=0.05)
-    return bool(condition())
-
-
 def test_closing_the_terminal_keeps_the_recorded_run(
     ros_domain_id: int, ros_context: Any, tmp_path: Path
 ) -> None:
@@ -72,7 +64,7 @@ def test_closing_the_terminal_keeps_the_recorded_run(
         with probe(ros_context, "terminal_watcher") as watcher:
             seen: list[Odometry] = []
             watcher.node.create_subscription(Odometry, "/odom", seen.append, 1000)
-            assert _spin_until(watcher, lambda: len(seen) >= 100)
+            assert watcher.spin_until(lambda: len(seen) >= 100)
             os.killpg(process.pid, signal.SIGHUP)
             assert process.wait(timeout=30) == 0
     finally:
@@ -112,7 +104,7 @@ def test_a_clock_no_ros_time_can_hold_is_ignored_and_the_simulation_goes_on(
             publish(*divmod(now[0], 1_000_000_000))
 
         timer = clock.node.create_timer(0.01, advance)
-        assert _spin_until(clock, lambda: len(odoms) > 20), simulator.output()
+        assert clock.spin_until(lambda: len(odoms) > 20), simulator.output()
         timer.cancel()
         for _ in range(5):
             publish(-1)
@@ -120,7 +112,7 @@ def test_a_clock_no_ros_time_can_hold_is_ignored_and_the_simulation_goes_on(
             clock.executor.spin_once(timeout_sec=0.02)
         timer.reset()
         count = len(odoms)
-        assert _spin_until(clock, lambda: len(odoms) > count + 20), simulator.output()
+        assert clock.spin_until(lambda: len(odoms) > count + 20), simulator.output()
         assert simulator.process is not None and simulator.process.poll() is None
     assert simulator.stop() == 0
     output = simulator.output()
