@@ -2,7 +2,7 @@
 
 test/resources/physics_golden.json was written by this script's first version on the code
 before the redesign (the physics as it was); test_physics_golden.py recomputes the same runs
-with :func:`record` and compares every digest.  Rerun it (``python tools/record_golden.py >
+with :func:`record` and compares every digest.  Rerun it (``python test/physics_golden.py >
 test/resources/physics_golden.json``) only for a change that is meant to alter the physics,
 and say so in the commit.
 """

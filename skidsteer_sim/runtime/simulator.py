@@ -76,13 +76,18 @@ def _triple(values: tuple[float, ...]) -> tuple[float, float, float]:
     return x, y, z
 
 
-def speed_limit(model_params: ModelParameters, max_wheel_speed: float) -> float:
-    """Physical bound on any contact-point speed, m/s: twice the fastest rim speed + 1 m/s.
+def guard_bound(speed: float) -> float:
+    """The guard's bound over a speed the robot may have, m/s: twice it, plus 1 m/s.
 
-    Friction only pulls the contacts towards their rim speeds, so a state beyond this can
-    only come from a numerical failure.
+    Friction only pulls the contacts towards their rim speeds, so a contact beyond twice the
+    fastest of them (and the margin) can only come from a numerical failure.
     """
-    return 2.0 * model_params.wheel_radius * max_wheel_speed + 1.0
+    return 2.0 * speed + 1.0
+
+
+def speed_limit(model_params: ModelParameters, max_wheel_speed: float) -> float:
+    """Physical bound on any contact-point speed, m/s: :func:`guard_bound` of the top rim speed."""
+    return guard_bound(model_params.wheel_radius * max_wheel_speed)
 
 
 def contact_speed(state: State, model_params: ModelParameters) -> float:
@@ -100,7 +105,7 @@ def bound_after_change(
     as what the new limits allow, with the same factor 2 and 1 m/s of margin.
     """
     return max(
-        speed_limit(model_params, max_wheel_speed), 2.0 * state_speed(state, model_params) + 1.0
+        speed_limit(model_params, max_wheel_speed), guard_bound(state_speed(state, model_params))
     )
 
 
@@ -229,7 +234,7 @@ class Simulator:
             return self.last_stats
         previous, self.state = self.state, candidate
         if self.speed_limit > self.nominal_limit:  # decelerating after a change of limits
-            following = 2.0 * state_speed(candidate, self.parameters) + 1.0
+            following = guard_bound(state_speed(candidate, self.parameters))
             self.speed_limit = max(self.nominal_limit, min(self.speed_limit, following))
         end = powertrain.wheel_speeds(candidate, self.commands)
         left, right = 0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])  # mean over the tick
@@ -268,7 +273,7 @@ class Simulator:
         self.commands = (0.0, 0.0)
         self.fault = None
         self.speed_limit = max(
-            self.nominal_limit, 2.0 * contact_speed(state, self.parameters) + 1.0
+            self.nominal_limit, guard_bound(contact_speed(state, self.parameters))
         )
         self.wheel_angles = (0.0, 0.0)
         self.wheel_odometry.reset(state.x, state.y, state.yaw)
