@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import shutil
@@ -194,13 +195,19 @@ def test_colcon_installed_executable_starts(
         ["bash", "-c", command], env=ros_environment(ros_domain_id),
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )  # fmt: skip
+    odoms: list[Odometry] = []
     try:
         with probe(ros_context, "colcon_check") as check:
-            first = check.first(Odometry, "/odom", timeout=30.0)
+            check.node.create_subscription(Odometry, "/odom", odoms.append, 10)
+            check.spin_until(lambda: len(odoms) >= 3)
     finally:
         process.terminate()
         output, _ = process.communicate(timeout=10)
-    assert math.isfinite(first.pose.pose.position.x), output
+    assert len(odoms) >= 3, output
+    # The installed executable took its -p: ticks 40 ms apart (25 Hz), at rest at the origin.
+    stamps = [odom.header.stamp.sec * 10**9 + odom.header.stamp.nanosec for odom in odoms]
+    assert {b - a for a, b in itertools.pairwise(stamps)} == {40_000_000}, output
+    assert (odoms[-1].pose.pose.position.x, odoms[-1].child_frame_id) == (0.0, "base_link")
 
 
 def test_readme_example_passes(pytester: pytest.Pytester) -> None:

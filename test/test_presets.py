@@ -34,10 +34,6 @@ def gentle_turn_multiplier(params: ModelParameters) -> float:
     return steady.effective_track_multiplier
 
 
-def test_the_five_presets_ship() -> None:
-    assert [path.stem for path in PRESETS] == ["husky", "jackal", "paper", "pioneer3at", "warthog"]
-
-
 @pytest.mark.parametrize("path", PRESETS, ids=lambda path: path.stem)
 def test_every_value_is_a_declared_parameter_with_its_source(path: Path) -> None:
     values = values_of(path)

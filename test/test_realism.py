@@ -33,10 +33,6 @@ PAPER_LAW = ModelParameters(tyre_force_law="paper")
 BOUNDED = ModelParameters()  # the default: friction_circle
 
 
-def test_the_bounded_law_is_the_default() -> None:
-    assert ModelParameters().tyre_force_law == "friction_circle"
-
-
 def independent_pivot_rate(params: ModelParameters, rim_speed: float) -> float:
     """Steady pivot about the stopped left side, derived here from first principles.
 

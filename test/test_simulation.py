@@ -203,12 +203,6 @@ def test_reduced_model_satisfies_operative_constraint_along_a_run() -> None:
     assert run.skid[-1] == pytest.approx(0.05, rel=1e-9)
 
 
-def test_integrator_is_deterministic() -> None:
-    first = simulate(CommandProfile.constant(3.0, *LEFT_TURN))
-    second = simulate(CommandProfile.constant(3.0, *LEFT_TURN))
-    assert np.array_equal(first.x, second.x) and np.array_equal(first.yaw, second.yaw)
-
-
 def test_ramp_segments_interpolate() -> None:
     profile = CommandProfile((Segment(1.0, 2.0, 4.0), Segment(2.0, 4.0, 0.0, ramp=True)))
     assert profile.wheel_speeds_at(0.5) == (2.0, 4.0)

@@ -31,10 +31,7 @@ from skidsteer_sim.parameter_spec import declared_parameters
 
 CHOICES = {item.name: item.spec.choices for item in declared_parameters(ModelParameters)}
 PARAMS = ModelParameters()
-SHIPPED_LAWS = [
-    name for name in TYRE_FORCE_LAWS.names()
-    if TYRE_FORCE_LAWS.named(name).__module__.startswith("skidsteer_sim.")
-]  # fmt: skip
+SHIPPED_LAWS = list(TYRE_FORCE_LAWS.names())  # tests register theirs only for a block
 
 
 def test_every_shipped_tyre_law_is_a_choice_of_tyre_force_law() -> None:
@@ -44,11 +41,7 @@ def test_every_shipped_tyre_law_is_a_choice_of_tyre_force_law() -> None:
 
 
 def test_every_vehicle_model_is_a_choice_of_model() -> None:
-    shipped = [
-        name for name in VEHICLE_MODELS.names()
-        if VEHICLE_MODELS.named(name).__module__.startswith("skidsteer_sim.")
-    ]  # fmt: skip
-    assert set(shipped) == set(CHOICES["model"])
+    assert set(VEHICLE_MODELS.names()) == set(CHOICES["model"])
     assert isinstance(vehicle_model(ModelParameters(model="full")), PlanarRigidBody)
     assert isinstance(vehicle_model(ModelParameters(model="reduced")), OperativeConstraintModel)
 
@@ -117,8 +110,11 @@ def test_paper_law_lateral_force_is_unbounded() -> None:
     assert math.hypot(fx, fy) > PARAMS.peak_friction * load
 
 
-class ViscousTyreLaw(TyreForceLaw, name="viscous_for_test"):
-    """A law written for this test: F = -N K s / D everywhere (no peak, no saturation)."""
+class ViscousTyreLaw(TyreForceLaw):
+    """A law written for this test: F = -N K s / D everywhere (no peak, no saturation).
+
+    Unnamed, so not registered at import: the test registers it for its own block.
+    """
 
     def coefficient(self, rim_speed: float, load: float) -> float:
         return load * self.curve.stiffness / max(abs(rim_speed), self.slip_speed_floor)
@@ -139,7 +135,9 @@ class ViscousTyreLaw(TyreForceLaw, name="viscous_for_test"):
 def test_a_new_law_is_one_class_passed_to_the_vehicle_model() -> None:
     curve = FrictionCurve.from_parameters(PARAMS)
     viscous = PlanarRigidBody(PARAMS, ViscousTyreLaw(curve, PARAMS.slip_speed_floor))
-    assert TYRE_FORCE_LAWS.named("viscous_for_test") is ViscousTyreLaw
+    with TYRE_FORCE_LAWS.registered("viscous_for_test", ViscousTyreLaw):
+        assert TYRE_FORCE_LAWS.named("viscous_for_test") is ViscousTyreLaw
+    assert "viscous_for_test" not in TYRE_FORCE_LAWS.names()  # gone with the block
     forces = viscous.wheel_forces(0.4, 0.0, 0.0, 6.0, 6.0)  # rim 0.48 m/s, sliding -0.08
     expected = PARAMS.normal_load * PARAMS.friction_stiffness * 0.08 / 0.48  # by hand
     assert forces.longitudinal == pytest.approx((expected,) * 4)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any, ClassVar, Generic, TypeVar
 
 Variant = TypeVar("Variant")
@@ -28,6 +30,15 @@ class Registry(Generic[Variant]):
         except KeyError:
             known = ", ".join(sorted(self._classes))
             raise KeyError(f"no {self.kind} {name!r}; registered are: {known}") from None
+
+    @contextmanager
+    def registered(self, name: str, variant: type[Variant]) -> Iterator[type[Variant]]:
+        """``variant`` registered as ``name`` for the block only (a test's own variant)."""
+        self.add(name, variant)
+        try:
+            yield variant
+        finally:
+            del self._classes[name]
 
     def names(self) -> tuple[str, ...]:
         """Every registered name, in registration order."""
