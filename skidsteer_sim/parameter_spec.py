@@ -178,6 +178,14 @@ def declared_parameters(table: type[Any]) -> tuple[DeclaredParameter, ...]:
     )  # fmt: skip
 
 
+def spec_of(table: type[Any], name: str) -> ParameterSpec:
+    """The spec of the parameter ``name`` of a table (KeyError if it has none)."""
+    for declared in declared_parameters(table):
+        if declared.name == name:
+            return declared.spec
+    raise KeyError(f"{table.__name__} has no parameter {name!r}")
+
+
 def _default(item: dataclasses.Field[Any]) -> ParameterValue:
     if item.default is dataclasses.MISSING:
         raise TypeError(f"parameter '{item.name}' is declared without a default")

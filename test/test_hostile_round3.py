@@ -35,8 +35,8 @@ from skidsteer_sim.node_process import (
     ros_environment,
 )
 from skidsteer_sim.ros.clock_guard import LATEST_CLOCK_SEC, refusal
-from skidsteer_sim.ros.node import finite_wheel_speeds_for_twist
 from skidsteer_sim.runtime import ScenarioError, load_scenario
+from skidsteer_sim.runtime.commands import finite_wheel_speeds_for_twist
 
 pytestmark = pytest.mark.ros
 PLAY = Path(sys.executable).with_name("skidsteer_sim_play")

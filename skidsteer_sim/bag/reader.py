@@ -137,9 +137,8 @@ def open_bag(bag: Path) -> AnyReader:
     """An opened reader of the rosbag2 at ``bag`` (Jazzy types), or BagReadError saying why."""
     if not bag.exists():
         raise BagReadError(f"BAG '{bag}' does not exist")
-    if bag.is_dir() and not (bag / "metadata.yaml").exists() and any(
-        bag.glob("*.mcap") or bag.glob("*.db3")
-    ):
+    storage = [*bag.glob("*.mcap"), *bag.glob("*.db3")] if bag.is_dir() else []
+    if storage and not (bag / "metadata.yaml").exists():
         raise BagReadError(
             f"BAG '{bag}' has no metadata.yaml: its writer did not close it (a killed "
             f"recording); recover it with: skidsteer_sim_recover_bag {bag} {bag}_recovered"

@@ -46,7 +46,7 @@ from skidsteer_sim.model import (
     vehicle_model,
 )
 from skidsteer_sim.model.vectorised import VelocityField, rosenbrock_substeps
-from skidsteer_sim.parameter_spec import ParameterError, declared_parameters
+from skidsteer_sim.parameter_spec import ParameterError, spec_of
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -117,7 +117,7 @@ class Bound:
 
 def bound_of(name: str) -> Bound:
     """The table's range of ``name`` (open ends pulled in by a hair)."""
-    spec = next(item.spec for item in declared_parameters(ModelParameters) if item.name == name)
+    spec = spec_of(ModelParameters, name)
     lower = -math.inf if spec.minimum is None else float(spec.minimum)
     upper = math.inf if spec.maximum is None else float(spec.maximum)
     if spec.minimum_exclusive:

@@ -490,7 +490,8 @@ def drive_support(recordings: list[Recording], segments: list[Segment]) -> Drive
         wheels = recording.wheel_speeds[half].mean(axis=0)
         commands = recording.commands[half].mean(axis=0)
         if np.all(np.abs(commands) < AT_REST) and np.all(np.abs(wheels) < AT_REST):
-            consistent += [segment] if covered else []
+            if covered:
+                consistent.append(segment)
             continue
         moving += 1
         against = (np.sign(wheels) != np.sign(commands)) & (np.abs(wheels) > COMMAND_FLOOR)

@@ -30,6 +30,7 @@ from skidsteer_sim.model import (
     ModelParameters,
     SteadyState,
     SteadyStateError,
+    VehicleModel,
     solve_steady_state,
     vehicle_model,
 )
@@ -80,11 +81,11 @@ def _missing(series: dict[str, FloatArray]) -> list[str]:
 
 
 def _notes(
-    model: ModelParameters, omega_left: float, omega_right: float, turning: bool
+    vehicle: VehicleModel, omega_left: float, omega_right: float, turning: bool
 ) -> list[str]:
     """What explains the table: commands beyond the drive's top speed, a run without a turn."""
     notes = []
-    top, parameter = vehicle_model(model).powertrain.top_speed()
+    top, parameter = vehicle.powertrain.top_speed()
     saturated = [side for side, omega in (("left", omega_left), ("right", omega_right))
                  if abs(omega) > top]  # fmt: skip
     if saturated:
@@ -139,10 +140,9 @@ def summarize(run: Run, model: ModelParameters | None = None, source: str = "") 
     omega_right = float(series["omega_right"][-1])
     kinematic = model.wheel_radius * (omega_right - omega_left) / model.track_width
     turning = abs(yaw_rate) > 1e-6
+    vehicle = vehicle_model(model)
     try:
-        predicted: SteadyState | None = solve_steady_state(
-            omega_left, omega_right, vehicle_model(model)
-        )
+        predicted: SteadyState | None = solve_steady_state(omega_left, omega_right, vehicle)
     except SteadyStateError:
         predicted = None
     return Summary(
@@ -165,7 +165,7 @@ def summarize(run: Run, model: ModelParameters | None = None, source: str = "") 
         ),
         encoder_heading_error=float(series["wheel_yaw"][-1] - series["yaw"][-1]),
         parameters_source=source,
-        notes=tuple(_missing(series) + _notes(model, omega_left, omega_right, turning)),
+        notes=tuple(_missing(series) + _notes(vehicle, omega_left, omega_right, turning)),
     )
 
 

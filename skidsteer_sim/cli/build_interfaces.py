@@ -64,12 +64,15 @@ def _build(package: str, prefix: Path, python: Path, build: Path) -> None:
         ["cmake", "--install", str(build / package)],
     ]  # fmt: skip
     with log.open("w") as output:
-        for step in steps:
-            result = subprocess.run(step, stdout=output, stderr=subprocess.STDOUT, env=environment,
-                                    check=False)  # fmt: skip
-            if result.returncode != 0:
-                break
-    if result.returncode != 0:
+
+        def fails(step: list[str]) -> bool:
+            done = subprocess.run(
+                step, stdout=output, stderr=subprocess.STDOUT, env=environment, check=False
+            )
+            return done.returncode != 0
+
+        failed = any(fails(step) for step in steps)  # stops at the first failing step
+    if failed:
         tail = "".join(log.read_text(errors="replace").splitlines(keepends=True)[-30:])
         raise RuntimeError(f"building {package} failed; the end of its log:\n{tail}")
 

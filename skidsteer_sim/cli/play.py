@@ -153,6 +153,7 @@ def run(program: str, argv: list[str] | None, check: CheckArguments) -> int:
     raw = list(sys.argv[1:] if argv is None else argv)
     try:
         import rclpy  # noqa: PLC0415 (one line, not a traceback, without ROS 2)
+        from rclpy.exceptions import ParameterException  # noqa: PLC0415
         from rclpy.executors import ExternalShutdownException  # noqa: PLC0415
         from rclpy.signals import SignalHandlerOptions  # noqa: PLC0415
         from rclpy.utilities import remove_ros_args  # noqa: PLC0415
@@ -168,8 +169,6 @@ def run(program: str, argv: list[str] | None, check: CheckArguments) -> int:
     except InputError as error:
         print(f"{program}: {error}", file=sys.stderr)
         return 2
-    from rclpy.exceptions import ParameterException  # noqa: PLC0415
-
     from skidsteer_sim.ros import clock_guard  # noqa: PLC0415 (rclpy on demand)
     from skidsteer_sim.ros.parameters import ros_parameter_refusal  # noqa: PLC0415
 

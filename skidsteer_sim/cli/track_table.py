@@ -32,7 +32,7 @@ from skidsteer_sim.model import (
     stable_equilibria,
     vehicle_model,
 )
-from skidsteer_sim.parameter_spec import declared_parameters
+from skidsteer_sim.parameter_spec import spec_of
 from skidsteer_sim.runtime import NodeParameters
 
 FloatArray = npt.NDArray[np.float64]
@@ -115,11 +115,7 @@ def format_table(params: ModelParameters, rows: list[Row], speed: float) -> str:
 
 # The largest wheel speed the node accepts at all (max_wheel_speed's own maximum): beyond it
 # the steady-state solver's slips and forces overflow.
-MAX_WHEEL_SPEED: float = next(
-    item.spec.maximum or math.inf
-    for item in declared_parameters(NodeParameters)
-    if item.name == "max_wheel_speed"
-)
+MAX_WHEEL_SPEED: float = spec_of(NodeParameters, "max_wheel_speed").maximum or math.inf
 
 
 def parse_wheel_speeds(pairs: list[str]) -> tuple[FloatArray, FloatArray]:

@@ -366,24 +366,35 @@ class ModelParameters:
         return min(0.01 * self.mass, fitting)
 
     @property
+    def wheel_positions(self) -> tuple[tuple[float, float], ...]:
+        """Contact points (x_i, y_i) of wheels 1-4 about the mass centre (docs/model.md, frames).
+
+        The wheels sit at (+/-L/2, +/-W/2) about the centre of the wheel rectangle; the mass
+        centre is ``com_offset_x`` ahead of it.
+        """
+        half_base, half_track = 0.5 * self.wheelbase, 0.5 * self.track_width
+        front, rear = half_base - self.com_offset_x, -half_base - self.com_offset_x
+        return ((front, half_track), (rear, half_track), (front, -half_track), (rear, -half_track))
+
+    @property
     def wheel_inertia(self) -> tuple[float, float]:
         """Principal moments (across, spin) of one wheel, a uniform disc, kg*m^2."""
-        radius, width, mass = self.wheel_radius, self.wheel_width, self.wheel_link_mass
-        return mass * (3.0 * radius**2 + width**2) / 12.0, 0.5 * mass * radius**2
+        mass = self.wheel_link_mass
+        return mass * self._disc_across_per_kg(), 0.5 * mass * self.wheel_radius**2
 
     @property
     def wheels_yaw_inertia(self) -> float:
         """The four wheels' share of yaw_inertia, about the mass centre (parallel axes), kg*m^2."""
         return self.wheel_link_mass * self._wheels_yaw_inertia_per_kg()
 
+    def _disc_across_per_kg(self) -> float:
+        """A uniform disc's moment about a diameter, per kg: (3 r^2 + width^2) / 12."""
+        return (3.0 * self.wheel_radius**2 + self.wheel_width**2) / 12.0
+
     def _wheels_yaw_inertia_per_kg(self) -> float:
         """The four wheels' yaw inertia per kg of one wheel: own discs plus positions."""
-        half_base, half_track = 0.5 * self.wheelbase, 0.5 * self.track_width
-        levers = sum(
-            (x - self.com_offset_x) ** 2 + half_track**2 for x in (half_base, -half_base)
-        )
-        own = (3.0 * self.wheel_radius**2 + self.wheel_width**2) / 12.0
-        return 4.0 * own + 2.0 * levers
+        levers = sum(x * x + y * y for x, y in self.wheel_positions)
+        return 4.0 * self._disc_across_per_kg() + levers
 
     @property
     def normal_load(self) -> float:

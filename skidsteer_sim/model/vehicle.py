@@ -42,14 +42,8 @@ class WheelForces(NamedTuple):
 
 
 def wheel_positions(params: ModelParameters) -> tuple[tuple[float, float], ...]:
-    """Contact points (x_i, y_i) of wheels 1-4 about the mass centre (docs/model.md, frames).
-
-    The wheels sit at (+/-L/2, +/-W/2) about the centre of the wheel rectangle; the mass
-    centre is ``com_offset_x`` ahead of it.
-    """
-    half_base, half_track = 0.5 * params.wheelbase, 0.5 * params.track_width
-    front, rear = half_base - params.com_offset_x, -half_base - params.com_offset_x
-    return ((front, half_track), (rear, half_track), (front, -half_track), (rear, -half_track))
+    """Contact points (x_i, y_i) of wheels 1-4 about the mass centre (ModelParameters')."""
+    return params.wheel_positions
 
 
 def contact_speeds_x(vx: float, yaw_rate: float, params: ModelParameters) -> tuple[float, float]:

@@ -8,7 +8,6 @@ and frames are the interface contract in README.md.
 from __future__ import annotations
 
 import gc
-import math
 import sys
 import threading
 import time
@@ -68,7 +67,7 @@ from skidsteer_sim.runtime import (
     load_scenario,
     period_ns,
 )
-from skidsteer_sim.runtime.commands import clamp
+from skidsteer_sim.runtime.commands import clamp, finite_wheel_speeds_for_twist
 from skidsteer_sim.runtime.ros_arguments import (
     check_params_files,
     unknown_parameter,
@@ -543,26 +542,6 @@ def _spin(node: SkidSteerSimNode, executor: Executor, stop: threading.Event) -> 
         if polls.due(time.monotonic()):
             executor.spin_once(timeout_sec=0.0)  # commands and requests arrive between ticks
         node.fast_tick()
-
-
-def finite_wheel_speeds_for_twist(
-    linear: float, angular: float, *, wheel_radius: float, track: float, beyond: float
-) -> tuple[float, float]:
-    """The no-slip wheel speeds of a twist, finite for a finite twist.
-
-    A finite twist whose speeds overflow keeps its direction at ``beyond`` rad/s, so it is
-    clamped as a 1e308 wheel command is: one rule, finite commands clamped, others refused.
-    """
-    speeds = wheel_speeds_for_twist(linear, angular, wheel_radius=wheel_radius, track=track)
-    if all(math.isfinite(value) for value in (*speeds, linear, angular)) or not (
-        math.isfinite(linear) and math.isfinite(angular)
-    ):
-        return speeds
-    scale = max(abs(linear), abs(angular))
-    left, right = wheel_speeds_for_twist(linear / scale, angular / scale,
-                                         wheel_radius=wheel_radius, track=track)  # fmt: skip
-    largest = max(abs(left), abs(right))
-    return left / largest * beyond, right / largest * beyond
 
 
 def _refuse(error: object) -> int:

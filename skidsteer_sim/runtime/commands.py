@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
+from skidsteer_sim.model import wheel_speeds_for_twist
+
 SIDES = ("left", "right")
 
 
@@ -116,3 +118,23 @@ class CommandHold:
             0.0 if self.expired(side, now, timeout) else self.sides[side].omega for side in SIDES
         )
         return left, right
+
+
+def finite_wheel_speeds_for_twist(
+    linear: float, angular: float, *, wheel_radius: float, track: float, beyond: float
+) -> tuple[float, float]:
+    """The no-slip wheel speeds of a twist, finite for a finite twist.
+
+    A finite twist whose speeds overflow keeps its direction at ``beyond`` rad/s, so it is
+    clamped as a 1e308 wheel command is: one rule, finite commands clamped, others refused.
+    """
+    speeds = wheel_speeds_for_twist(linear, angular, wheel_radius=wheel_radius, track=track)
+    if all(math.isfinite(value) for value in (*speeds, linear, angular)) or not (
+        math.isfinite(linear) and math.isfinite(angular)
+    ):
+        return speeds
+    scale = max(abs(linear), abs(angular))
+    left, right = wheel_speeds_for_twist(linear / scale, angular / scale,
+                                         wheel_radius=wheel_radius, track=track)  # fmt: skip
+    largest = max(abs(left), abs(right))
+    return left / largest * beyond, right / largest * beyond

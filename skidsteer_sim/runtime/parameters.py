@@ -14,7 +14,7 @@ from skidsteer_sim.parameter_spec import (
     ParameterError,
     ParameterSpec,
     declare,
-    declared_parameters,
+    spec_of,
     validate_fields,
 )
 
@@ -471,9 +471,8 @@ def pose_refusal(x: float, y: float) -> str:
     initialpose and ~/set_pose place the robot as the initial pose does, so one range
     holds for both (a pose of 1e308 m would trip the numerical guard on the first tick).
     """
-    specs = {item.name: item.spec for item in declared_parameters(NodeParameters)}
     for axis, value in (("x", x), ("y", y)):
-        spec = specs[f"initial_{axis}"]
+        spec = spec_of(NodeParameters, f"initial_{axis}")
         low, high = spec.minimum, spec.maximum
         if low is not None and high is not None and not low <= value <= high:
             return (
