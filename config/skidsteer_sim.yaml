@@ -15,10 +15,11 @@
     sliding_ratio: 0.8  # [1] 0 <= value <= 1
     slip_speed_floor: 0.01  # [m/s] 1e-05 <= value <= 1
     icr_yaw_rate_floor: 0.001  # [rad/s] 1e-09 <= value <= 1
-    tyre_force_law: "friction_circle"  # one of 'paper', 'friction_circle'
+    tyre_force_law: "friction_circle"  # one of 'paper', 'friction_circle', 'sliding_speed'
     model: "full"  # one of 'full', 'reduced'
     powertrain: "ideal"  # one of 'ideal', 'motor'
     lateral_stiffness_ratio: 1.0  # [1] 0 < value <= 20
+    sliding_reference_speed: 1.0  # [m/s] 0.01 <= value <= 100
     rolling_resistance: 0.0  # [1] 0 <= value <= 0.5
     com_offset_x: 0.0  # [m] -5 <= value <= 5
     motor_time_constant: 0.05  # [s] 0 < value <= 10

@@ -328,3 +328,64 @@ def test_a_value_at_a_bound_and_an_inseparable_pair_are_named() -> None:
     assert any(note.startswith("peak_slip ended at its maximum 1") for note in notes), notes
     assert any("peak_slip and sliding_ratio are correlated (-0.99)" in note for note in notes)
     assert len(notes) == 2  # wheel_radius: neither at a bound nor correlated
+
+
+@pytest.mark.heavy
+def test_a_ground_of_the_other_tyre_law_is_recognised_held_out(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    truth = dataclasses.replace(TRUE, tyre_force_law="sliding_speed", lateral_stiffness_ratio=1.5)
+    bag = write_robot_bag(tmp_path / "bag", _grid(), truth, noise=0.01, seed=3)
+    start = _params_file(tmp_path / "robot.yaml", tyre_force_law="friction_circle")
+    output_file = tmp_path / "fitted.yaml"
+    code = calibrate_main([str(bag), "--params-file", str(start), "--output",
+                           str(output_file)])  # fmt: skip
+    output = capsys.readouterr().out
+    assert code == 0, output
+    assert re.search(r"tyre_force_law +friction_circle +sliding_speed +chosen", output), output
+    from skidsteer_sim.cli.params_file import model_from_params_file  # noqa: PLC0415
+
+    assert model_from_params_file(output_file).tyre_force_law == "sliding_speed"
+    assert "tyre_force_law: sliding_speed (the start's was friction_circle" in (
+        output_file.read_text())  # fmt: skip
+
+
+def test_an_axis_the_multiplier_predicts_better_is_named() -> None:
+    from skidsteer_sim.calibration.workflow import (  # noqa: PLC0415
+        PREDICTORS,
+        Scores,
+        worse_than_the_multiplier,
+    )
+
+    scores = Scores(12, {PREDICTORS[1]: (0.08, 0.03, 0.025), PREDICTORS[3]: (0.10, 0.02, 0.025)})
+    notes = worse_than_the_multiplier(scores)
+    assert notes == ["on the held-out steady windows the fitted model predicts vx worse than "
+                     "diff-drive with the fitted multiplier (0.1 against 0.08 m/s)"]  # fmt: skip
+    assert worse_than_the_multiplier(Scores(0, scores.rmse)) == []
+
+
+def test_values_the_table_refuses_together_are_penalised_not_fatal() -> None:
+    from skidsteer_sim.calibration.fitting import (  # noqa: PLC0415
+        PENALTY,
+        GroundProblem,
+        SteadyData,
+        sensitivities,
+    )
+
+    # Each track is inside its bounds, but on a 2 m track four 0.2 kg wheels are heavier in
+    # yaw than the robot's 0.45 kg m^2: the table refuses the pair, the fit must step back.
+    start = ModelParameters(wheel_mass=0.2)
+    steady = SteadyData(np.array([[1.0, 2.0], [2.0, 1.0]]), np.zeros((2, 3)), np.ones(2))
+    problem = GroundProblem(start, ("track_width",), steady, None)
+    assert problem.accepts(np.array([start.track_width]))
+    assert not problem.accepts(np.array([2.0]))
+    residuals, _steady = problem.residuals(np.array([2.0]))
+    assert residuals.tolist() == [PENALTY] * 6
+    # At the edge of what the table takes, the finite difference steps inwards.
+    inside, outside = start.track_width, 2.0
+    for _ in range(60):
+        middle = 0.5 * (inside + outside)
+        inside, outside = (middle, outside) if problem.accepts(np.array([middle])) else (
+            inside, middle)  # fmt: skip
+    _base, jacobian = sensitivities(problem, np.array([inside]))
+    assert np.isfinite(jacobian).all() and np.abs(jacobian).max() < PENALTY

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import random
 
@@ -180,3 +181,41 @@ def test_a_new_law_gets_array_forms_from_its_scalar_methods() -> None:
     assert steady.yaw_rate[0] == pytest.approx(
         solve_steady_state(rpm(90), rpm(95), viscous).yaw_rate
     )
+
+
+def test_sliding_speed_law_reads_the_slip_as_a_sliding_speed_whatever_the_rim_speed() -> None:
+    # Below the peak: F = -N K s / V, by hand (N = 1, K = 6, V = 0.5: 12 N per m/s).
+    params = ModelParameters(tyre_force_law="sliding_speed", sliding_reference_speed=0.5)
+    law = TYRE_FORCE_LAWS.named("sliding_speed").from_parameters(params)
+    for rim in (0.0, 0.3, 2.0, -4.0):
+        fx, fy = law.force(rim, -0.05, 0.02, 1.0)
+        assert (fx, fy) == pytest.approx((0.6, -0.24))
+    # The friction circle on the same sliding divides by the rim speed instead.
+    circle = FrictionCircleTyreLaw.from_parameters(params)
+    assert circle.force(2.0, -0.05, 0.0, 1.0)[0] == pytest.approx(6.0 * 0.05 / 2.0)
+    # Beyond the peak (0.15 * 0.5 m/s) the resultant is the curve's, at most mu_p N.
+    fx, fy = law.force(1.0, -3.0, 4.0, 1.0)
+    assert math.hypot(fx, fy) == pytest.approx(params.sliding_ratio * params.peak_friction)
+
+
+def test_sliding_speed_law_turns_as_diff_drive_with_a_multiplier() -> None:
+    # Linear contacts (the peak far away), equal loads, no rotating-frame terms: the moment
+    # balance gives yaw_rate = r (w_r - w_l) / (W (1 + k L^2 / W^2)) and the force balance
+    # vx = r (w_l + w_r) / 2, at every turn ratio: the multiplier is a constant of the ground.
+    params = ModelParameters(tyre_force_law="sliding_speed", sliding_reference_speed=20.0,
+                             lateral_stiffness_ratio=1.4, rotating_frame_terms=False)  # fmt: skip
+    radius, track, base = params.wheel_radius, params.track_width, params.wheelbase
+    multiplier = 1.0 + 1.4 * base**2 / track**2
+    left = np.array([2.0, 1.0, -1.0, 0.5, -3.0])
+    right = np.array([2.5, 3.0, 1.0, -0.5, -1.0])
+    solved = solve_steady_states(left, right, vehicle_model(params))
+    assert solved.converged.all()
+    assert solved.vx == pytest.approx(radius * (left + right) / 2, rel=1e-6, abs=1e-9)
+    assert solved.yaw_rate == pytest.approx(radius * (right - left) / (track * multiplier),
+                                            rel=1e-6)  # fmt: skip
+    # The friction circle's slip is a ratio to each rim speed: the two sides' contacts differ
+    # in a turn, and the robot's speed departs from the mean rim speed.
+    circle = dataclasses.replace(params, tyre_force_law="friction_circle")
+    turn = solve_steady_states(left[1:2], right[1:2], vehicle_model(circle))
+    mean = radius * (left[1] + right[1]) / 2
+    assert abs(turn.vx[0] - mean) > 0.01 * mean

@@ -17,6 +17,7 @@ from skidsteer_sim.model import (
     ModelParameters,
     MotorPowertrain,
     PaperTyreLaw,
+    SlidingSpeedTyreLaw,
     State,
     SteadyStateError,
     SteadyStates,
@@ -45,6 +46,8 @@ def _laws() -> list[TyreForceLaw]:
     return [
         PaperTyreLaw.from_parameters(ModelParameters()),
         FrictionCircleTyreLaw.from_parameters(ModelParameters(lateral_stiffness_ratio=1.3)),
+        SlidingSpeedTyreLaw.from_parameters(ModelParameters(lateral_stiffness_ratio=1.3,
+                                                            sliding_reference_speed=0.7)),
     ]
 
 

@@ -4,9 +4,10 @@
 #   skidsteer_sim_node --ros-args --params-file config/robots/warthog.yaml \
 #     --params-file config/terrains/warthog_asphalt.yaml
 # Held out (the odd steps, real_run_check.py, RMSE vx / vy / yaw rate):
-#   simulator 0.065 / 0.024 / 0.047, fitted multiplier (1.662) 0.068 / 0.024 / 0.046
+#   simulator 0.065 / 0.023 / 0.047, fitted multiplier (1.662) 0.068 / 0.024 / 0.046
 # One standard deviation in the comments; docs/calibration.md, "Real robot runs".
 /**:
   ros__parameters:
-    wheel_radius: 0.3206      # [m] +/- 0.0036: the effective rolling radius
-    track_width: 1.252        # [m] +/- 0.08: the effective track (the tyre law kept: fitting it did not predict the held-out steps better)
+    tyre_force_law: "sliding_speed"  # chosen held out: the robot keeps its mean rim speed in turns
+    wheel_radius: 0.3218      # [m] +/- 0.0036: the effective rolling radius
+    track_width: 1.258        # [m] +/- 0.079: the effective track (the curve kept: fitting it did not predict the held-out steps better)

@@ -4,13 +4,14 @@
 #   skidsteer_sim_node --ros-args --params-file config/robots/warthog.yaml \
 #     --params-file config/terrains/warthog_grass.yaml
 # Held out (the odd steps, real_run_check.py, RMSE vx / vy / yaw rate):
-#   simulator 0.162 / 0.041 / 0.051, fitted multiplier (1.607) 0.159 / 0.057 / 0.049
+#   simulator 0.152 / 0.049 / 0.050, fitted multiplier (1.607) 0.159 / 0.057 / 0.049
 # One standard deviation in the comments; docs/calibration.md, "Real robot runs".
 /**:
   ros__parameters:
-    friction_stiffness: 4.188       # [1] +/- 1.1
-    peak_slip: 0.8016               # [1] +/- 0.32 (poorly identified: 15 steps)
-    sliding_ratio: 0.7513           # [1] +/- 0.24
-    lateral_stiffness_ratio: 0.9015 # [1] +/- 0.085
-    wheel_radius: 0.3204            # [m] +/- 0.0052
-    track_width: 0.9976             # [m] +/- 0.25 (correlated with lateral_stiffness_ratio)
+    tyre_force_law: "sliding_speed"  # chosen held out: the robot keeps its mean rim speed in turns
+    friction_stiffness: 4.615       # [1] +/- 15 (poorly identified: the contacts slide, only the turning resistance counts)
+    peak_slip: 0.6375               # [1] +/- 7.1: a peak at 0.64 m/s of sliding (poorly identified)
+    sliding_ratio: 0.979            # [1] +/- 10 (poorly identified)
+    lateral_stiffness_ratio: 0.8585 # [1] +/- 2.8 (correlated with track_width: their multiplier 1 + k L^2/W^2 is what is known)
+    wheel_radius: 0.3139            # [m] +/- 0.008: the effective rolling radius
+    track_width: 1.187              # [m] +/- 4.2 (correlated with lateral_stiffness_ratio)

@@ -55,10 +55,36 @@ GROUND_PARAMETERS = ("friction_stiffness", "peak_slip", "sliding_ratio",
                      "rolling_resistance", "yaw_inertia")  # fmt: skip
 POWERTRAIN_PARAMETERS = ("motor_time_constant", "motor_max_torque", "motor_max_speed")
 DEFAULT_GROUND = GROUND_PARAMETERS[:6]
-# The default fit tries these sets (nested, smallest first) and keeps the one that predicts
-# the held-out windows best: the effective rolling radius and track alone (odometry's own
-# calibration, the tyre law as it is), then the tyre law and its lateral stiffness too.
-CANDIDATE_SETS = (("wheel_radius", "track_width"), DEFAULT_GROUND)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One model the default fit tries: the names fitted under a tyre law.
+
+    ``tyre_force_law``: a registered law's name, or None for the start parameters' own.
+    """
+
+    names: tuple[str, ...]
+    tyre_force_law: str | None = None
+
+    def start(self, params: ModelParameters) -> ModelParameters:
+        """``params`` under this candidate's law (the curve's values as they are)."""
+        if self.tyre_force_law is None or self.tyre_force_law == params.tyre_force_law:
+            return params
+        return dataclasses.replace(params, tyre_force_law=self.tyre_force_law)
+
+
+# The default fit tries these, in order, and keeps the one that predicts the held-out windows
+# best: the effective rolling radius and track alone (odometry's own calibration, the tyre law
+# as it is), then the tyre law and its lateral stiffness too, then the same under the sliding
+# speed law (the ground may behave as a Coulomb contact rather than by slip ratio: it keeps
+# the mean rim speed in turns).
+CANDIDATES = (
+    Candidate(("wheel_radius", "track_width")),
+    Candidate(DEFAULT_GROUND),
+    Candidate(("wheel_radius", "track_width"), "sliding_speed"),
+    Candidate(DEFAULT_GROUND, "sliding_speed"),
+)
 # Substeps per calibration sample: a schedule fixed by the input alone (so the residuals are
 # smooth in the parameters), fine where the wheel speeds change fast, SUBSTEPS elsewhere.
 SUBSTEPS = 3  # the fewest
@@ -84,6 +110,7 @@ def substep_schedule(wheels: FloatArray, radius: float) -> list[int]:
 
 WHEEL_SUBSTEPS = 10  # a multiple of FINE: each fine command is held over whole substeps
 RELATIVE_STEP = 1e-4  # of the finite differences
+PENALTY = 100.0  # the residual of a non-finite prediction, and of values the table refuses
 POORLY_IDENTIFIED = 0.5  # relative standard deviation beyond which a value means little
 EXCITATION_HINTS = {
     "friction_stiffness": "record starts and stops, and faster turns",
@@ -290,7 +317,7 @@ def steady_prediction(
 def _twist_residual(predicted: FloatArray, measured: FloatArray, scale: AxisScale) -> FloatArray:
     """(predicted - measured) in units of ``scale``, non-finite predictions heavily penalised."""
     gap = (predicted - measured) / scale.array()
-    return np.where(np.isfinite(gap), gap, 100.0)
+    return np.where(np.isfinite(gap), gap, PENALTY)
 
 
 @dataclass(frozen=True)
@@ -332,6 +359,18 @@ class _Problem:
         """The start parameters with these fitted values."""
         return with_values(self.start, self.names, values)
 
+    def accepts(self, values: FloatArray) -> bool:
+        """Whether the table takes these values together.
+
+        Each is inside its bounds, but together they may break a rule between parameters (four
+        wheels heavier in yaw than the robot).
+        """
+        try:
+            self.parameters(values)
+        except CalibrationError:
+            return False
+        return True
+
     def narrowed(self, names: Sequence[str]) -> Self:
         """The same problem (its prepared data shared) fitting only ``names``."""
         problem = copy.copy(self)
@@ -361,7 +400,13 @@ class GroundProblem(_Problem):
     def residuals(
         self, values: FloatArray, start: FloatArray | None = None
     ) -> tuple[FloatArray, FloatArray | None]:
-        """Residuals (m/s) and the steady twists found (to continue from)."""
+        """Residuals (m/s) and the steady twists found (to continue from).
+
+        Values the table refuses get PENALTY everywhere: the search backs off from them.
+        """
+        if not self.accepts(values):
+            size = 3 * (len(self.steady or ()) + len(self.batch or ()))
+            return np.full(size, PENALTY), None
         params = self.parameters(values)
         parts: list[FloatArray] = []
         steady_twist = None
@@ -450,10 +495,11 @@ def _jacobian(
     columns = []
     for index, bound in enumerate(bounds):
         step = RELATIVE_STEP * max(abs(float(values[index])), 1e-3)
-        if values[index] + step > bound.upper:
-            step = -step
         moved = values.copy()
         moved[index] += step
+        if values[index] + step > bound.upper or not problem.accepts(moved):
+            step = -step
+            moved[index] = values[index] + step
         shifted, _ = problem.residuals(moved, steady)
         columns.append((shifted - base) / step)
     return np.column_stack(columns)

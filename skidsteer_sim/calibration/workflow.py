@@ -19,7 +19,7 @@ import numpy.typing as npt
 
 from skidsteer_sim.calibration.fitting import (
     BURN_IN,
-    CANDIDATE_SETS,
+    CANDIDATES,
     CHUNK,
     DEFAULT_GROUND,
     EXCITATION_HINTS,
@@ -28,6 +28,7 @@ from skidsteer_sim.calibration.fitting import (
     POWERTRAIN_PARAMETERS,
     AxisScale,
     CalibrationError,
+    Candidate,
     FitOutcome,
     GroundProblem,
     PowertrainProblem,
@@ -304,29 +305,44 @@ class Fitted:
 def fit_ground(request: Request, data: Evidence) -> tuple[Fitted, Check]:
     """The ground's fit on the training windows, and its held-out check.
 
-    With the default names, each of CANDIDATE_SETS is fitted, smallest first; a larger set
-    is kept only if it lowers the held-out cost by EARNED at least (more parameters fit the
-    noise of a short run too: they must earn their place on data they did not see).  A fit
-    that is not better than the start values there is given up for them by the caller.
+    With the default names, each of CANDIDATES is fitted in turn; one with more parameters
+    than the best so far is kept only if it lowers the held-out cost by EARNED at least (more
+    parameters fit the noise of a short run too: they must earn their place on data they did
+    not see), one of as many (another tyre law) if it lowers it at all.  A fit that is not
+    better than the start values there is given up for them by the caller.
     """
     start_cost = held_out_cost(request.start, data)
     if request.names is not None:
-        chosen = [name for name in request.names if name in GROUND_PARAMETERS]
-        candidates = [tuple(chosen)] if chosen else []
+        chosen = tuple(name for name in request.names if name in GROUND_PARAMETERS)
+        candidates = [Candidate(chosen)] if chosen else []
     else:
-        candidates = list(CANDIDATE_SETS)
+        candidates = list(dict.fromkeys(
+            Candidate(candidate.names, candidate.start(request.start).tyre_force_law)
+            for candidate in CANDIDATES))  # fmt: skip
     best: tuple[Fitted, float] | None = None
-    for names in candidates:
-        problem = GroundProblem(request.start, names, None, data.training, data.scale)
+    for candidate in candidates:
+        start = candidate.start(request.start)
+        problem = GroundProblem(start, candidate.names, None, data.training, data.scale)
         fitted = _fit(problem, request)
-        cost = held_out_cost(fitted.params, data) if fitted.outcome else start_cost
-        if best is None or cost < (1.0 - EARNED) * best[1]:
+        cost = start_cost
+        if fitted.outcome is None:  # nothing the data move: the start values, law and all
+            fitted = dataclasses.replace(fitted, params=request.start)
+        else:
+            cost = held_out_cost(fitted.params, data)
+        if best is None or cost < _cost_to_beat(best, len(candidate.names)):
             best = (fitted, cost)
     if best is None:
         return Fitted(request.start, None, {}, []), Check(start_cost, start_cost, ())
     fitted, cost = best
     names = fitted.outcome.names if fitted.outcome else ()
     return fitted, Check(start_cost, cost, names)
+
+
+def _cost_to_beat(best: tuple[Fitted, float], size: int) -> float:
+    """The held-out cost a candidate fitting ``size`` names must go below to replace ``best``."""
+    fitted, cost = best
+    fewer = len(fitted.outcome.names) if fitted.outcome else 0
+    return (1.0 - EARNED) * cost if size > fewer else cost
 
 
 def _fit(problem: GroundProblem | PowertrainProblem, request: Request) -> Fitted:
@@ -437,8 +453,8 @@ def refit_on_everything(ground: Fitted, data: Evidence, request: Request) -> Fit
     """The checked fit refitted on every window (held-out ones too), from its values."""
     if ground.outcome is None or request.holdout == 0.0:
         return ground
-    names = ground.outcome.names
-    problem = GroundProblem(request.start, names, None, data.everything, data.scale)
+    names = ground.outcome.names  # under the checked fit's tyre law
+    problem = GroundProblem(ground.params, names, None, data.everything, data.scale)
     outcome = fit(problem, ground.outcome.values, evaluations=REFIT_EVALUATIONS)
     return Fitted(problem.parameters(outcome.values), outcome, ground.kept,
                   _poorly_identified(outcome, request) + _remarks(outcome))  # fmt: skip
@@ -660,6 +676,21 @@ def held_out_scores(
     return settled, every, figure
 
 
+AXES = (("vx", "m/s"), ("vy", "m/s"), ("yaw rate", "rad/s"))
+
+
+def worse_than_the_multiplier(scores: Scores) -> list[str]:
+    """A line per axis on which the fitted model does worse held out than the multiplier.
+
+    The user then knows which predictor to trust on that axis of the run.
+    """
+    model, multiplier = scores.rmse[PREDICTORS[3]], scores.rmse[PREDICTORS[1]]
+    return [f"on the held-out steady windows the fitted model predicts {axis} worse than "
+            f"diff-drive with the fitted multiplier ({ours:.3g} against {theirs:.3g} {unit})"
+            for (axis, unit), ours, theirs in zip(AXES, model, multiplier, strict=True)
+            if scores.count and ours > theirs]  # fmt: skip
+
+
 @dataclass
 class Calibration:
     """The outcome: fitted parameters, what was kept and why, the scores, the figure's data."""
@@ -701,6 +732,8 @@ def calibrate(recordings: list[Recording], request: Request) -> Calibration:
                 kept[name] = "kept: the held-out windows are predicted better without it"
     drive = fit_drive(request, selection, ground.params, kept)
     settled, every, figure = held_out_scores(selection, data, request.start, checked)
+    if ground.outcome is not None:
+        notes += worse_than_the_multiplier(settled)
     return Calibration(
         start=request.start, fitted=drive.fitted.params, ground=ground.outcome,
         powertrain=drive.fitted.outcome, kept=kept, notes=[*notes, *drive.fitted.notes],

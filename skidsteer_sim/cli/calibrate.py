@@ -177,6 +177,10 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
                 f"{name:<24} {getattr(outcome.start, name):>10.4g} {fitted.values[index]:>10.4g} "
                 f"{fitted.uncertainties[index]:>12.2g}  {_unit(name)}"
             )
+    if outcome.fitted.tyre_force_law != outcome.start.tyre_force_law:
+        lines.append(f"{'tyre_force_law':<24} {outcome.start.tyre_force_law:>10} "
+                     f"{outcome.fitted.tyre_force_law:>10}  chosen: it predicts the held-out "
+                     "windows better")  # fmt: skip
     for name, why in outcome.kept.items():
         lines.append(f"{name:<24} {getattr(outcome.start, name):>10.4g} {'(kept)':>10}  {why}")
     evaluations = sum(fit.evaluations for fit in (outcome.ground, outcome.powertrain) if fit)
@@ -225,6 +229,10 @@ def write_params_file(path: Path, source: Path, outcome: Calibration, bags: list
             values[name] = float(fitted.values[index])
             lines.append(f"#   {name}: {fitted.values[index]:.6g} +/- "
                          f"{fitted.uncertainties[index]:.2g} {_unit(name)}")  # fmt: skip
+    if outcome.fitted.tyre_force_law != outcome.start.tyre_force_law:
+        values["tyre_force_law"] = outcome.fitted.tyre_force_law
+        lines.append(f"#   tyre_force_law: {outcome.fitted.tyre_force_law} (the start's was "
+                     f"{outcome.start.tyre_force_law}; it predicts the held-out windows better)")
     if outcome.powertrain is not None:
         values["powertrain"] = "motor"
     lines.append("# Load with: skidsteer_sim_node --ros-args --params-file " + str(path))

@@ -41,6 +41,7 @@ from skidsteer_sim.model.tyre import (
     TYRE_FORCE_LAWS,
     FrictionCircleTyreLaw,
     PaperTyreLaw,
+    SlidingSpeedTyreLaw,
     TyreForceLaw,
 )
 from skidsteer_sim.model.vehicle import (
@@ -78,6 +79,7 @@ __all__ = [
     "PlanarRigidBody",
     "Powertrain",
     "Segment",
+    "SlidingSpeedTyreLaw",
     "State",
     "SteadyState",
     "SteadyStateError",

@@ -29,7 +29,9 @@ _TYRE_FORCE_LAWS = (  # the choices: one per registered class
     "along the sliding direction, never above mu_p*N (the default: real tyres pivot); "
     "'paper' = mu(longitudinal slip) with the lateral force P = F tan(theta) "
     "(eqs. 10-13; unbounded laterally, so a stopped side pins the robot). Identical "
-    "below the peak slip."
+    "below the peak slip. 'sliding_speed' = the friction circle with D = "
+    "sliding_reference_speed instead of the rim speed (a regularised Coulomb contact: the "
+    "robot keeps its mean rim speed in turns)."
 )
 
 _VEHICLE_MODELS = (  # the choices: one per registered class
@@ -180,7 +182,8 @@ class ModelParameters:
         ),
     )
     tyre_force_law: str = declare(
-        "friction_circle", _choice(_TYRE_FORCE_LAWS, ("paper", "friction_circle"))
+        "friction_circle",
+        _choice(_TYRE_FORCE_LAWS, ("paper", "friction_circle", "sliding_speed")),
     )
     model: str = declare("full", _choice(_VEHICLE_MODELS, ("full", "reduced")))
     powertrain: str = declare("ideal", _choice(_POWERTRAINS, ("ideal", "motor")))
@@ -188,13 +191,26 @@ class ModelParameters:
         1.0,
         ParameterSpec(
             "1",
-            "Lateral over longitudinal friction stiffness of the 'friction_circle' law: below "
+            "Lateral over longitudinal friction stiffness of the 'friction_circle' and "
+            "'sliding_speed' laws: below "
             "the peak the lateral force is ratio*K*N*u_y/D, and the resultant never exceeds "
             "mu_p*N. 1 = isotropic, as the paper. Sets the turning resistance: the gentle-turn "
             "track multiplier is 1 + ratio*L^2/W^2. The 'paper' law ignores it.",
             minimum=0.0,
             maximum=20.0,
             minimum_exclusive=True,
+        ),
+    )
+    sliding_reference_speed: float = declare(
+        1.0,
+        ParameterSpec(
+            "m/s",
+            "The 'sliding_speed' law's D: the sliding speed that counts as a slip of 1, so "
+            "peak_slip is read in its units (the peak at peak_slip*D m/s) and K per D. "
+            "Only their products with it matter (the calibration keeps it). The other laws "
+            "ignore it.",
+            minimum=0.01,
+            maximum=100.0,
         ),
     )
     rolling_resistance: float = declare(

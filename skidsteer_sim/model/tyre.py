@@ -191,6 +191,14 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         super().__init__(curve, slip_speed_floor)
         self.lateral_stiffness_ratio = lateral_stiffness_ratio
 
+    def denominator(self, rim_speed: float) -> float:
+        """D of kappa = |e| / D: the rim speed, regularised (eq. 2)."""
+        return slip_denominator(rim_speed, self.slip_speed_floor)
+
+    def denominator_of(self, rim_speed: FloatArray) -> FloatArray:
+        """:meth:`denominator` over an array of rim speeds."""
+        return slip_denominator_of(rim_speed, self.slip_speed_floor)
+
     @classmethod
     def from_parameters(cls, params: ModelParameters) -> TyreForceLaw:
         """The law with ``lateral_stiffness_ratio`` besides the curve and slip floor."""
@@ -201,7 +209,7 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
     ) -> tuple[float, float]:
         """-C (s_x, k s_y) with C = N mu(kappa)/kappa / D and kappa = |(s_x, k s_y)| / D."""
-        denominator = slip_denominator(rim_speed, self.slip_speed_floor)
+        denominator = self.denominator(rim_speed)
         lateral = self.lateral_stiffness_ratio * sliding_y
         kappa = math.hypot(sliding_x, lateral) / denominator
         coefficient = load * self.curve.secant(kappa) / denominator
@@ -215,7 +223,7 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         T is the tangent slope N mu'(kappa) / D, floored at 0.
         """
         ratio = self.lateral_stiffness_ratio
-        denominator = slip_denominator(rim_speed, self.slip_speed_floor)
+        denominator = self.denominator(rim_speed)
         lateral = ratio * sliding_y
         speed = math.hypot(sliding_x, lateral)
         kappa = speed / denominator
@@ -232,7 +240,7 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """(D, k s_y, |e|, kappa, C) over arrays: what the force, gradient and secant share."""
-        denominator = slip_denominator_of(rim_speed, self.slip_speed_floor)
+        denominator = self.denominator_of(rim_speed)
         lateral = self.lateral_stiffness_ratio * sliding_y
         speed = np.hypot(sliding_x, lateral)
         kappa = speed / denominator
@@ -273,6 +281,45 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         """(C, k C): the force is exactly -(C s_x, k C s_y)."""
         coefficient = self._secant_terms_of(rim_speed, sliding_x, sliding_y, load)[-1]
         return coefficient, self.lateral_stiffness_ratio * coefficient
+
+
+class SlidingSpeedTyreLaw(FrictionCircleTyreLaw, name="sliding_speed"):
+    """The friction circle on the sliding speed: kappa = |(s_x, k s_y)| / V, V a constant.
+
+    The curve's slip is the sliding speed in units of V (``sliding_reference_speed``), not a
+    ratio to the rim speed, as in a regularised Coulomb contact (ODE's and Gazebo's slip).  In
+    steady turning the two sides then slide at equal and opposite speeds, so the robot keeps
+    the mean rim speed and, once the contacts slide, a yaw rate proportional to the rim speed
+    difference: with equal loads and below the peak, exactly diff-drive with the track
+    multiplier 1 + k L^2 / W^2 at every turn ratio.  Under the rim-speed slip the two sides'
+    contacts differ in a turn, and the robot's speed departs from the mean rim speed.
+    """
+
+    def __init__(
+        self,
+        curve: FrictionCurve,
+        slip_speed_floor: float,
+        lateral_stiffness_ratio: float = 1.0,
+        reference_speed: float = 1.0,
+    ) -> None:
+        super().__init__(curve, slip_speed_floor, lateral_stiffness_ratio)
+        self.reference_speed = reference_speed
+
+    @classmethod
+    def from_parameters(cls, params: ModelParameters) -> TyreForceLaw:
+        """The law with ``sliding_reference_speed`` besides what the friction circle takes."""
+        curve = FrictionCurve.from_parameters(params)
+        return cls(curve, params.slip_speed_floor, params.lateral_stiffness_ratio,
+                   params.sliding_reference_speed)  # fmt: skip
+
+    def denominator(self, rim_speed: float) -> float:
+        """V, whatever the rim speed."""
+        del rim_speed
+        return self.reference_speed
+
+    def denominator_of(self, rim_speed: FloatArray) -> FloatArray:
+        """V over the rim speeds' shape."""
+        return np.full(np.shape(rim_speed), self.reference_speed)
 
 
 def _circle_gradient(coefficient: Any, excess: Any, unit_x: Any, unit_y: Any, ratio: float) -> Any:
