@@ -6,29 +6,13 @@ without the ROS wheels learns the two ways to get them instead of reading a trac
 
 from __future__ import annotations
 
-import signal
 import sys
-import threading
 
-__all__ = ["STOP_SIGNALS", "main", "missing_ros_message", "stop_on_signals"]
+from skidsteer_sim.signals import STOP_SIGNALS, stop_on_signals
+
+__all__ = ["EXECUTABLE", "STOP_SIGNALS", "main", "missing_ros_message", "stop_on_signals"]
 
 EXECUTABLE = "skidsteer_sim_node"
-
-
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)  # HUP: a closed terminal
-
-
-def stop_on_signals() -> threading.Event:
-    """An event that SIGINT, SIGTERM and SIGHUP set.
-
-    rclpy's own handlers would shut the context down under a running callback (and the bag
-    with it); a flag lets the loop end after the callback in progress.  SIGHUP (a closed
-    terminal or SSH session) ends the run as cleanly as SIGTERM: the bag is closed.
-    """
-    stop = threading.Event()
-    for signum in STOP_SIGNALS:
-        signal.signal(signum, lambda _signum, _frame: stop.set())
-    return stop
 
 
 def missing_ros_message(module: str, program: str = EXECUTABLE) -> str:
@@ -41,14 +25,14 @@ def missing_ros_message(module: str, program: str = EXECUTABLE) -> str:
 
 
 def main(args: list[str] | None = None) -> int:
-    """Run the node (see :func:`skidsteer_sim.ros.node.main`); 2 when ROS 2 is missing.
+    """Run the node (see :func:`skidsteer_sim.ros.main.main`); 2 when ROS 2 is missing.
 
     The stop signals are caught first, before the imports (rclpy, numpy, scipy take a few
     tenths of a second): a Ctrl-C then ends the start quietly instead of in a traceback.
     """
     stop = stop_on_signals()
     try:
-        from skidsteer_sim.ros.node import main as run_node  # noqa: PLC0415 (rclpy on demand)
+        from skidsteer_sim.ros.main import main as run_node  # noqa: PLC0415 (rclpy on demand)
     except ModuleNotFoundError as error:
         top_level = (error.name or "").split(".")[0]
         if top_level in ("", "skidsteer_sim"):

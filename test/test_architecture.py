@@ -142,3 +142,43 @@ def test_readme_model_example_runs_without_ros() -> None:
     assert result.returncode == 0, result.stderr
     slip, yaw_rate = (float(value) for value in result.stdout.split())
     assert slip < 0.0 < yaw_rate  # a left turn: the inner (left) side brakes
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _package_imports(path: Path, name: str, modules: set[str]) -> set[str]:
+    """The package's modules that ``path`` imports (statements anywhere, type-only included).
+
+    ``from package import name`` counts as importing the submodule if there is one; a
+    module's import of its own package's ``__init__`` (its re-exports) does not count.
+    """
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            candidates = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            candidates = [node.module, *(f"{node.module}.{alias.name}" for alias in node.names)]
+        else:
+            continue
+        found.update(candidate for candidate in candidates if candidate in modules)
+    return {target for target in found if target != name and not name.startswith(target + ".")}
+
+
+def test_no_module_of_the_package_imports_itself_through_others() -> None:
+    paths = {_module_name(path): path for path in PACKAGE.rglob("*.py")}
+    graph = {name: _package_imports(path, name, set(paths)) for name, path in paths.items()}
+    circles = []
+    for start in sorted(graph):
+        stack, seen = [(start, [start])], set()
+        while stack:
+            name, trail = stack.pop()
+            for target in sorted(graph[name]):
+                if target == start:
+                    circles.append(" -> ".join([*trail, start]))
+                elif target not in seen:
+                    seen.add(target)
+                    stack.append((target, [*trail, target]))
+    assert not circles, circles

@@ -25,7 +25,7 @@ from ros_harness import probe, stamp_seconds
 from skidsteer_sim.bag import BagSpec, BagWriterProcess, read_run
 from skidsteer_sim.cli.recover_bag import main as recover_main
 from skidsteer_sim.node_process import SimulatorProcess
-from skidsteer_sim.ros.node import EXIT_BAG_INCOMPLETE
+from skidsteer_sim.ros.recorder import EXIT_BAG_INCOMPLETE
 from skidsteer_sim.tick_messages import TICK_TOPICS
 
 pytestmark = pytest.mark.ros

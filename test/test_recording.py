@@ -34,7 +34,7 @@ from skidsteer_sim.node_process import (
     play_scenario,
     ros_environment,
 )
-from skidsteer_sim.ros.node import FAST_MODE_QUEUE_BATCHES
+from skidsteer_sim.ros.recorder import FAST_MODE_QUEUE_BATCHES
 from skidsteer_sim.runtime import NodeParameters
 
 pytestmark = pytest.mark.ros

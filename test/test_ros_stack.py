@@ -206,7 +206,7 @@ def test_a_cmd_vel_of_the_other_type_is_named_in_a_warning() -> None:
         try:
             with probe(other, "stamped_teleop") as teleop:
                 teleop.node.create_publisher(TwistStamped, "/cmd_vel", 10)
-                watch = simulator._cmd_vel_watch
+                watch = simulator._inputs.type_watch
 
                 def warned() -> bool:
                     watch.check()

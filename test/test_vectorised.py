@@ -231,8 +231,7 @@ def test_side_traction_is_the_drives_load() -> None:
     traction = VelocityField(model).side_traction(velocity, omegas)
     for i in range(len(velocity)):
         wheels = (float(omegas[i, 0]), float(omegas[i, 1]))
-        _rates, _wheel_rates, sides = model.driven_rates(tuple(velocity[i]), wheels, wheels,
-                                                         model.powertrain)  # fmt: skip
+        _rates, _wheel_rates, sides = model.driven_rates(tuple(velocity[i]), wheels, wheels)
         assert traction[i] == pytest.approx(sides, rel=1e-12, abs=1e-9)
 
 

@@ -28,6 +28,7 @@ from skidsteer_sim.model import ModelParameters, twist_for_wheel_speeds
 from skidsteer_sim.runtime import NodeParameters, Scenario, load_scenario
 
 PROGRAM = "skidsteer_sim_play"
+REST_DELIVERY_TIMEOUT = 2.0  # s the tool waits for its last command (rest) to be acknowledged
 # What a tool plays: the scenario, its arguments (rate, cmd_vel) and the robot's tables.
 Played = tuple[Scenario, argparse.Namespace, ModelParameters, NodeParameters]
 CheckArguments = Callable[[list[str]], Played]
@@ -102,6 +103,18 @@ class Player:
         if not self.done:
             self._send(0.0, 0.0)
             self.done = True
+
+    def delivered(self, timeout: float) -> bool:
+        """Wait until every subscriber has the commands sent (rest last), ``timeout`` s at most.
+
+        A reliable publisher destroyed right after its last message can take it with it: the
+        robot would keep its last command (with cmd_timeout 0, forever).
+        """
+        from rclpy.duration import Duration  # noqa: PLC0415 (rclpy on demand)
+
+        publishers = [self._cmd_vel] if self._use_cmd_vel else self._sides
+        wait = Duration(nanoseconds=round(timeout * 1e9))
+        return all(publisher.wait_for_all_acked(wait) for publisher in publishers)
 
     def _send(self, left: float, right: float) -> None:
         if self._use_cmd_vel:
@@ -195,6 +208,8 @@ def run(program: str, argv: list[str] | None, check: CheckArguments) -> int:
     except ExternalShutdownException:
         pass
     finally:
+        if player.done and rclpy.ok() and not player.delivered(REST_DELIVERY_TIMEOUT):
+            node.get_logger().warn("rest may not have reached every subscriber")
         node.destroy_node()
         rclpy.try_shutdown()
     return 0

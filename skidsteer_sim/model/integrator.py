@@ -16,11 +16,11 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from skidsteer_sim.model.algebra import Matrix3, Vector3
 from skidsteer_sim.model.state import State, TickStats
 
 if TYPE_CHECKING:
-    from skidsteer_sim.model.powertrain import MotorPowertrain
-    from skidsteer_sim.model.vehicle import Matrix3, Vector3, VehicleModel
+    from skidsteer_sim.model.vehicle import VehicleModel
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 SAFETY = 0.9
@@ -123,7 +123,6 @@ def driven_substep(
     commands: tuple[float, float],
     duration: float,
     model: VehicleModel,
-    powertrain: MotorPowertrain,
 ) -> tuple[State, float]:
     """One ROS2 substep of the velocities and the two wheel speeds (a powertrain with state).
 
@@ -135,8 +134,8 @@ def driven_substep(
     vx, vy, yaw_rate, left, right = (state.vx, state.vy, state.yaw_rate, state.omega_left,
                                      state.omega_right)  # fmt: skip
     velocity, omegas = (vx, vy, yaw_rate), (left, right)
-    rates_v, rates_w, sides = model.driven_rates(velocity, omegas, commands, powertrain)
-    blocks = model.driven_jacobian(velocity, omegas, commands, powertrain, sides)
+    rates_v, rates_w, sides = model.driven_rates(velocity, omegas, commands)
+    blocks = model.driven_jacobian(velocity, omegas, commands, sides)
     (a_rows, (b_left, b_right), (c_left, c_right), (d_left, d_right)) = blocks
     scale = GAMMA * duration
     w_left, w_right = 1.0 / (1.0 - scale * d_left), 1.0 / (1.0 - scale * d_right)
@@ -173,7 +172,7 @@ def driven_substep(
     k1_v, k1_w = solve(rates_v, rates_w)
     f1_v, f1_w, _sides = model.driven_rates(
         (vx + duration * k1_v[0], vy + duration * k1_v[1], yaw_rate + duration * k1_v[2]),
-        (left + duration * k1_w[0], right + duration * k1_w[1]), commands, powertrain,
+        (left + duration * k1_w[0], right + duration * k1_w[1]), commands,
     )  # fmt: skip
     k2_v, k2_w = solve(
         (f1_v[0] - 2.0 * k1_v[0], f1_v[1] - 2.0 * k1_v[1], f1_v[2] - 2.0 * k1_v[2]),
@@ -216,8 +215,8 @@ class Integrator:
     cut short.  The only memory is the substep length proposed at the end of the last tick,
     so consecutive ticks in steady motion take one substep each.  Deterministic: the same
     inputs give bit-identical results.  ``fixed_substeps`` replaces the adaptive rule by that
-    many equal substeps (for convergence studies).  The vehicle model's powertrain chooses the
-    substep (:func:`rosenbrock_substep` or :func:`driven_substep`).
+    many equal substeps (for convergence studies).  The substep is the method's:
+    :func:`rosenbrock_substep`, or :func:`driven_substep` for a powertrain with state.
     """
 
     def __init__(self, *, fixed_substeps: int | None = None) -> None:
@@ -239,7 +238,9 @@ class Integrator:
         model: VehicleModel,
     ) -> tuple[State, TickStats]:
         """The state ``duration`` seconds later under the wheel commands, and the work it took."""
-        substep = model.powertrain.substep
+        # The method's substep for the model's parts: the velocities alone at the commanded
+        # wheel speeds, or with the wheel speeds when the powertrain has them as states.
+        substep = driven_substep if model.powertrain.state_size else rosenbrock_substep
         if self._fixed_substeps is not None:
             length = duration / self._fixed_substeps
             for _ in range(self._fixed_substeps):

@@ -4,7 +4,7 @@ A powertrain is a :class:`Powertrain` subclass registered under the name the par
 ``powertrain`` chooses.  ``ideal`` makes the wheels perfect speed sources (the paper);
 ``motor`` gives each side a speed loop with a time constant, a torque limit and a top speed,
 driving the side's inertia against the ground's reaction torque, so the wheel speeds become
-states.  Each powertrain names the integrator substep that fits it.  Equations in
+states (``state_size``: the integrator steps them with the velocities).  Equations in
 docs/model.md, "Powertrain".
 """
 
@@ -13,20 +13,16 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections import deque
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar
 
 import numpy as np
 import numpy.typing as npt
 
-from skidsteer_sim.model.integrator import driven_substep, rosenbrock_substep
+from skidsteer_sim.model.algebra import DriveLinearisation, Vector3, WheelPair
 from skidsteer_sim.model.parameters import ModelParameters
 from skidsteer_sim.model.registry import Registered, Registry
 from skidsteer_sim.model.state import State
 
-if TYPE_CHECKING:
-    from skidsteer_sim.model.vehicle import DriveLinearisation, Vector3, VehicleModel
-
-WheelPair = tuple[float, float]
 FloatArray = npt.NDArray[np.float64]
 _NO_COUPLING = (0.0, 0.0, 0.0)
 POWERTRAINS: Registry[Powertrain] = Registry("powertrain")
@@ -50,18 +46,32 @@ class Powertrain(Registered, ABC):
     def wheel_speeds(self, state: State, commands: WheelPair) -> WheelPair:
         """The wheel speeds in force in ``state`` while ``commands`` are held, rad/s."""
 
-    @abstractmethod
-    def substep(
-        self, state: State, commands: WheelPair, duration: float, model: VehicleModel
-    ) -> tuple[State, float]:
-        """One integrator substep of ``model`` with this powertrain, and its error (m/s)."""
-
     def wheel_rates(
         self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
     ) -> WheelPair:
         """d(omega_left, omega_right)/dt (none for a powertrain without state)."""
         del commands, omegas, side_forces
         return 0.0, 0.0
+
+    def free_rate_slope(
+        self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
+    ) -> float | None:
+        """d(own rate)/d(own omega) while the rates do not depend on the ground; None if they do.
+
+        A powertrain without state has no rates: 0.
+        """
+        del commands, omegas, side_forces
+        return 0.0
+
+    def wheel_rate_jacobian(
+        self, commands: WheelPair, omegas: WheelPair, drive: DriveLinearisation
+    ) -> tuple[tuple[Vector3, Vector3], WheelPair]:
+        """d(wheel rates)/d(vx, vy, yaw_rate) per side, and d(own rate)/d(own omega).
+
+        A powertrain without state has no rates: zeros.
+        """
+        del commands, omegas, drive
+        return (_NO_COUPLING, _NO_COUPLING), (0.0, 0.0)
 
     def top_speed(self) -> tuple[float, str]:
         """The fastest wheel speed it follows, rad/s, and the parameter that sets it ('' none)."""
@@ -82,12 +92,6 @@ class IdealPowertrain(Powertrain, name="ideal"):
     def wheel_speeds(self, state: State, commands: WheelPair) -> WheelPair:
         """The commands."""
         return commands
-
-    def substep(
-        self, state: State, commands: WheelPair, duration: float, model: VehicleModel
-    ) -> tuple[State, float]:
-        """The velocity-only substep at the commanded wheel speeds."""
-        return rosenbrock_substep(state, commands, duration, model)
 
 
 class MotorPowertrain(Powertrain, name="motor"):
@@ -131,12 +135,6 @@ class MotorPowertrain(Powertrain, name="motor"):
     def wheel_speeds(self, state: State, commands: WheelPair) -> WheelPair:
         """The wheel speeds of the state."""
         return state.omega_left, state.omega_right
-
-    def substep(
-        self, state: State, commands: WheelPair, duration: float, model: VehicleModel
-    ) -> tuple[State, float]:
-        """The substep of velocities and wheel speeds together."""
-        return driven_substep(state, commands, duration, model, self)
 
     def top_speed(self) -> tuple[float, str]:
         """``motor_max_speed``: commands beyond it are followed at it."""
@@ -184,6 +182,18 @@ class MotorPowertrain(Powertrain, name="motor"):
         driven = omegas + duration * (limited - load) / self.inertia
         overshoot = (driven - free) * (reference - omegas) > 0.0
         return np.where((limited != wanted) & ~overshoot, driven, free)
+
+    def free_rate_slope(
+        self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
+    ) -> float | None:
+        """-1/tau while neither drive is at its torque limit; None at the limit.
+
+        Below the limit the wheels follow their own first-order law; at it the ground's load
+        sets the rates.
+        """
+        if self.any_saturated(commands, omegas, side_forces):
+            return None
+        return -1.0 / self.time_constant
 
     def any_saturated(self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair) -> bool:
         """Whether either drive is at its torque limit."""

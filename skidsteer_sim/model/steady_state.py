@@ -15,13 +15,14 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from skidsteer_sim.model.algebra import Vector3
 from skidsteer_sim.model.commands import CommandProfile
 from skidsteer_sim.model.observables import Observables, observe
 from skidsteer_sim.model.parameters import ModelParameters
 from skidsteer_sim.model.state import State
 from skidsteer_sim.model.trajectory import simulate
 from skidsteer_sim.model.vectorised import VelocityField, advance
-from skidsteer_sim.model.vehicle import Vector3, VehicleModel, vehicle_model
+from skidsteer_sim.model.vehicle import VehicleModel, vehicle_model
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -196,9 +197,7 @@ class _SteadyProblem:
         """The free accelerations (and wheel accelerations) at ``unknowns``."""
         velocity, omegas = self.state_of(unknowns)
         model = self.model
-        rates, wheel_rates, _sides = model.driven_rates(
-            velocity, omegas, self.commands, model.powertrain
-        )
+        rates, wheel_rates, _sides = model.driven_rates(velocity, omegas, self.commands)
         values = [rates[index] for index in self.free]
         return np.array([*values, *wheel_rates] if self.wheels else values)
 

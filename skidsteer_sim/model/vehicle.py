@@ -19,14 +19,12 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from skidsteer_sim.model.algebra import DriveLinearisation, Matrix3, Vector3, WheelPair
 from skidsteer_sim.model.parameters import ModelParameters
-from skidsteer_sim.model.powertrain import POWERTRAINS, IdealPowertrain, MotorPowertrain, Powertrain
+from skidsteer_sim.model.powertrain import POWERTRAINS, IdealPowertrain, Powertrain
 from skidsteer_sim.model.registry import Registered, Registry
 from skidsteer_sim.model.tyre import TYRE_FORCE_LAWS, TyreForceLaw
 
-Vector3 = tuple[float, float, float]
-Matrix3 = tuple[Vector3, Vector3, Vector3]
-WheelPair = tuple[float, float]
 VEHICLE_MODELS: Registry[VehicleModel] = Registry("vehicle model")
 _ZERO = (0.0, 0.0, 0.0)
 
@@ -50,20 +48,6 @@ def contact_speeds_x(vx: float, yaw_rate: float, params: ModelParameters) -> tup
     """Longitudinal contact-point speeds (u_left, u_right) of eq. 1, m/s."""
     half_track = 0.5 * params.track_width
     return vx - half_track * yaw_rate, vx + half_track * yaw_rate
-
-
-class DriveLinearisation(NamedTuple):
-    """How the contact forces depend on the wheel speeds, for a powertrain with state.
-
-    ``side_forces``: traction (F1 + F2, F3 + F4) of each side, N; ``resultant_by_omega``:
-    d(Fx, Fy, Mz)/d(omega_left, omega_right) as two columns; ``side_by_velocity``:
-    d(side force)/d(vx, vy, yaw_rate) per side; ``side_by_omega``: d(side force)/d(own omega).
-    """
-
-    side_forces: tuple[float, float]
-    resultant_by_omega: tuple[Vector3, Vector3]
-    side_by_velocity: tuple[Vector3, Vector3]
-    side_by_omega: tuple[float, float]
 
 
 class SkidSteerContacts:
@@ -304,7 +288,7 @@ class VehicleModel(Registered, ABC):
         return self.acceleration_jacobian(jacobian, *constrained)
 
     def driven_rates(
-        self, velocity: Vector3, omegas: WheelPair, commands: WheelPair, powertrain: Powertrain
+        self, velocity: Vector3, omegas: WheelPair, commands: WheelPair
     ) -> tuple[Vector3, WheelPair, WheelPair]:
         """d(vx, vy, yaw_rate)/dt, d(omega_left, omega_right)/dt, and each side's traction.
 
@@ -318,7 +302,7 @@ class VehicleModel(Registered, ABC):
         accelerations = self.acceleration(contacts.generalized_force(forces), vx, vy, yaw_rate)
         f1, f2, f3, f4 = tyre.longitudinal
         sides = (f1 + f2, f3 + f4)
-        wheels = powertrain.wheel_rates(commands, omegas, sides)
+        wheels = self.powertrain.wheel_rates(commands, omegas, sides)
         return accelerations, wheels, sides
 
     def driven_jacobian(
@@ -326,7 +310,6 @@ class VehicleModel(Registered, ABC):
         velocity: Vector3,
         omegas: WheelPair,
         commands: WheelPair,
-        powertrain: MotorPowertrain,
         side_forces: WheelPair,
     ) -> DrivenJacobian:
         """Blocks (A, B columns, C rows, D diagonal) of d(velocities, wheels)/d(the same).
@@ -336,9 +319,10 @@ class VehicleModel(Registered, ABC):
         law (C = 0, D = -1/tau): the coupling is one-way, and B is left out of the W-method's
         matrix (docs/model.md, "Integration with a powertrain").
         """
-        if not powertrain.any_saturated(commands, omegas, side_forces):
+        powertrain = self.powertrain
+        free = powertrain.free_rate_slope(commands, omegas, side_forces)
+        if free is not None:
             a_block = self.velocity_jacobian(*velocity, *omegas)
-            free = -1.0 / powertrain.time_constant
             return a_block, (_ZERO, _ZERO), (_ZERO, _ZERO), (free, free)
         vx, vy, yaw_rate = self.constrained(*velocity)
         jacobian, drive = self.contacts.drive_linearisation((vx, vy, yaw_rate), omegas, side_forces)

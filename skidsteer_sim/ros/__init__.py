@@ -4,6 +4,7 @@ Wiring only (rclpy): the behaviour is in :mod:`skidsteer_sim.runtime`, the physi
 :mod:`skidsteer_sim.model`; :mod:`skidsteer_sim.bag` is imported only when recording.
 """
 
-from skidsteer_sim.ros.node import NODE_NAME, SkidSteerSimNode, main
+from skidsteer_sim.ros.main import main
+from skidsteer_sim.ros.node import NODE_NAME, SkidSteerSimNode
 
 __all__ = ["NODE_NAME", "SkidSteerSimNode", "main"]

@@ -8,22 +8,26 @@ with the other message type.  Wiring only: the URDF comes from
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from typing import Any
 
-from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, Twist, TwistStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from std_msgs.msg import String
+from std_msgs.msg import Float64, String
 
 from skidsteer_sim.description import frame, robot_description
 from skidsteer_sim.model import ModelParameters
-from skidsteer_sim.runtime import NodeParameters
+from skidsteer_sim.ros.publishers import type_name
+from skidsteer_sim.runtime import SIDES, NodeParameters
+from skidsteer_sim.runtime.arbiter import CommandArbiter
 from skidsteer_sim.runtime.parameters import pose_refusal
 
 # What robot_state_publisher offers: one message, kept for late subscribers.
 DESCRIPTION_QOS = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 TYPE_CHECK_PERIOD = 2.0  # s between looks at cmd_vel's publishers in the graph
+CLOCK_WAIT_NOTICE = 1.0  # s of wall time without /clock before the node says it waits
 
 PlacePose = Callable[[float, float, float], str]  # x, y, yaw -> what was done, or why not
 
@@ -212,3 +216,77 @@ class DuplicateNameWatch:
                 "its own name (-r __node:=...) or namespace (-r __ns:=...)",
                 throttle_duration_sec=10.0,
             )
+
+
+class ClockWaitNotice:
+    """Says once, a second after start, that use_sim_time is on and no /clock has come."""
+
+    def __init__(self, node: Node, after: float = CLOCK_WAIT_NOTICE) -> None:
+        self._node, self._after = node, after
+        self._created_at, self._said = time.monotonic(), False
+
+    def check(self, started: bool) -> None:
+        """Called from the spin loop until the first tick."""
+        if self._said or started or time.monotonic() - self._created_at < self._after:
+            return
+        self._said = True
+        if self._node.get_parameter("use_sim_time").value:
+            self._node.get_logger().warn(
+                "use_sim_time is true and no /clock message has arrived: waiting for /clock "
+                "before the first tick (publish it, e.g. from a bag player, or set "
+                "use_sim_time:=false)"
+            )
+
+
+class CommandInputs:
+    """wheel_speed_cmd/left|right and cmd_vel: handed to the arbiter, recorded as received.
+
+    Without ``subscribe`` (a scenario drives the robot) only the topic names are resolved:
+    the scenario's commands are recorded under them.
+    """
+
+    def __init__(
+        self,
+        node: Node,
+        arbiter: CommandArbiter,
+        record: Callable[[str, int, Any], None],
+        now_ns: Callable[[], int],
+        *,
+        stamped: bool,
+        subscribe: bool,
+    ) -> None:
+        self._arbiter, self._record, self._now_ns = arbiter, record, now_ns
+        self._log = node.get_logger()
+        self.wheel_topics = [node.resolve_topic_name(f"wheel_speed_cmd/{s}") for s in SIDES]
+        self.cmd_vel_topic = node.resolve_topic_name("cmd_vel")
+        self.cmd_vel_type = TwistStamped if stamped else Twist
+        if not subscribe:
+            return
+        for side, topic in zip(SIDES, self.wheel_topics, strict=True):
+            node.create_subscription(Float64, f"wheel_speed_cmd/{side}",
+                                     self._wheel_callback(side, topic), 10)  # fmt: skip
+        node.create_subscription(self.cmd_vel_type, "cmd_vel", self._on_cmd_vel, 10)
+        self.type_watch = CmdVelTypeWatch(node, self.cmd_vel_topic, type_name(self.cmd_vel_type),
+                                          f"cmd_vel_stamped: {str(stamped).lower()}")  # fmt: skip
+
+    def topic_types(self) -> dict[str, str]:
+        """The command topics, for the bag."""
+        topics = dict.fromkeys(self.wheel_topics, type_name(Float64))
+        topics[self.cmd_vel_topic] = type_name(self.cmd_vel_type)
+        return topics
+
+    def _wheel_callback(self, side: str, topic: str) -> Callable[[Float64], None]:
+        def receive(message: Float64) -> None:
+            now_ns = self._now_ns()
+            if warning := self._arbiter.receive_wheel(side, message.data, now_ns):
+                self._log.warn(warning, throttle_duration_sec=1.0)
+            self._record(topic, now_ns, message)
+
+        return receive
+
+    def _on_cmd_vel(self, message: Twist | TwistStamped) -> None:
+        twist = message.twist if isinstance(message, TwistStamped) else message
+        now_ns = self._now_ns()
+        if warning := self._arbiter.receive_twist(twist.linear.x, twist.angular.z, now_ns):
+            self._log.warn(warning, throttle_duration_sec=1.0)
+        self._record(self.cmd_vel_topic, now_ns, message)  # every command received

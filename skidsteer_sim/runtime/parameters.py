@@ -18,6 +18,8 @@ from skidsteer_sim.parameter_spec import (
     validate_fields,
 )
 
+BAG_STORAGES = ("mcap", "sqlite3")  # the storages a bag is written in; bag/writer.py maps them
+
 
 def _per_axis(unit: str, description: str, maximum: float) -> Any:
     """An x, y, z noise density of the IMU, 0 by default (noise-free)."""
@@ -164,7 +166,7 @@ class NodeParameters:
         ParameterSpec(
             "",
             "Storage of the bag: 'mcap' (Jazzy's default) or 'sqlite3'.",
-            choices=("mcap", "sqlite3"),
+            choices=BAG_STORAGES,
             read_only=True,
         ),
     )
