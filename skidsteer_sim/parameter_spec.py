@@ -13,7 +13,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import Any, Protocol, TypeVar
 
 from skidsteer_sim.errors import InputError
 
@@ -22,6 +22,18 @@ ParameterValue = float | int | bool | str | tuple[float, ...] | tuple[str, ...]
 
 class ParameterError(InputError, ValueError):
     """A parameter value outside its declared range (the message names all three)."""
+
+
+class VariantSource(Protocol):
+    """The registered variants of one kind: their names and a line about each."""
+
+    def names(self) -> tuple[str, ...]:
+        """The names, in registration order."""
+        ...
+
+    def summaries(self) -> dict[str, str]:
+        """Name -> what the variant is, in a line."""
+        ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,16 +53,28 @@ class ParameterSpec:
     minimum_exclusive: bool = False
     maximum_exclusive: bool = False
     choices: tuple[str, ...] = ()
+    variants: VariantSource | None = None  # the choices and their lines, from a registry
     length: int | None = None
     non_empty: bool = False
     allowed_text: str = ""
     read_only: bool = False  # set at start only (ROS refuses run-time changes)
     ros_name: str = ""  # the ROS name where it is not the field's (dotted, as linear.x.*)
 
+    def choice_names(self) -> tuple[str, ...]:
+        """The allowed strings: the registered variants' names, or ``choices``."""
+        return self.variants.names() if self.variants is not None else self.choices
+
+    def text(self) -> str:
+        """The description, with a line per registered variant where there are variants."""
+        if self.variants is None:
+            return self.description
+        lines = "; ".join(f"'{name}' = {line}" for name, line in self.variants.summaries().items())
+        return f"{self.description} {lines}."
+
     def allowed(self) -> str:
         """The allowed values in words, e.g. ``0 < value <= 50``."""
-        if self.choices:
-            return "one of " + ", ".join(repr(choice) for choice in self.choices)
+        if choices := self.choice_names():
+            return "one of " + ", ".join(repr(choice) for choice in choices)
         if self.allowed_text:
             return self.allowed_text
         parts = []
@@ -106,7 +130,7 @@ class DeclaredParameter:
         if kind is str:
             if not isinstance(value, str):
                 raise self._error(value, "a string")
-            if self.spec.choices and value not in self.spec.choices:
+            if (choices := self.spec.choice_names()) and value not in choices:
                 raise self._error(value, self.spec.allowed())
             if not value and self.spec.non_empty:
                 raise self._error(value, self.spec.allowed())

@@ -83,7 +83,7 @@ NOISE_DENSITY_UNITS = {"rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)", "m/s^2/sqrt(Hz)", "
 def test_every_parameter_has_an_si_unit_a_description_and_a_valid_default(table: type) -> None:
     for declared in declared_parameters(table):
         spec = declared.spec
-        assert len(spec.description) > 20, declared.name
+        assert len(spec.text()) > 20, declared.name
         assert declared.coerce(declared.default) == declared.default, declared.name
         if declared.value_type in (float, int):
             assert spec.unit in SI_UNITS, f"{declared.name}: unit {spec.unit!r}"

@@ -28,9 +28,9 @@ from skidsteer_sim.model import (
     vehicle_model,
 )
 from skidsteer_sim.model.tyre import Gradient
-from skidsteer_sim.parameter_spec import declared_parameters
+from skidsteer_sim.parameter_spec import ParameterError, declared_parameters
 
-CHOICES = {item.name: item.spec.choices for item in declared_parameters(ModelParameters)}
+CHOICES = {item.name: item.spec.choice_names() for item in declared_parameters(ModelParameters)}
 PARAMS = ModelParameters()
 SHIPPED_LAWS = list(TYRE_FORCE_LAWS.names())  # tests register theirs only for a block
 
@@ -136,9 +136,16 @@ class ViscousTyreLaw(TyreForceLaw):
 def test_a_new_law_is_one_class_passed_to_the_vehicle_model() -> None:
     curve = FrictionCurve.from_parameters(PARAMS)
     viscous = PlanarRigidBody(PARAMS, ViscousTyreLaw(curve, PARAMS.slip_speed_floor))
+    spec = next(item for item in declared_parameters(ModelParameters)
+                if item.name == "tyre_force_law").spec  # fmt: skip
     with TYRE_FORCE_LAWS.registered("viscous_for_test", ViscousTyreLaw):
         assert TYRE_FORCE_LAWS.named("viscous_for_test") is ViscousTyreLaw
+        # The parameter's choices and description come from the registry: no list to edit.
+        assert ModelParameters(tyre_force_law="viscous_for_test").tyre_force_law
+        assert "'viscous_for_test' = " in spec.text()
     assert "viscous_for_test" not in TYRE_FORCE_LAWS.names()  # gone with the block
+    with pytest.raises(ParameterError, match="'viscous_for_test' is invalid"):
+        ModelParameters(tyre_force_law="viscous_for_test")
     forces = viscous.wheel_forces(0.4, 0.0, 0.0, 6.0, 6.0)  # rim 0.48 m/s, sliding -0.08
     expected = PARAMS.normal_load * PARAMS.friction_stiffness * 0.08 / 0.48  # by hand
     assert forces.longitudinal == pytest.approx((expected,) * 4)

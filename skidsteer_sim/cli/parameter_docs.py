@@ -68,7 +68,7 @@ def markdown_table() -> str:
     for item in all_parameters():
         default = yaml_value(item.default)
         allowed = item.spec.allowed().replace("<=", "≤").replace("|", "\\|")
-        description = item.spec.description.replace("|", "\\|")
+        description = item.spec.text().replace("|", "\\|")
         lines.append(
             f"| `{item.name}` | `{default}` | {item.spec.unit} | {allowed} | {description} |"
         )

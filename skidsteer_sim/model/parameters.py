@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from skidsteer_sim.model.registry import Variants
 from skidsteer_sim.parameter_spec import (
     ParameterError,
     ParameterSpec,
@@ -15,37 +16,17 @@ from skidsteer_sim.parameter_spec import (
 )
 
 
-def _choice(description: str, choices: tuple[str, ...]) -> ParameterSpec:
-    """A string parameter naming a registered variant (its choices: every registered name)."""
-    return ParameterSpec("", description, choices=choices)
+def _choice(lead_in: str, kind: str) -> ParameterSpec:
+    """A string parameter naming a registered variant of ``kind``.
+
+    Its choices are every registered name, its description a line per variant (each class's
+    ``summary``).
+    """
+    return ParameterSpec("", lead_in, variants=Variants(kind))
 
 
 def _length(minimum: float = 0.0, maximum: float = 10.0) -> dict[str, Any]:
     return {"minimum": minimum, "maximum": maximum, "minimum_exclusive": True}
-
-
-_TYRE_FORCE_LAWS = (  # the choices: one per registered class
-    "Magnitude of each contact force: 'friction_circle' = mu(|sliding velocity| / D) "
-    "along the sliding direction, never above mu_p*N (the default: real tyres pivot); "
-    "'paper' = mu(longitudinal slip) with the lateral force P = F tan(theta) "
-    "(eqs. 10-13; unbounded laterally, so a stopped side pins the robot). Identical "
-    "below the peak slip. 'sliding_speed' = the friction circle with D = "
-    "sliding_reference_speed instead of the rim speed (a regularised Coulomb contact: the "
-    "robot keeps its mean rim speed in turns)."
-)
-
-_VEHICLE_MODELS = (  # the choices: one per registered class
-    "Dynamics: 'full' = 3-DOF Newton-Euler (eqs. 14-17, corrected); 'reduced' = the "
-    "paper's reduced model under the operative constraint vy + S*yaw_rate = 0 "
-    "(eqs. 19-21)."
-)
-
-_POWERTRAINS = (  # the choices: one per registered class
-    "How the wheels follow the commands: 'ideal' = perfect speed sources (the paper: "
-    "the wheel speed is the command); 'motor' = a speed loop per side with time "
-    "constant, torque and speed limits, driving the side's inertia against the "
-    "ground's reaction, so the wheel speed is a state (joint_states report it)."
-)
 
 
 @dataclass(frozen=True, slots=True)
@@ -182,11 +163,12 @@ class ModelParameters:
         ),
     )
     tyre_force_law: str = declare(
-        "friction_circle",
-        _choice(_TYRE_FORCE_LAWS, ("paper", "friction_circle", "sliding_speed")),
+        "friction_circle", _choice("Magnitude of each contact force:", "tyre force law")
     )
-    model: str = declare("full", _choice(_VEHICLE_MODELS, ("full", "reduced")))
-    powertrain: str = declare("ideal", _choice(_POWERTRAINS, ("ideal", "motor")))
+    model: str = declare("full", _choice("Dynamics:", "vehicle model"))
+    powertrain: str = declare(
+        "ideal", _choice("How the wheels follow the commands:", "powertrain")
+    )
     lateral_stiffness_ratio: float = declare(
         1.0,
         ParameterSpec(

@@ -81,6 +81,10 @@ class Powertrain(Registered, ABC):
 class IdealPowertrain(Powertrain, name="ideal"):
     """Perfect speed sources: the wheel speed is the command, whatever the load."""
 
+    summary = (
+        "perfect speed sources (the paper: the wheel speed is the command)"
+    )
+
     state_size = 0
 
     @classmethod
@@ -103,6 +107,12 @@ class MotorPowertrain(Powertrain, name="motor"):
     omega_ref the command limited to the top speed.  So the step response has time constant
     tau while the torque suffices, and accelerates at (T_max - r F)/J when it does not.
     """
+
+    summary = (
+        "a speed loop per side with time constant, torque and speed limits, driving the side's "
+        "inertia against the ground's reaction, so the wheel speed is a state (joint_states "
+        "report it)"
+    )
 
     state_size = 2
 

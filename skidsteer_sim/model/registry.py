@@ -4,17 +4,25 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any, ClassVar, Generic, TypeVar
 
 Variant = TypeVar("Variant")
 
 
 class Registry(Generic[Variant]):
-    """Name -> class of one kind of variant; a subclass registers itself when it is defined."""
+    """Name -> class of one kind of variant; a subclass registers itself when it is defined.
+
+    Every registry is also listed by its kind, so that a parameter table can name the kind
+    before any variant of it exists (:class:`Variants`).
+    """
+
+    _kinds: ClassVar[dict[str, Registry[Any]]] = {}
 
     def __init__(self, kind: str) -> None:
         self.kind = kind
         self._classes: dict[str, type[Variant]] = {}
+        Registry._kinds[kind] = self
 
     def add(self, name: str, variant: type[Variant]) -> None:
         """Register ``variant`` as ``name`` (a second class of the same name is an error)."""
@@ -44,6 +52,29 @@ class Registry(Generic[Variant]):
         """Every registered name, in registration order."""
         return tuple(self._classes)
 
+    def summaries(self) -> dict[str, str]:
+        """Name -> the line each registered class says about itself (its ``summary``)."""
+        return {name: getattr(variant, "summary", "") for name, variant in self._classes.items()}
+
+
+@dataclass(frozen=True)
+class Variants:
+    """The registered variants of ``kind``, looked up when asked: a parameter's choices.
+
+    The parameter table is defined before the variants (they are built from it), so it
+    holds this handle rather than a list typed by hand.
+    """
+
+    kind: str
+
+    def names(self) -> tuple[str, ...]:
+        """The registered names, in registration order."""
+        return Registry._kinds[self.kind].names()
+
+    def summaries(self) -> dict[str, str]:
+        """Name -> what the variant is, in a line."""
+        return Registry._kinds[self.kind].summaries()
+
 
 class Registered:
     """Base of a kind of variant: ``class Law(Base, name="x")`` registers Law as "x".
@@ -54,6 +85,7 @@ class Registered:
 
     registry: ClassVar[Registry[Any]]
     name: ClassVar[str]
+    summary: ClassVar[str] = ""  # what it is, in a line: the parameter's description lists it
 
     def __init_subclass__(cls, *, name: str | None = None, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

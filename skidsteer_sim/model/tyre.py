@@ -1,9 +1,9 @@
 """Tyre force laws: the force of one contact from its sliding velocity, rim speed and load.
 
 A law is a :class:`TyreForceLaw` subclass registered under the name that the parameter
-``tyre_force_law`` chooses (its ``choices`` list every registered name; a test checks that
-they agree).  Adding a law = one subclass here (or anywhere imported by the model) + its name
-in the choices + its tests.  Every law gives the force in the secant form of docs/model.md,
+``tyre_force_law`` chooses (its choices and description are read from the registry: every
+registered name, each class's ``summary``).  Adding a law = one subclass here (or anywhere
+imported by the model) + its tests.  Every law gives the force in the secant form of docs/model.md,
 F = -C (s_x, s_y), anti-parallel to the sliding velocity s = (u_x - r*omega, u_y), so that it
 stays finite where the paper's slip and angle are 0/0.  Each law has two forms of the same
 equations: ``force``/``gradient`` on floats (the integrator's inner loop, where numpy's
@@ -116,6 +116,12 @@ class PaperTyreLaw(TyreForceLaw, name="paper"):
     the friction circle (docs/model.md, correction 10).
     """
 
+    summary = (
+        "mu(longitudinal slip) with the lateral force P = F tan(theta) (eqs. 10-13; unbounded "
+        "laterally, so a stopped side pins the robot), identical to 'friction_circle' below "
+        "the peak slip"
+    )
+
     def force(
         self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
     ) -> tuple[float, float]:
@@ -184,6 +190,11 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
     sliding).  For k = 1 it lies along the sliding velocity and equals the paper's law below
     the peak slip (docs/model.md, "Bounded contact law").
     """
+
+    summary = (
+        "mu(|sliding velocity| / D) along the sliding direction, D the rim speed, never above "
+        "mu_p*N (the default: real tyres pivot)"
+    )
 
     def __init__(
         self, curve: FrictionCurve, slip_speed_floor: float, lateral_stiffness_ratio: float = 1.0
@@ -294,6 +305,11 @@ class SlidingSpeedTyreLaw(FrictionCircleTyreLaw, name="sliding_speed"):
     multiplier 1 + k L^2 / W^2 at every turn ratio.  Under the rim-speed slip the two sides'
     contacts differ in a turn, and the robot's speed departs from the mean rim speed.
     """
+
+    summary = (
+        "the friction circle with D = sliding_reference_speed instead of the rim speed (a "
+        "regularised Coulomb contact: the robot keeps its mean rim speed in turns)"
+    )
 
     def __init__(
         self,

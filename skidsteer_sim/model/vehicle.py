@@ -340,6 +340,10 @@ class PlanarRigidBody(VehicleModel, name="full"):
     rotating-frame terms are dropped if ``rotating_frame_terms`` is false.
     """
 
+    summary = (
+        "3-DOF Newton-Euler (eqs. 14-17, corrected)"
+    )
+
     free_velocities = (0, 1, 2)
 
     def derive(self, params: ModelParameters) -> None:
@@ -378,6 +382,11 @@ class OperativeConstraintModel(VehicleModel, name="reduced"):
 
     S is ``reduced_model_skid``; vx and the yaw rate are the states (docs/model.md).
     """
+
+    summary = (
+        "the paper's reduced model under the operative constraint vy + S*yaw_rate = 0 "
+        "(eqs. 19-21)"
+    )
 
     free_velocities = (0, 2)
 

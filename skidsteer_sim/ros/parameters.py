@@ -42,7 +42,7 @@ def descriptor(declared: DeclaredParameter) -> ParameterDescriptor:
         type=ParameterType.PARAMETER_STRING_ARRAY
         if declared.is_string_array
         else _ROS_TYPES[declared.value_type],
-        description=f"{spec.description}{unit}",
+        description=f"{spec.text()}{unit}",
         additional_constraints=f"allowed: {spec.allowed()}",
         read_only=spec.read_only,
     )
