@@ -22,10 +22,32 @@ from skidsteer_sim.runtime.schedule import NS_PER_S
 if TYPE_CHECKING:
     from skidsteer_sim.model.observables import MotionOutputs
 
-# The per-tick topics, in the order they are published and recorded (relative names, but
-# /tf, which tf2 listeners expect in the root namespace).  /tf and imu can be switched off.
-TICK_TOPICS = ("odom", "slip/left", "slip/right", "skid", "icr/left", "icr/right", "icr/body",
-               "joint_states", "odom/wheel", "/tf", "imu")  # fmt: skip
+
+
+class TickTopic(NamedTuple):
+    """One per-tick topic of the contract: its name and its ROS message type."""
+
+    name: str  # relative, but /tf (tf2 listeners expect it in the root namespace)
+    message_type: str
+
+
+# The per-tick topics, in the order they are published and recorded: the one table the
+# publishers (their message classes), the recorder (its types) and the encoders follow.
+# /tf and imu can be switched off.
+TICK_TOPIC_TABLE = (
+    TickTopic("odom", "nav_msgs/msg/Odometry"),
+    TickTopic("slip/left", "std_msgs/msg/Float64"),
+    TickTopic("slip/right", "std_msgs/msg/Float64"),
+    TickTopic("skid", "std_msgs/msg/Float64"),
+    TickTopic("icr/left", "geometry_msgs/msg/PointStamped"),
+    TickTopic("icr/right", "geometry_msgs/msg/PointStamped"),
+    TickTopic("icr/body", "geometry_msgs/msg/PointStamped"),
+    TickTopic("joint_states", "sensor_msgs/msg/JointState"),
+    TickTopic("odom/wheel", "nav_msgs/msg/Odometry"),
+    TickTopic("/tf", "tf2_msgs/msg/TFMessage"),
+    TickTopic("imu", "sensor_msgs/msg/Imu"),
+)
+TICK_TOPICS = tuple(topic.name for topic in TICK_TOPIC_TABLE)
 
 
 class TickMotion(NamedTuple):

@@ -98,3 +98,18 @@ def test_scalars() -> None:
     assert decode(cdr.float64(-2.5), "std_msgs/msg/Float64").data == -2.5
     clock = decode(cdr.clock(3, 4), "rosgraph_msgs/msg/Clock").clock
     assert (clock.sec, clock.nanosec) == (3, 4)
+
+
+def test_the_tick_topic_table_drives_the_encoders_and_the_publishers_classes() -> None:
+    from skidsteer_sim.model import ModelParameters, motion_outputs, vehicle_model  # noqa: PLC0415
+    from skidsteer_sim.ros.publishers import TICK_TYPES, tick_frames, type_name  # noqa: PLC0415
+    from skidsteer_sim.runtime import NodeParameters  # noqa: PLC0415
+    from skidsteer_sim.tick_messages import TICK_TOPIC_TABLE, TICK_TOPICS, TickEncoder  # noqa: PLC0415
+
+    model = vehicle_model(ModelParameters())
+    frames = tick_frames(NodeParameters(), model.parameters)
+    encoders = TickEncoder(frames, lambda *motion: motion_outputs(model, *motion)).encoders()
+    assert tuple(encoders) == TICK_TOPICS  # one encoder per topic, in the table's order
+    for topic in TICK_TOPIC_TABLE:
+        if topic.name != "/tf":  # tf2_msgs may be missing: its class comes from elsewhere
+            assert type_name(TICK_TYPES[topic.name]) == topic.message_type

@@ -2,18 +2,15 @@
 
 from __future__ import annotations
 
+import importlib
 from functools import partial
 from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PointStamped
-from nav_msgs.msg import Odometry
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64
 
 from skidsteer_sim import cdr
 from skidsteer_sim.description import frame, wheel_link_names
@@ -22,6 +19,7 @@ from skidsteer_sim.model.vehicle import wheel_positions
 from skidsteer_sim.runtime import NS_PER_S, Health, NodeParameters, Simulator
 from skidsteer_sim.runtime.simulator import imu_densities
 from skidsteer_sim.tick_messages import (
+    TICK_TOPIC_TABLE,
     TICK_TOPICS,
     TickEncoder,
     TickFrames,
@@ -30,9 +28,16 @@ from skidsteer_sim.tick_messages import (
     covariance,
 )
 
-TICK_TYPES = {"odom": Odometry, "slip/left": Float64, "slip/right": Float64, "skid": Float64,
-              "icr/left": PointStamped, "icr/right": PointStamped, "icr/body": PointStamped,
-              "joint_states": JointState, "odom/wheel": Odometry, "imu": Imu}  # fmt: skip
+
+def message_class(message_type: str) -> Any:
+    """The generated class of 'nav_msgs/msg/Odometry' (the inverse of :func:`type_name`)."""
+    package, _kind, name = message_type.split("/")
+    return getattr(importlib.import_module(f"{package}.msg"), name)
+
+
+# The per-tick topics' classes, from the one table (/tf: tf_message_type, it may be missing).
+TICK_TYPES = {topic.name: message_class(topic.message_type) for topic in TICK_TOPIC_TABLE
+              if topic.name != "/tf"}  # fmt: skip
 
 
 def tf_message_type() -> tuple[Any, str]:
