@@ -10,13 +10,11 @@ import math
 import sys
 from pathlib import Path
 
-from skidsteer_sim.model import ModelParameters
 from skidsteer_sim.parameter_spec import DeclaredParameter, declared_parameters
-from skidsteer_sim.runtime import NodeParameters
+from skidsteer_sim.runtime.tables import PARAMETER_TABLES
 
-TABLES: tuple[tuple[str, type], ...] = (
-    ("Model", ModelParameters),
-    ("Node", NodeParameters),
+TABLES: tuple[tuple[str, type], ...] = tuple(
+    (table.__name__.removesuffix("Parameters"), table) for table in PARAMETER_TABLES
 )
 
 

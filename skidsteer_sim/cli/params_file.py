@@ -9,6 +9,7 @@ from skidsteer_sim.model import ModelParameters
 from skidsteer_sim.parameter_spec import ParameterError, declared_parameters, from_mapping
 from skidsteer_sim.runtime import NodeParameters
 from skidsteer_sim.runtime.ros_arguments import load_params_file, unknown_parameter
+from skidsteer_sim.runtime.tables import PARAMETER_TABLES
 
 __all__ = ["model_from_params_file", "ros_parameters_of", "tables_from_params_file"]
 
@@ -33,14 +34,13 @@ def ros_parameters_of(path: Path) -> dict[str, Any]:
 def tables_from_params_file(path: Path) -> tuple[ModelParameters, NodeParameters]:
     """Both parameter tables of a ROS params file; a name of neither is refused (a typo)."""
     section = ros_parameters_of(path)
-    known = [item.name for table in (ModelParameters, NodeParameters)
-             for item in declared_parameters(table)]  # fmt: skip
+    known = [item.name for table in PARAMETER_TABLES for item in declared_parameters(table)]
     for name in section:
         reason = unknown_parameter(name, known)
         if reason:
             raise ParameterError(f"--params-file {path}: {reason}")
     tables = []
-    for table in (ModelParameters, NodeParameters):
+    for table in PARAMETER_TABLES:
         names = {item.name for item in declared_parameters(table)}
         values = {name: value for name, value in section.items() if name in names}
         tables.append(from_mapping(table, values))

@@ -21,6 +21,7 @@ from skidsteer_sim.parameter_spec import (
     from_mapping,
 )
 from skidsteer_sim.runtime import NodeParameters
+from skidsteer_sim.runtime.tables import PARAMETER_TABLES
 
 Tables = tuple[ModelParameters, NodeParameters]
 
@@ -68,7 +69,7 @@ def parameters_of(tables: Iterable[type[Any]]) -> dict[str, tuple[type[Any], Dec
     return {item.name: (table, item) for table in tables for item in declared_parameters(table)}
 
 
-PARAMETERS = parameters_of((ModelParameters, NodeParameters))
+PARAMETERS = parameters_of(PARAMETER_TABLES)
 
 
 def start_up_overrides(node: Node) -> dict[str, Any]:
