@@ -10,10 +10,14 @@ import pytest
 
 from skidsteer_sim.node_process import DOMAIN_IDS, next_domain_id
 
+# Claims per process: 3 x 10 leave room for another suite's 32 held domains on the same
+# machine (a second checkout testing at the same time), out of 101.
+CLAIMS = 10
 HOLD_AND_PRINT = (
+    f"CLAIMS = {CLAIMS}\n"
     "import sys, time\n"
     "from skidsteer_sim.node_process import next_domain_id\n"
-    "print(' '.join(str(next_domain_id()) for _ in range(20)), flush=True)\n"
+    "print(' '.join(str(next_domain_id()) for _ in range(CLAIMS)), flush=True)\n"
     "sys.stdin.read()\n"  # hold the claims until the test closes stdin
 )
 
@@ -40,8 +44,8 @@ def test_parallel_processes_never_share_a_domain() -> None:
     finally:
         for process in processes:
             process.communicate("", timeout=30)
-    assert [len(domains) for domains in claimed] == [20, 20, 20]
-    assert len(claimed[0] | claimed[1] | claimed[2]) == 60
+    assert [len(domains) for domains in claimed] == [CLAIMS] * 3
+    assert len(claimed[0] | claimed[1] | claimed[2]) == 3 * CLAIMS
 
 
 EXAMPLE = """
