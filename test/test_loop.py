@@ -117,7 +117,7 @@ def test_diagnostics_come_once_a_period_and_the_factor_needs_wall_time() -> None
     reports = 0
     for _ in range(200):  # 2 s of ticks
         loop.advance()
-        reports += loop.health(10.0, None) is not None
+        reports += loop.health(loop.schedule.tick_time_ns(), 10.0, None) is not None
     assert reports == 2  # one per second
     assert loop.real_time_factor(12.0) == pytest.approx(1.0)
     assert loop.summary(14.0) == "simulated 2.00 s, real-time factor 0.5"

@@ -222,10 +222,11 @@ class SkidSteerSimNode(Node):
         """One tick; a scenario segment that begins is recorded and its clamp said once."""
         if (command := self._loop.advance()) is None:
             return
-        if command.warning:
-            self._log.warn(command.warning)
-        for topic, value in zip(self._inputs.wheel_topics, command.new_segment or (), strict=False):
-            self._record(topic, command.start_ns, Float64(data=value))
+        if command.new_segment is not None:
+            if command.warning:
+                self._log.warn(command.warning)
+            for topic, value in zip(self._inputs.wheel_topics, command.new_segment, strict=True):
+                self._record(topic, command.start_ns, Float64(data=value))
         self._publish_tick()
 
     def _publish_tick(self) -> None:
@@ -233,8 +234,10 @@ class SkidSteerSimNode(Node):
             self._log.error(failure)
         stamp_ns = self._loop.schedule.tick_time_ns()
         self._outputs.publish_tick(stamp_ns, self.simulator)
+        if not self._loop.diagnostics.due(stamp_ns):
+            return
         recorder = self._recorder.health() if self._recorder is not None else None
-        if (health := self._loop.health(time.monotonic(), recorder)) is None:
+        if (health := self._loop.health(stamp_ns, time.monotonic(), recorder)) is None:
             return
         if self._loop.diagnostics.escalated:
             self._log.error(health.message)

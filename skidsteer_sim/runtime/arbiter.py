@@ -8,7 +8,7 @@ the received values and the simulated time, and logs the warnings it is given ba
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from skidsteer_sim.model import wheel_speeds_for_twist
 from skidsteer_sim.runtime.commands import (
@@ -24,8 +24,7 @@ from skidsteer_sim.runtime.simulator import Simulator
 from skidsteer_sim.runtime.velocity_limits import LimitedTwistCommand, TwistLimiter
 
 
-@dataclass(frozen=True)
-class TickCommand:
+class TickCommand(NamedTuple):
     """The wheel speeds of the tick that starts at ``start_ns``.
 
     ``new_segment``: a scenario segment begins with these commands (to record); ``warning``:

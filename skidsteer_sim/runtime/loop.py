@@ -139,9 +139,10 @@ class SimulationLoop:
         return (f"simulated {self.schedule.elapsed_ns() / NS_PER_S:.2f} s, real-time factor "
                 f"{self.real_time_factor(wall_now):.1f}")  # fmt: skip
 
-    def health(self, wall_now: float, recorder: RecorderHealth | None) -> Health | None:
-        """The diagnostics report due at the current tick, if one is."""
-        stamp_ns = self.schedule.tick_time_ns()
+    def health(
+        self, stamp_ns: int, wall_now: float, recorder: RecorderHealth | None
+    ) -> Health | None:
+        """The diagnostics report due at the tick of ``stamp_ns`` (the current one), if one is."""
         if not self.diagnostics.due(stamp_ns):
             return None
         held, schedule = self.arbiter.held, self.schedule
