@@ -404,10 +404,11 @@ class GroundProblem(_Problem):
 
         Values the table refuses get PENALTY everywhere: the search backs off from them.
         """
-        if not self.accepts(values):
+        try:
+            params = self.parameters(values)
+        except CalibrationError:
             size = 3 * (len(self.steady or ()) + len(self.batch or ()))
             return np.full(size, PENALTY), None
-        params = self.parameters(values)
         parts: list[FloatArray] = []
         steady_twist = None
         if self.steady is not None and len(self.steady):

@@ -300,9 +300,8 @@ class SlidingSpeedTyreLaw(FrictionCircleTyreLaw, name="sliding_speed"):
     The curve's slip is the sliding speed in units of V (``sliding_reference_speed``), not a
     ratio to the rim speed, as in a regularised Coulomb contact (ODE's and Gazebo's slip).  In
     steady turning the two sides then slide at equal and opposite speeds, so the robot keeps
-    the mean rim speed and, once the contacts slide, a yaw rate proportional to the rim speed
-    difference: with equal loads and below the peak, exactly diff-drive with the track
-    multiplier 1 + k L^2 / W^2 at every turn ratio.  Under the rim-speed slip the two sides'
+    the mean rim speed: with equal loads and below the peak it is exactly diff-drive with the
+    track multiplier 1 + k L^2 / W^2, at every turn ratio.  Under the rim-speed slip the two sides'
     contacts differ in a turn, and the robot's speed departs from the mean rim speed.
     """
 

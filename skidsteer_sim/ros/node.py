@@ -234,9 +234,7 @@ class SkidSteerSimNode(Node):
             self._log.error(failure)
         stamp_ns = self._loop.schedule.tick_time_ns()
         self._outputs.publish_tick(stamp_ns, self.simulator)
-        if not self._loop.diagnostics.due(stamp_ns):
-            return
-        recorder = self._recorder.health() if self._recorder is not None else None
+        recorder = self._recorder.health if self._recorder is not None else None
         if (health := self._loop.health(stamp_ns, time.monotonic(), recorder)) is None:
             return
         if self._loop.diagnostics.escalated:

@@ -49,7 +49,7 @@ class RunRecorder:
         Fast mode waits for a writer that falls behind: a run off the wall clock loses time
         rather than messages.  Real time never waits (the ticks keep their schedule).
         """
-        node_params = tables[1]
+        _model_params, node_params = tables
         try:
             from skidsteer_sim.bag import PARAMETERS_KEY, BagWriterProcess, bag_spec  # noqa: PLC0415 (rosbags only when recording)
         except ModuleNotFoundError as error:

@@ -8,6 +8,7 @@ warnings to log, the health report to publish.  The node only wires it to topics
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from skidsteer_sim.runtime.arbiter import CommandArbiter, TickCommand
@@ -140,16 +141,19 @@ class SimulationLoop:
                 f"{self.real_time_factor(wall_now):.1f}")  # fmt: skip
 
     def health(
-        self, stamp_ns: int, wall_now: float, recorder: RecorderHealth | None
+        self, stamp_ns: int, wall_now: float, recorder: Callable[[], RecorderHealth] | None
     ) -> Health | None:
-        """The diagnostics report due at the tick of ``stamp_ns`` (the current one), if one is."""
+        """The diagnostics report due at the tick of ``stamp_ns`` (the current one), if one is.
+
+        ``recorder`` reports the bag writer's state; it is asked only when a report is due.
+        """
         if not self.diagnostics.due(stamp_ns):
             return None
         held, schedule = self.arbiter.held, self.schedule
-        recorder = recorder or RecorderHealth()
+        recorder_health = recorder() if recorder is not None else RecorderHealth()
         totals = EventCounts(held.refused, held.clamped, schedule.late_callbacks,
                              self.simulator.over_budget_ticks, schedule.clock_jumps,
-                             recorder.dropped)  # fmt: skip
+                             recorder_health.dropped)  # fmt: skip
         return self.diagnostics.report(
             stamp_ns,
             wall_now,
@@ -157,5 +161,5 @@ class SimulationLoop:
             observables=self.simulator.observe(),
             watchdog_sides=self.arbiter.expired_sides(stamp_ns),
             totals=totals,
-            recording_failure=recorder.failure,
+            recording_failure=recorder_health.failure,
         )

@@ -9,5 +9,5 @@ from __future__ import annotations
 from skidsteer_sim.model import ModelParameters
 from skidsteer_sim.runtime.parameters import NodeParameters
 
-Tables = tuple[type[ModelParameters], type[NodeParameters]]
-PARAMETER_TABLES: Tables = (ModelParameters, NodeParameters)
+TableTypes = tuple[type[ModelParameters], type[NodeParameters]]
+PARAMETER_TABLES: TableTypes = (ModelParameters, NodeParameters)
