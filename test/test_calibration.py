@@ -199,6 +199,7 @@ def test_round_trip_recovers_the_ground_and_beats_the_multiplier_on_pivots(
     start_model = _table_value(output, "(c) model, start parameters")
     assert fitted[2] < multiplier[2] and fitted[5] < multiplier[5], output  # yaw rate RMSE
     assert fitted[5] < start_model[5], output
+    assert re.search(r"friction_circle +6 parameters +[0-9.e+]+ +kept", output), output
     assert figure.stat().st_size > 10_000
     text = output_file.read_text()
     assert text.startswith("# Fitted by skidsteer_sim_calibrate") and "/**:" in text
@@ -277,6 +278,21 @@ def test_every_bad_input_is_one_line_and_exit_code_2(
     assert "no window of reference motion found in 1 segments" in message
     message = _refusal([bag, "--params-file", robot, "--fit", "peak_slip,peak_slip"], capsys)
     assert "--fit names peak_slip twice" in message
+    message = _refusal([bag, "--params-file", robot, "--jobs", "-1"], capsys)
+    assert "--jobs -1 is invalid: allowed is a whole number >= 0" in message
+
+
+def test_the_candidates_fitted_side_by_side_give_what_one_after_the_other_gives(
+    grid_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot = str(_params_file(tmp_path / "robot.yaml", tyre_force_law="friction_circle"))
+    reports = []
+    for jobs in ("1", "2"):
+        assert calibrate_main([str(grid_bag), "--params-file", robot, "--jobs", jobs]) == 0
+        lines = capsys.readouterr().out.splitlines()
+        reports.append([line for line in lines if " s in all)" not in line])
+    assert reports[0] == reports[1]
+    assert sum(1 for line in reports[0] if re.match(r"  (friction_circle|sliding_speed) ", line)) == 4
 
 
 @pytest.mark.heavy
@@ -343,6 +359,7 @@ def test_a_ground_of_the_other_tyre_law_is_recognised_held_out(
     output = capsys.readouterr().out
     assert code == 0, output
     assert re.search(r"tyre_force_law +friction_circle +sliding_speed +chosen", output), output
+    assert re.search(r"sliding_speed +6 parameters +[0-9.e+]+ +kept", output), output
     from skidsteer_sim.cli.params_file import model_from_params_file  # noqa: PLC0415
 
     assert model_from_params_file(output_file).tyre_force_law == "sliding_speed"

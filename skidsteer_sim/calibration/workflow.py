@@ -12,6 +12,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,13 +79,18 @@ INCONSISTENT_AT_MOST = 0.2  # share of moving segments beyond which the drive is
 
 @dataclass(frozen=True)
 class Request:
-    """What to fit: ``names`` (None: the default set), the held-out fraction."""
+    """What to fit: ``names`` (None: the default set), the held-out fraction, the processes."""
 
     start: ModelParameters
     names: tuple[str, ...] | None = None
     holdout: float = 0.5
+    jobs: int = 0  # processes fitting the candidates side by side (0: one per core)
 
     def __post_init__(self) -> None:
+        if self.jobs < 0:
+            raise CalibrationError(
+                f"--jobs {self.jobs} is invalid: allowed is a whole number >= 0 (0: one per core)"
+            )
         if not 0.0 <= self.holdout < 1.0:
             raise CalibrationError(
                 f"--holdout {self.holdout!r} is invalid: allowed is 0 <= value < 1"
@@ -312,30 +321,78 @@ def fit_ground(request: Request, data: Evidence) -> tuple[Fitted, Check]:
     better than the start values there is given up for them by the caller.
     """
     start_cost = held_out_cost(request.start, data)
-    if request.names is not None:
-        chosen = tuple(name for name in request.names if name in GROUND_PARAMETERS)
-        candidates = [Candidate(chosen)] if chosen else []
-    else:
-        candidates = list(dict.fromkeys(
-            Candidate(candidate.names, candidate.start(request.start).tyre_force_law)
-            for candidate in CANDIDATES))  # fmt: skip
+    candidates = _candidates(request)
     best: tuple[Fitted, float] | None = None
-    for candidate in candidates:
-        start = candidate.start(request.start)
-        problem = GroundProblem(start, candidate.names, None, data.training, data.scale)
-        fitted = _fit(problem, request)
-        cost = start_cost
-        if fitted.outcome is None:  # nothing the data move: the start values, law and all
-            fitted = dataclasses.replace(fitted, params=request.start)
-        else:
-            cost = held_out_cost(fitted.params, data)
+    tried: list[Tried] = []
+    for candidate, (fitted, held) in zip(candidates, fit_all(candidates, request, data),
+                                         strict=True):  # fmt: skip
+        law = candidate.tyre_force_law or request.start.tyre_force_law
+        cost = start_cost if held is None else held
+        tried.append(Tried(candidate.names, law, cost))
         if best is None or cost < _cost_to_beat(best, len(candidate.names)):
             best = (fitted, cost)
     if best is None:
-        return Fitted(request.start, None, {}, []), Check(start_cost, start_cost, ())
+        return Fitted(request.start, None, {}, []), Check(start_cost, start_cost, (), ())
     fitted, cost = best
     names = fitted.outcome.names if fitted.outcome else ()
-    return fitted, Check(start_cost, cost, names)
+    return fitted, Check(start_cost, cost, names, tuple(tried))
+
+
+@dataclass(frozen=True)
+class Tried:
+    """One candidate of the fit: its names, its tyre law, its held-out cost."""
+
+    names: tuple[str, ...]
+    tyre_force_law: str
+    cost: float
+
+
+def _candidates(request: Request) -> list[Candidate]:
+    """The requested names (the ground's of them), or CANDIDATES under the start's law names."""
+    if request.names is not None:
+        chosen = tuple(name for name in request.names if name in GROUND_PARAMETERS)
+        return [Candidate(chosen)] if chosen else []
+    return list(dict.fromkeys(
+        Candidate(candidate.names, candidate.start(request.start).tyre_force_law)
+        for candidate in CANDIDATES))  # fmt: skip
+
+
+def fit_all(
+    candidates: list[Candidate], request: Request, data: Evidence
+) -> list[tuple[Fitted, float | None]]:
+    """:func:`fit_candidate` of each candidate, in up to ``request.jobs`` processes.
+
+    The fits do not depend on one another, so side by side they give what one after the
+    other gives.  The larger sets go first (they take longest).  Processes are spawned (a
+    fork of a process with DDS threads can hang); where they cannot start (a script that
+    calls this at import time without a ``__main__`` guard), the fits run here.
+    """
+    jobs = min(len(candidates), request.jobs or os.cpu_count() or 1)
+    if jobs > 1:
+        order = sorted(range(len(candidates)), key=lambda k: -len(candidates[k].names))
+        try:
+            with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+                futures = {k: pool.submit(fit_candidate, candidates[k], request, data)
+                           for k in order}  # fmt: skip
+                return [futures[k].result() for k in range(len(candidates))]
+        except BrokenProcessPool:
+            pass
+    return [fit_candidate(candidate, request, data) for candidate in candidates]
+
+
+def fit_candidate(
+    candidate: Candidate, request: Request, data: Evidence
+) -> tuple[Fitted, float | None]:
+    """One candidate fitted on the training windows, and its held-out cost.
+
+    None if the data move none of its names: then the start values stand, law and all.
+    """
+    start = candidate.start(request.start)
+    problem = GroundProblem(start, candidate.names, None, data.training, data.scale)
+    fitted = _fit(problem, request)
+    if fitted.outcome is None:
+        return dataclasses.replace(fitted, params=request.start), None
+    return fitted, held_out_cost(fitted.params, data)
 
 
 def _cost_to_beat(best: tuple[Fitted, float], size: int) -> float:
@@ -435,6 +492,7 @@ class Check:
     start_cost: float
     fitted_cost: float
     names: tuple[str, ...]  # of the fit checked
+    tried: tuple[Tried, ...]  # the candidates, in order
 
     @property
     def better(self) -> bool:

@@ -56,11 +56,16 @@ def parser() -> argparse.ArgumentParser:
                          help="PREFIX/left and PREFIX/right (Float64), or a Twist topic; "
                          "fits the powertrain too")  # fmt: skip
     command.add_argument("--fit", metavar="NAMES",
-                         help="comma-separated parameters to fit (default: friction_stiffness, "
-                         f"peak_slip, sliding_ratio; with --commands the drive too); any of: "
+                         help="comma-separated parameters to fit (default: the radius and "
+                         "track, then the tyre law and its lateral stiffness too, under the "
+                         "start's tyre law and under sliding_speed, the one that predicts the "
+                         "held-out windows best; with --commands the drive too); any of: "
                          f"{', '.join(FITTABLE)}")  # fmt: skip
     command.add_argument("--holdout", type=float, default=0.5,
                          help="share of whole segments held out (default 0.5)")  # fmt: skip
+    command.add_argument("--jobs", type=int, default=0, metavar="N",
+                         help="processes fitting the candidates side by side (default 0: one "
+                         "per core; any N gives the same result)")  # fmt: skip
     command.add_argument("--output", type=Path, metavar="fitted.yaml",
                          help="write the fitted params file here")  # fmt: skip
     command.add_argument("--plot", type=Path, metavar="fit.png", help="write the figure here")
@@ -108,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         check_before_the_fit(arguments)
         start, node = tables_from_params_file(arguments.params_file)
-        request = Request(start, _names(arguments.fit), arguments.holdout)
+        request = Request(start, _names(arguments.fit), arguments.holdout, arguments.jobs)
         topics = Topics(
             wheels=arguments.wheels, reference=arguments.reference,
             joint_names=node.wheel_joint_names, commands=arguments.commands,
@@ -183,6 +188,7 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
                      "windows better")  # fmt: skip
     for name, why in outcome.kept.items():
         lines.append(f"{name:<24} {getattr(outcome.start, name):>10.4g} {'(kept)':>10}  {why}")
+    lines += _candidate_lines(outcome)
     evaluations = sum(fit.evaluations for fit in (outcome.ground, outcome.powertrain) if fit)
     lines += [
         f"({evaluations} model evaluations in the written fit, {elapsed:.1f} s in all)",
@@ -199,6 +205,20 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
         )
     lines += [f"note: {note}" for note in outcome.notes]
     return "\n".join(lines)
+
+
+def _candidate_lines(outcome: Calibration) -> list[str]:
+    """The default fit's candidates: each one's held-out cost, and the one kept."""
+    tried = outcome.check.tried
+    if len(tried) < 2:
+        return []
+    lines = ["candidates (held-out cost, lower is better):"]
+    kept = (outcome.check.names, outcome.fitted.tyre_force_law)
+    for entry in tried:
+        what = ", ".join(entry.names) if len(entry.names) <= 2 else f"{len(entry.names)} parameters"
+        mark = "  kept" if (entry.names, entry.tyre_force_law) == kept else ""
+        lines.append(f"  {entry.tyre_force_law:<16} {what:<28} {entry.cost:.5g}{mark}")
+    return lines
 
 
 def _score_table(outcome: Calibration) -> str:
