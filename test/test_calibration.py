@@ -292,7 +292,9 @@ def test_the_candidates_fitted_side_by_side_give_what_one_after_the_other_gives(
         lines = capsys.readouterr().out.splitlines()
         reports.append([line for line in lines if " s in all)" not in line])
     assert reports[0] == reports[1]
-    assert sum(1 for line in reports[0] if re.match(r"  (friction_circle|sliding_speed) ", line)) == 4
+    row = re.compile(r"  (friction_circle|sliding_speed) ")
+    candidates = [line for line in reports[0] if row.match(line)]
+    assert len(candidates) == 4 and sum(line.endswith("kept") for line in candidates) == 1
 
 
 @pytest.mark.heavy
