@@ -6,6 +6,7 @@
     wheel_radius: 0.08  # [m] 0 < value <= 2
     track_width: 0.43  # [m] 0 < value <= 10
     wheelbase: 0.28  # [m] 0 < value <= 10
+    axle_count: 2  # [1] 2 <= value <= 32
     mass: 5.0  # [kg] 0 < value <= 10000
     yaw_inertia: 0.45  # [kg*m^2] 0 < value <= 100000
     wheel_mass: 0.0  # [kg] 0 <= value <= 2500
@@ -52,7 +53,7 @@
     fast_mode: false  # true or false
     cmd_vel_stamped: false  # true or false
     wheel_separation_multiplier: 1.0  # [1] 0 < value <= 10
-    wheel_joint_names: ["front_left_wheel_joint", "rear_left_wheel_joint", "front_right_wheel_joint", "rear_right_wheel_joint"]  # 4 distinct non-empty names
+    wheel_joint_names: ["front_left_wheel_joint", "rear_left_wheel_joint", "front_right_wheel_joint", "rear_right_wheel_joint"]  # distinct non-empty names, one per wheel
     publish_tf: true  # true or false
     tf_frame_prefix: ""  # a string; empty = no prefix
     publish_wheel_tf: false  # true or false

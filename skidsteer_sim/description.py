@@ -1,7 +1,7 @@
 """The robot description (URDF) generated from the parameters, and the frame names it uses.
 
 The node publishes it on ``robot_description`` and ``skidsteer_sim_urdf`` prints it: a base
-link with the body box at the mass centre, four wheel links on continuous joints named by
+link with the body box at the mass centre, a wheel link per wheel on continuous joints named by
 ``wheel_joint_names`` at the wheel positions of the model, a ``base_footprint`` on the
 ground below, and masses and inertias that add up to the model's ``mass`` and
 ``yaw_inertia``.
@@ -24,7 +24,7 @@ def frame(node_params: NodeParameters, name: str) -> str:
 
 
 def wheel_link_names(node_params: NodeParameters) -> tuple[str, ...]:
-    """The wheel links of wheels 1-4: each joint's name without its ``_joint`` suffix."""
+    """The wheel links, one per wheel: each joint's name without its ``_joint`` suffix."""
     names = []
     for joint in node_params.wheel_joint_names:
         stem = joint.removesuffix("_joint")
@@ -46,13 +46,13 @@ def body_box(model_params: ModelParameters) -> tuple[float, float, float]:
 class BaseInertial:
     """The base link's share of the model's mass and yaw inertia, at its own mass centre."""
 
-    mass: float  # kg: mass less the four wheels
+    mass: float  # kg: mass less the wheels
     com_x: float  # m ahead of base_link (the whole robot's mass centre)
     moments: tuple[float, float, float]  # kg*m^2: principal ixx, iyy, izz about com_x
 
 
 def base_inertial(model_params: ModelParameters) -> BaseInertial:
-    """What is left of ``mass`` and ``yaw_inertia`` once the four wheel links take theirs.
+    """What is left of ``mass`` and ``yaw_inertia`` once the wheel links take theirs.
 
     The base's mass centre balances the wheels' about the robot's (the wheels sit about
     ``com_offset_x`` behind it), and its yaw moment is what the wheels and that offset
@@ -60,7 +60,7 @@ def base_inertial(model_params: ModelParameters) -> BaseInertial:
     body's height whose footprint, of the body's proportions, has that yaw moment: a
     physically valid inertia (the triangle inequality holds) whatever the totals.
     """
-    wheels = 4.0 * model_params.wheel_link_mass
+    wheels = model_params.wheel_count * model_params.wheel_link_mass
     mass = model_params.mass - wheels
     com_x = wheels * model_params.com_offset_x / mass
     yaw = model_params.yaw_inertia - model_params.wheels_yaw_inertia - mass * com_x**2

@@ -61,7 +61,7 @@ class TickMotion(NamedTuple):
 
 
 class TickSample(NamedTuple):
-    """What one tick publishes, as numbers (SI units, body frame, wheels 1-4)."""
+    """What one tick publishes, as numbers (SI units, body frame, wheels 1..2n)."""
 
     stamp_ns: int
     pose: tuple[float, float, float]  # x, y, yaw in the odom frame
@@ -161,10 +161,12 @@ class TickEncoder:
         return self._point_encoder.encode(*divmod(sample.stamp_ns, NS_PER_S), point)
 
     def _joint_states(self, sample: TickSample) -> bytes:
-        (left_angle, right_angle), (left, right) = sample.wheel_angles, sample.wheel_speeds
+        per_side = len(self.frames.joint_names) // 2  # the left side's wheels first
+        angles, speeds = sample.wheel_angles, sample.wheel_speeds
         return self._joint_encoder.encode(
-            *divmod(sample.stamp_ns, NS_PER_S), (left_angle, left_angle, right_angle, right_angle),
-            (left, left, right, right), self.outputs(sample).efforts,
+            *divmod(sample.stamp_ns, NS_PER_S),
+            (angles[0],) * per_side + (angles[1],) * per_side,
+            (speeds[0],) * per_side + (speeds[1],) * per_side, self.outputs(sample).efforts,
         )  # fmt: skip
 
     def _wheel_odometry(self, sample: TickSample) -> bytes:
@@ -178,8 +180,9 @@ class TickEncoder:
             x, y, yaw = sample.pose
             transforms.append((x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)))
         left, right = sample.wheel_angles
+        per_side = len(self.frames.wheel_frames) // 2  # the left side's wheels first
         for index, (_frame, x, y) in enumerate(self.frames.wheel_frames):
-            half = 0.5 * (left if index < 2 else right)  # wheels 1, 2 left; 3, 4 right
+            half = 0.5 * (left if index < per_side else right)
             transforms.append((x, y, 0.0, 0.0, math.sin(half), 0.0, math.cos(half)))
         return self._transforms_encoder.encode(*divmod(sample.stamp_ns, NS_PER_S), transforms)
 

@@ -282,19 +282,23 @@ def test_every_bad_input_is_one_line_and_exit_code_2(
     assert "--jobs -1 is invalid: allowed is a whole number >= 0" in message
 
 
-def test_the_candidates_fitted_side_by_side_give_what_one_after_the_other_gives(
-    grid_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    robot = str(_params_file(tmp_path / "robot.yaml", tyre_force_law="friction_circle"))
-    reports = []
-    for jobs in ("1", "2"):
-        assert calibrate_main([str(grid_bag), "--params-file", robot, "--jobs", jobs]) == 0
-        lines = capsys.readouterr().out.splitlines()
-        reports.append([line for line in lines if " s in all)" not in line])
-    assert reports[0] == reports[1]
-    row = re.compile(r"  (friction_circle|sliding_speed) ")
-    candidates = [line for line in reports[0] if row.match(line)]
-    assert len(candidates) == 4 and sum(line.endswith("kept") for line in candidates) == 1
+@pytest.mark.process
+def test_the_candidates_fitted_side_by_side_give_what_one_after_the_other_gives() -> None:
+    from skidsteer_sim.calibration.fitting import Candidate  # noqa: PLC0415
+    from skidsteer_sim.calibration.workflow import evidence, fit_all, select  # noqa: PLC0415
+
+    recordings = _recording(_grid(), TRUE, noise=0.005)
+    start = dataclasses.replace(TRUE, wheel_radius=0.9 * TRUE.wheel_radius)
+    data = evidence(select(recordings, 0.5), start)
+    candidates = [Candidate(("wheel_radius", "track_width")),
+                  Candidate(("wheel_radius",), "sliding_speed")]  # fmt: skip
+    apart = fit_all(candidates, Request(start, jobs=2), data)  # two spawned processes
+    here = fit_all(candidates, Request(start, jobs=1), data)
+    for (fitted, cost), (again, cost_again) in zip(apart, here, strict=True):
+        assert fitted.outcome is not None and again.outcome is not None
+        assert np.array_equal(fitted.outcome.values, again.outcome.values)
+        assert cost == cost_again and fitted.params == again.params
+    assert apart[1][0].params.tyre_force_law == "sliding_speed"
 
 
 @pytest.mark.heavy

@@ -149,8 +149,9 @@ def _wheel_sample(collected: _Collected, message: Any, indices: list[int], log_t
     if len(values) <= max(indices):
         collected.skipped += 1
         return
-    left = 0.5 * (float(values[indices[0]]) + float(values[indices[1]]))
-    right = 0.5 * (float(values[indices[2]]) + float(values[indices[3]]))
+    per_side = len(indices) // 2  # the left side's wheels first
+    left = sum(float(values[index]) for index in indices[:per_side]) / per_side
+    right = sum(float(values[index]) for index in indices[per_side:]) / per_side
     if not (math.isfinite(left) and math.isfinite(right)):
         collected.skipped += 1
         return

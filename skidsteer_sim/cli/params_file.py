@@ -9,7 +9,7 @@ from skidsteer_sim.model import ModelParameters
 from skidsteer_sim.parameter_spec import ParameterError, declared_parameters, from_mapping
 from skidsteer_sim.runtime import NodeParameters
 from skidsteer_sim.runtime.ros_arguments import load_params_file, unknown_parameter
-from skidsteer_sim.runtime.tables import PARAMETER_TABLES
+from skidsteer_sim.runtime.tables import PARAMETER_TABLES, check_together
 
 __all__ = ["model_from_params_file", "ros_parameters_of", "tables_from_params_file"]
 
@@ -46,4 +46,8 @@ def tables_from_params_file(path: Path) -> tuple[ModelParameters, NodeParameters
         tables.append(from_mapping(table, values))
     model_params, node_params = tables
     assert isinstance(model_params, ModelParameters) and isinstance(node_params, NodeParameters)
+    try:
+        check_together(model_params, node_params)
+    except ParameterError as error:
+        raise ParameterError(f"--params-file {path}: {error}") from None
     return model_params, node_params

@@ -67,7 +67,7 @@ class MotionOutputs(NamedTuple):
     slips: tuple[float, float]
     skid: float
     icr_y: tuple[float, float, float]
-    efforts: tuple[float, float, float, float]  # wheels 1-4, N m: what joint_states reports
+    efforts: tuple[float, ...]  # per wheel, N m: what joint_states reports
 
 
 def motion_outputs(
@@ -85,11 +85,11 @@ def motion_outputs(
     """
     params = model.parameters
     seen = observe(vx, vy, yaw_rate, omega_left, omega_right, params)
-    f1, f2, f3, f4 = model.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right).longitudinal
+    forces = model.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right).longitudinal
     radius = params.wheel_radius
     return MotionOutputs(
         (seen.slip_left, seen.slip_right),
         seen.skid,
         (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),
-        (f1 * radius, f2 * radius, f3 * radius, f4 * radius),
+        tuple(force * radius for force in forces),
     )

@@ -64,11 +64,23 @@ class ModelParameters:
             **_length(),
         ),
     )
+    axle_count: int = declare(
+        2,
+        ParameterSpec(
+            "1",
+            "Axles n: wheels per side, evenly spaced over the wheelbase (2: four wheels, the "
+            "paper's; 3: a six-wheeler such as Roburoc6 or a 6x6; 4: an 8x8; many: a track "
+            "as a row of contacts). Wheels are numbered front to back, the left side first.",
+            minimum=2,
+            maximum=32,
+            read_only=True,
+        ),
+    )
     mass: float = declare(
         5.0,
         ParameterSpec(
             "kg",
-            "Robot mass m; the normal load per wheel is m*g/4 (paper assumption 6).",
+            "Robot mass m; the normal load per wheel is m*g/(2n) (paper assumption 6).",
             minimum=0.0,
             maximum=10000.0,
             minimum_exclusive=True,
@@ -211,9 +223,10 @@ class ModelParameters:
         ParameterSpec(
             "m",
             "Mass centre ahead (+) or behind (-) the centre of the wheel rectangle. Sets the "
-            "per-axle normal loads (front m*g/4*(1 + 2x/L)) and the wheel positions about the "
-            "mass centre, where base_link is. 0 = the paper's uniform loads. "
-            "|value| < wheelbase/2.",
+            "per-axle normal loads (four wheels: front m*g/4*(1 + 2x/L); more axles share them "
+            "linearly along the wheelbase) and the wheel positions about the mass centre, where "
+            "base_link is. 0 = the paper's uniform loads. |value| < wheelbase/2, and no end "
+            "axle left without load.",
             minimum=-5.0,
             maximum=5.0,
         ),
@@ -325,6 +338,13 @@ class ModelParameters:
             )
             raise ParameterError(message)
         self._check_wheels_fit_in_the_totals()
+        if min(self.axle_loads) <= 0.0:
+            message = (
+                f"parameter 'com_offset_x' = {self.com_offset_x!r} m is invalid with "
+                f"axle_count = {self.axle_count}: an end axle would carry no load (the loads "
+                f"share m*g linearly along the wheelbase); move the mass centre nearer the middle"
+            )
+            raise ParameterError(message)
         if self.model == "reduced" and not self.reduced_model_skid < limit:
             message = (
                 f"parameter 'reduced_model_skid' = {self.reduced_model_skid!r} m is invalid: "
@@ -336,17 +356,19 @@ class ModelParameters:
         """A wheel_mass given leaves the base a positive share of mass and yaw_inertia."""
         if not self.wheel_mass:
             return  # automatic: fits by construction
-        if not 4.0 * self.wheel_mass < self.mass:
+        if not self.wheel_count * self.wheel_mass < self.mass:
             message = (
-                f"parameter 'wheel_mass' = {self.wheel_mass!r} kg is invalid: the four wheels "
-                f"must weigh less than mass = {self.mass:g} kg, value < {self.mass / 4.0:g} kg"
+                f"parameter 'wheel_mass' = {self.wheel_mass!r} kg is invalid: the "
+                f"{self.wheel_count} wheels must weigh less than mass = {self.mass:g} kg, "
+                f"value < {self.mass / self.wheel_count:g} kg"
             )
             raise ParameterError(message)
         if not self.wheels_yaw_inertia < self.yaw_inertia:
             message = (
-                f"parameter 'wheel_mass' = {self.wheel_mass!r} kg is invalid: four such wheels "
-                f"at the wheel positions have a yaw inertia of {self.wheels_yaw_inertia:.6g} "
-                f"kg*m^2, at least yaw_inertia = {self.yaw_inertia:g} kg*m^2 (the whole robot's)"
+                f"parameter 'wheel_mass' = {self.wheel_mass!r} kg is invalid: "
+                f"{self.wheel_count} such wheels at the wheel positions have a yaw inertia of "
+                f"{self.wheels_yaw_inertia:.6g} kg*m^2, at least yaw_inertia = "
+                f"{self.yaw_inertia:g} kg*m^2 (the whole robot's)"
             )
             raise ParameterError(message)
 
@@ -364,15 +386,31 @@ class ModelParameters:
         return min(0.01 * self.mass, fitting)
 
     @property
-    def wheel_positions(self) -> tuple[tuple[float, float], ...]:
-        """Contact points (x_i, y_i) of wheels 1-4 about the mass centre (docs/model.md, frames).
+    def wheel_count(self) -> int:
+        """2n wheels."""
+        return 2 * self.axle_count
 
-        The wheels sit at (+/-L/2, +/-W/2) about the centre of the wheel rectangle; the mass
-        centre is ``com_offset_x`` ahead of it.
+    @property
+    def axle_stations(self) -> tuple[float, ...]:
+        """Each axle's place t_k along the wheelbase, front to back: x = t_k L/2, t in [1, -1]."""
+        last = self.axle_count - 1
+        return tuple(1.0 - 2.0 * k / last for k in range(self.axle_count))
+
+    @property
+    def wheel_sides(self) -> tuple[int, ...]:
+        """Each wheel's side: 0 left (wheels 1..n), 1 right (n+1..2n)."""
+        return (0,) * self.axle_count + (1,) * self.axle_count
+
+    @property
+    def wheel_positions(self) -> tuple[tuple[float, float], ...]:
+        """Contact points (x_i, y_i) of the wheels about the mass centre (docs/model.md, frames).
+
+        The axles sit at x = t_k L/2 about the centre of the wheel rectangle (front +L/2, rear
+        -L/2), the sides at y = +/-W/2; the mass centre is ``com_offset_x`` ahead of it.
         """
         half_base, half_track = 0.5 * self.wheelbase, 0.5 * self.track_width
-        front, rear = half_base - self.com_offset_x, -half_base - self.com_offset_x
-        return ((front, half_track), (rear, half_track), (front, -half_track), (rear, -half_track))
+        along = [half_base * station - self.com_offset_x for station in self.axle_stations]
+        return (*((x, half_track) for x in along), *((x, -half_track) for x in along))
 
     @property
     def wheel_inertia(self) -> tuple[float, float]:
@@ -382,7 +420,7 @@ class ModelParameters:
 
     @property
     def wheels_yaw_inertia(self) -> float:
-        """The four wheels' share of yaw_inertia, about the mass centre (parallel axes), kg*m^2."""
+        """The wheels' share of yaw_inertia, about the mass centre (parallel axes), kg*m^2."""
         return self.wheel_link_mass * self._wheels_yaw_inertia_per_kg()
 
     def _disc_across_per_kg(self) -> float:
@@ -390,22 +428,36 @@ class ModelParameters:
         return (3.0 * self.wheel_radius**2 + self.wheel_width**2) / 12.0
 
     def _wheels_yaw_inertia_per_kg(self) -> float:
-        """The four wheels' yaw inertia per kg of one wheel: own discs plus positions."""
+        """The wheels' yaw inertia per kg of one wheel: own discs plus positions."""
         levers = sum(x * x + y * y for x, y in self.wheel_positions)
-        return 4.0 * self._disc_across_per_kg() + levers
+        return self.wheel_count * self._disc_across_per_kg() + levers
 
     @property
     def normal_load(self) -> float:
-        """Mean normal force per wheel N = m*g/4 (the paper's assumption 6), N."""
-        return self.mass * self.gravity / 4.0
+        """Mean normal force per wheel N = m*g/(2n) (the paper's assumption 6, m*g/4), N."""
+        return self.mass * self.gravity / self.wheel_count
 
     @property
-    def axle_loads(self) -> tuple[float, float]:
-        """Normal force on each front and each rear wheel, N (static moments about the CoM)."""
+    def axle_loads(self) -> tuple[float, ...]:
+        """Normal force on a wheel of each axle, front to back, N.
+
+        The statics: the loads balance m*g and its moment about the wheel rectangle's centre
+        (the mass centre ``d`` ahead of it); beyond two axles that leaves them undetermined,
+        and equal springs under a rigid body share them linearly in x:
+        N_k = N (1 + (2 d / L) t_k n / sum_j t_j^2), which for two axles is N (1 +/- 2 d / L).
+        """
+        stations = self.axle_stations
         if not self.com_offset_x:
-            return self.normal_load, self.normal_load
+            return (self.normal_load,) * len(stations)
         shift = 2.0 * self.com_offset_x / self.wheelbase
-        return self.normal_load * (1.0 + shift), self.normal_load * (1.0 - shift)
+        spread = len(stations) / sum(station * station for station in stations)
+        return tuple(self.normal_load * (1.0 + shift * station * spread) for station in stations)
+
+    @property
+    def wheel_loads(self) -> tuple[float, ...]:
+        """Normal force on each wheel, in the wheels' order, N."""
+        loads = self.axle_loads
+        return (*loads, *loads)
 
     @property
     def contact_lever(self) -> float:

@@ -25,7 +25,7 @@ class Trajectory:
 
     Poses are global (x, y, yaw); velocities body-frame; ``omega_*`` the wheel speeds in
     force (with the ideal powertrain, the commands), ``command_*`` the commands as given;
-    ICR y-coordinates in the body frame with x = skid; forces per wheel 1-4 (columns), N.
+    ICR y-coordinates in the body frame with x = skid; forces per wheel 1..2n (columns), N.
     """
 
     time: FloatArray
@@ -97,7 +97,7 @@ def simulate(
             state, stats = stepper.step(state, commands, tick, vehicle)
             substeps.append(stats.substeps)
     substeps.append(0)
-    return _trajectory(rows, substeps)
+    return _trajectory(rows, substeps, vehicle.parameters.wheel_count)
 
 
 def simulate_batch(
@@ -159,7 +159,7 @@ def simulate_batch(
             substeps.append(work)
             work = 0
     substeps.append(0)
-    return _trajectory(rows, substeps)
+    return _trajectory(rows, substeps, vehicle.parameters.wheel_count)
 
 
 def _first_tick_at(time: float, tick_ns: int, after: int) -> int:
@@ -183,19 +183,20 @@ def _every(run: Trajectory, output_interval: float, tick: float) -> Trajectory:
     }, substeps=np.add.reduceat(run.substeps, rows))  # fmt: skip
 
 
-def _trajectory(rows: Sequence[Sequence[float]], substeps: list[int]) -> Trajectory:
+def _trajectory(rows: Sequence[Sequence[float]], substeps: list[int], wheels: int) -> Trajectory:
     """A Trajectory of sampled rows (see :func:`_sample`) and the substeps after each."""
     table = np.array(rows, dtype=float)
+    forces = 15 + 2 * wheels  # the longitudinal forces start at 15, the lateral ones follow
     names = (
         "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "omega_left", "omega_right",
         "slip_left", "slip_right", "skid", "icr_left_y", "icr_right_y", "icr_body_y",
     )  # fmt: skip
     return Trajectory(
         **{name: table[:, column] for column, name in enumerate(names)},
-        longitudinal_force=table[:, 15:19],
-        lateral_force=table[:, 19:23],
-        command_left=table[:, 23],
-        command_right=table[:, 24],
+        longitudinal_force=table[:, 15 : 15 + wheels],
+        lateral_force=table[:, 15 + wheels : forces],
+        command_left=table[:, forces],
+        command_right=table[:, forces + 1],
         substeps=np.array(substeps, dtype=np.int64),
     )
 

@@ -53,7 +53,7 @@ class VelocityField:
         positions = np.array(contacts.positions)
         self.x_wheel, self.y_wheel = positions[:, 0], positions[:, 1]
         self.loads = np.array(contacts.loads)
-        self.sides = np.array([0, 0, 1, 1])  # wheels 1, 2 on the left, 3, 4 on the right
+        self.sides = np.array(contacts.sides)  # each wheel's side: 0 left, 1 right
 
     def evaluate(
         self,
@@ -70,7 +70,7 @@ class VelocityField:
         false gives the exact one, for Newton's method.  ``secant_jacobian``: the tyre law's
         secant coefficients instead (:meth:`TyreForceLaw.secant_of`: continuous in the state
         and the parameters, so a W-method's result is too; the calibration's finite
-        differences need that).  The four contacts are the columns of (N, 4) arrays.
+        differences need that).  The contacts are the columns of (N, 2n) arrays.
         """
         model, contacts, law = self.arithmetic, self.contacts, self.law
         (vx, vy, yaw_rate), rims, sliding_x, sliding_y = self._sliding(velocity, omegas)
@@ -112,20 +112,19 @@ class VelocityField:
         return derivative, _matrices(matrix, count)
 
     def side_traction(self, velocity: FloatArray, omegas: FloatArray) -> FloatArray:
-        """(N, 2) traction of each side's two contacts (tyre forces only: the drive's load).
+        """(N, 2) traction of each side's contacts (tyre forces only: the drive's load).
 
         As :meth:`VehicleModel.driven_rates`: rolling resistance is the tyre's own loss, not
         a torque the drive must overcome.
         """
         _velocity, rims, sliding_x, sliding_y = self._sliding(velocity, omegas)
         longitudinal, _ = self.law.force_of(rims, sliding_x, sliding_y, self.loads)
-        return np.column_stack([longitudinal[:, 0] + longitudinal[:, 1],
-                                longitudinal[:, 2] + longitudinal[:, 3]])  # fmt: skip
+        return np.column_stack(self.contacts.side_sums(list(longitudinal.T)))
 
     def _sliding(
         self, velocity: FloatArray, omegas: FloatArray
     ) -> tuple[tuple[FloatArray, FloatArray, FloatArray], FloatArray, FloatArray, FloatArray]:
-        """The constrained velocity, and per contact (N, 4) the rim speed and sliding velocity.
+        """The constrained velocity, and per contact (N, 2n) the rim speed and sliding velocity.
 
         Sliding (u_x - r omega, u_y) with u = v + r x (x_i, y_i) at contact i, as
         SkidSteerContacts.tyre_forces has it.

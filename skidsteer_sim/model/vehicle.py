@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from typing import ClassVar, NamedTuple
+from collections.abc import Sequence
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -30,17 +31,18 @@ _ZERO = (0.0, 0.0, 0.0)
 
 
 class WheelForces(NamedTuple):
-    """Contact forces of the four wheels in the body frame, N.
+    """Contact forces of the wheels in the body frame, N.
 
-    ``longitudinal[i]`` is F_i along +x, ``lateral[i]`` is P_i along +y, for wheels 1-4.
+    ``longitudinal[i]`` is F_i along +x, ``lateral[i]`` is P_i along +y, for wheels 1..2n
+    (the left side front to back, then the right; four wheels: the paper's 1-4).
     """
 
-    longitudinal: tuple[float, float, float, float]
-    lateral: tuple[float, float, float, float]
+    longitudinal: tuple[float, ...]
+    lateral: tuple[float, ...]
 
 
 def wheel_positions(params: ModelParameters) -> tuple[tuple[float, float], ...]:
-    """Contact points (x_i, y_i) of wheels 1-4 about the mass centre (ModelParameters')."""
+    """Contact points (x_i, y_i) of the wheels about the mass centre (ModelParameters')."""
     return params.wheel_positions
 
 
@@ -50,21 +52,31 @@ def contact_speeds_x(vx: float, yaw_rate: float, params: ModelParameters) -> tup
     return vx - half_track * yaw_rate, vx + half_track * yaw_rate
 
 
+def _total(values: Sequence[Any]) -> Any:
+    """values[0] + values[1] + ..., left to right (floats or arrays alike)."""
+    total = values[0]
+    for value in values[1:]:
+        total = total + value
+    return total
+
+
 class SkidSteerContacts:
-    """The four contacts of a skid-steer: their forces, resultant and its Jacobian.
+    """The contacts of a skid-steer, n axles of two wheels: forces, resultant, Jacobian.
 
     Each contact's force is the tyre law's under its axle's normal load (equal loads, the
-    paper's assumption 6, when the mass centre is centred), plus rolling resistance.
+    paper's assumption 6, when the mass centre is centred), plus rolling resistance.  The
+    wheels of a side share its wheel speed.  The arithmetic is written over the sequence of
+    contacts so that the vectorised field (arrays in place of floats) uses it as it is.
     """
 
     def __init__(self, params: ModelParameters, tyre_law: TyreForceLaw) -> None:
         self.tyre_law = tyre_law
-        front_load, rear_load = params.axle_loads
-        self.loads = (front_load, rear_load, front_load, rear_load)
+        self.loads = params.wheel_loads
+        self.sides = params.wheel_sides
+        self.stations = (*params.axle_stations, *params.axle_stations)
         self.wheel_radius = params.wheel_radius
         self.half_track = 0.5 * params.track_width
         self.positions = wheel_positions(params)
-        self.front_x, self.rear_x = self.positions[0][0], self.positions[1][0]
         self.half_base = 0.5 * params.wheelbase
         self.com_offset = params.com_offset_x
         self.rolling_resistance = params.rolling_resistance
@@ -78,37 +90,40 @@ class SkidSteerContacts:
         Each opposes the contact's sliding velocity (u_x - r*omega, u_y), for either wheel
         direction.
         """
-        rim_left, rim_right = self.wheel_radius * omega_left, self.wheel_radius * omega_right
+        rims = (self.wheel_radius * omega_left, self.wheel_radius * omega_right)
         half_track = self.half_track
-        slide_left = vx - half_track * yaw_rate - rim_left
-        slide_right = vx + half_track * yaw_rate - rim_right
-        slide_front, slide_rear = vy + self.front_x * yaw_rate, vy + self.rear_x * yaw_rate
-        law, (load_1, load_2, load_3, load_4) = self.tyre_law, self.loads
-        f1, p1 = law.force(rim_left, slide_left, slide_front, load_1)
-        f2, p2 = law.force(rim_left, slide_left, slide_rear, load_2)
-        f3, p3 = law.force(rim_right, slide_right, slide_front, load_3)
-        f4, p4 = law.force(rim_right, slide_right, slide_rear, load_4)
-        return WheelForces((f1, f2, f3, f4), (p1, p2, p3, p4))
+        slides = (vx - half_track * yaw_rate - rims[0], vx + half_track * yaw_rate - rims[1])
+        law, longitudinal, lateral = self.tyre_law, [], []
+        for side, (x_wheel, _y), load in zip(self.sides, self.positions, self.loads, strict=True):
+            along, across = law.force(rims[side], slides[side], vy + x_wheel * yaw_rate, load)
+            longitudinal.append(along)
+            lateral.append(across)
+        return WheelForces(tuple(longitudinal), tuple(lateral))
 
     def with_rolling_resistance(self, tyre: WheelForces, vx: float, yaw_rate: float) -> WheelForces:
         """The contact forces: tyre forces plus rolling resistance along each rolling speed."""
         if not self.rolling_resistance:
             return tyre
         half_track = self.half_track
-        left = self._rolling(vx - half_track * yaw_rate)
-        right = self._rolling(vx + half_track * yaw_rate)
-        load_1, load_2, load_3, load_4 = self.loads
-        f1, f2, f3, f4 = tyre.longitudinal
-        longitudinal = (f1 + left * load_1, f2 + left * load_2, f3 + right * load_3,
-                        f4 + right * load_4)  # fmt: skip
+        rolling = (self._rolling(vx - half_track * yaw_rate),
+                   self._rolling(vx + half_track * yaw_rate))  # fmt: skip
+        longitudinal = tuple(
+            force + rolling[side] * load
+            for force, side, load in zip(tyre.longitudinal, self.sides, self.loads, strict=True)
+        )
         return WheelForces(longitudinal, tyre.lateral)
 
     def wheel_forces(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> WheelForces:
-        """Contact forces on the robot of wheels 1-4 in the body frame: tyre and rolling."""
+        """Contact forces on the robot of the wheels in the body frame: tyre and rolling."""
         tyre = self.tyre_forces(vx, vy, yaw_rate, omega_left, omega_right)
         return self.with_rolling_resistance(tyre, vx, yaw_rate)
+
+    def side_sums(self, values: Sequence[Any]) -> tuple[Any, Any]:
+        """(left, right): the sums of a per-wheel quantity over each side's wheels."""
+        count = len(values) // 2
+        return _total(values[:count]), _total(values[count:])
 
     def _rolling(self, rolling_speed: float) -> float:
         """Rolling resistance per newton of load: -c_rr u / max(|u|, floor)."""
@@ -122,14 +137,21 @@ class SkidSteerContacts:
         return -self.rolling_resistance / self.rolling_floor
 
     def generalized_force(self, forces: WheelForces) -> Vector3:
-        """(sum F_i, sum P_i, yaw moment) about the mass centre: right-hand sides of eq. 14."""
-        f1, f2, f3, f4 = forces.longitudinal
-        p1, p2, p3, p4 = forces.lateral
-        lateral = p1 + p2 + p3 + p4
-        moment = self.half_track * (-f1 - f2 + f3 + f4) + self.half_base * (p1 - p2 + p3 - p4)
-        if self.com_offset:  # sum x_i P_i with x_i = +/-L/2 - offset
+        """(sum F_i, sum P_i, yaw moment) about the mass centre: right-hand sides of eq. 14.
+
+        The moment is (W/2) (sum_right F_i - sum_left F_i) + (L/2) sum_i t_i P_i - d sum_i P_i
+        with x_i = t_i L/2 - d (the paper's W/2 (-F1 - F2 + F3 + F4) + L/2 (P1 - P2 + P3 - P4)
+        for four wheels, and the same floating-point operations).
+        """
+        signed = [force if side else -force
+                  for force, side in zip(forces.longitudinal, self.sides, strict=True)]  # fmt: skip
+        placed = [station * push
+                  for station, push in zip(self.stations, forces.lateral, strict=True)]  # fmt: skip
+        lateral = _total(forces.lateral)
+        moment = self.half_track * _total(signed) + self.half_base * _total(placed)
+        if self.com_offset:  # sum x_i P_i with x_i = t_i L/2 - offset
             moment -= self.com_offset * lateral
-        return f1 + f2 + f3 + f4, lateral, moment
+        return _total(forces.longitudinal), lateral, moment
 
     def resultant(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
@@ -178,17 +200,16 @@ class SkidSteerContacts:
         d(traction)/d(omega).
         """
         radius, law = self.wheel_radius, self.tyre_law
-        rims = (radius * omega_left, radius * omega_left, radius * omega_right,
-                radius * omega_right)  # fmt: skip
+        side_rims = (radius * omega_left, radius * omega_right)
         a11 = a12 = a13 = a21 = a22 = a23 = a31 = a32 = a33 = 0.0
-        for index, (rim_speed, (x_wheel, y_wheel), load) in enumerate(
-            zip(rims, self.positions, self.loads, strict=True)
-        ):
+        for side, (x_wheel, y_wheel), load in zip(self.sides, self.positions, self.loads,
+                                                  strict=True):  # fmt: skip
+            rim_speed = side_rims[side]
             sliding_x = vx - yaw_rate * y_wheel - rim_speed
             sliding_y = vy + yaw_rate * x_wheel
             g11, g12, g21, g22 = law.gradient(rim_speed, sliding_x, sliding_y, load)
             if sides is not None:
-                terms = sides[index // 2]
+                terms = sides[side]
                 terms[1] -= radius * g11
                 terms[2] -= radius * g21
                 terms[3] -= radius * (x_wheel * g21 - y_wheel * g11)
@@ -249,7 +270,7 @@ class VehicleModel(Registered, ABC):
     def wheel_forces(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> WheelForces:
-        """The four contact forces in this state (see :class:`SkidSteerContacts`)."""
+        """The contact forces in this state (see :class:`SkidSteerContacts`)."""
         return self.contacts.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right)
 
     def constrained(self, vx: float, vy: float, yaw_rate: float) -> Vector3:
@@ -300,8 +321,7 @@ class VehicleModel(Registered, ABC):
         tyre = contacts.tyre_forces(vx, vy, yaw_rate, *omegas)
         forces = contacts.with_rolling_resistance(tyre, vx, yaw_rate)
         accelerations = self.acceleration(contacts.generalized_force(forces), vx, vy, yaw_rate)
-        f1, f2, f3, f4 = tyre.longitudinal
-        sides = (f1 + f2, f3 + f4)
+        sides = contacts.side_sums(tyre.longitudinal)
         wheels = self.powertrain.wheel_rates(commands, omegas, sides)
         return accelerations, wheels, sides
 

@@ -21,7 +21,7 @@ from skidsteer_sim.parameter_spec import (
     from_mapping,
 )
 from skidsteer_sim.runtime import NodeParameters
-from skidsteer_sim.runtime.tables import PARAMETER_TABLES
+from skidsteer_sim.runtime.tables import PARAMETER_TABLES, check_together
 
 Tables = tuple[ModelParameters, NodeParameters]
 
@@ -92,10 +92,10 @@ def tables_from(values: Mapping[str, ParameterValue], base: Tables | None = None
     for name, value in values.items():
         grouped[PARAMETERS[name][0]][name] = value
     model_base, node_base = base if base is not None else (None, None)
-    return (
-        from_mapping(ModelParameters, grouped[ModelParameters], base=model_base),
-        from_mapping(NodeParameters, grouped[NodeParameters], base=node_base),
-    )
+    model_params = from_mapping(ModelParameters, grouped[ModelParameters], base=model_base)
+    node_params = from_mapping(NodeParameters, grouped[NodeParameters], base=node_base)
+    check_together(model_params, node_params)
+    return model_params, node_params
 
 
 def declare_tables(node: Node) -> Tables:

@@ -236,9 +236,11 @@ class NodeParameters:
     wheel_joint_names: tuple[str, ...] = declare(
         ("front_left_wheel_joint", "rear_left_wheel_joint", "front_right_wheel_joint",
          "rear_right_wheel_joint"),
-        ParameterSpec("", "Names of the wheel joints 1-4 (left-front, left-rear, right-front, "
-                      "right-rear) in joint_states, as the robot's URDF names them.", length=4,
-                      allowed_text="4 distinct non-empty names", read_only=True))  # fmt: skip
+        ParameterSpec("", "Names of the wheel joints in joint_states, as the robot's URDF "
+                      "names them: the left side front to back, then the right (four wheels: "
+                      "left-front, left-rear, right-front, right-rear); one per wheel, "
+                      "2 x axle_count.", allowed_text="distinct non-empty names, one per wheel",
+                      read_only=True))  # fmt: skip
 
     publish_tf: bool = declare(
         True,
