@@ -10,6 +10,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import rclpy
@@ -19,8 +20,9 @@ from nav_msgs.msg import Odometry
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.task import Future
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 
 from skidsteer_sim.node_process import next_domain_id
 from skidsteer_sim.ros import SkidSteerSimNode
@@ -133,6 +135,23 @@ class Harness(Probe):
 
     def publisher(self, topic: str) -> Any:
         return self.node.create_publisher(Float64, topic, 10)
+
+    def collect(self, message_type: Any, topic: str, qos: Any = 100) -> list[Any]:
+        """A list that a subscription to ``topic`` fills from now on."""
+        messages: list[Any] = []
+        self.node.create_subscription(message_type, topic, messages.append, qos)
+        return messages
+
+    def robot_description(self, folder: Path) -> Any:
+        """The latched robot_description, as a late subscriber gets it, loaded by yourdfpy."""
+        import yourdfpy  # noqa: PLC0415  (the tests that read URDFs only)
+
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        descriptions = self.collect(String, "/robot_description", latched)
+        assert self.spin_until(lambda: bool(descriptions)), "no robot_description"
+        path = folder / "robot.urdf"
+        path.write_text(descriptions[0].data)
+        return yourdfpy.URDF.load(str(path), load_meshes=False)
 
     def command(self, left: float, right: float, namespace: str = "") -> None:
         """Publish one command per side."""

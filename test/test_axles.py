@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
@@ -128,23 +127,15 @@ def test_a_six_wheeler_driven_straight_keeps_its_heading() -> None:
 @pytest.mark.ros
 def test_a_six_wheeler_end_to_end_joint_states_tf_and_urdf(tmp_path: Path) -> None:
     pytest.importorskip("tf2_msgs.msg", reason="run skidsteer_sim_build_interfaces")
-    import yourdfpy  # noqa: PLC0415
     from rclpy.parameter import Parameter  # noqa: PLC0415
-    from rclpy.qos import DurabilityPolicy, QoSProfile  # noqa: PLC0415
     from sensor_msgs.msg import JointState  # noqa: PLC0415
-    from std_msgs.msg import String  # noqa: PLC0415
     from tf2_msgs.msg import TFMessage  # noqa: PLC0415
 
     from ros_harness import harness  # noqa: PLC0415
 
-    def collect(h: Any, message_type: Any, topic: str, qos: Any = 100) -> list[Any]:
-        messages: list[Any] = []
-        h.node.create_subscription(message_type, topic, messages.append, qos)
-        return messages
-
     with harness() as h:
-        joints = collect(h, JointState, "/joint_states")
-        transforms = collect(h, TFMessage, "/tf")
+        joints = h.collect(JointState, "/joint_states")
+        transforms = h.collect(TFMessage, "/tf")
         h.add_simulator(parameter_overrides=[
             Parameter("axle_count", value=3), Parameter("wheel_joint_names", value=SIX_JOINTS),
             Parameter("publish_wheel_tf", value=True),
@@ -157,12 +148,7 @@ def test_a_six_wheeler_end_to_end_joint_states_tf_and_urdf(tmp_path: Path) -> No
         speeds = list(latest.velocity)
         assert speeds[:3] == [speeds[0]] * 3 and speeds[3:] == [speeds[3]] * 3
         assert speeds[3] > speeds[0] > 0.0
-        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        descriptions = collect(h, String, "/robot_description", latched)
-        assert h.spin_until(lambda: bool(descriptions))
-        path = tmp_path / "six.urdf"
-        path.write_text(descriptions[0].data)
-        robot = yourdfpy.URDF.load(str(path), load_meshes=False)
+        robot = h.robot_description(tmp_path)
         moving = [joint for joint in robot.robot.joints if joint.type == "continuous"]
         assert [joint.name for joint in moving] == list(SIX_JOINTS)
         middle = robot.joint_map["lm"].origin

@@ -13,14 +13,12 @@ from typing import Any
 import numpy as np
 import pytest
 import rclpy
-import yourdfpy
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.context import Context
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import String
 
 from ros_harness import Harness, harness, probe, stamp_ns, stamp_seconds
 from skidsteer_sim.model import solve_steady_state
@@ -70,12 +68,8 @@ def test_robot_description_is_latched_and_wheel_tf_turns_the_urdf_wheels(tmp_pat
         h.drive(10.0, 14.0)
         assert h.spin_until(lambda: len(transforms) > 20)
         # A late subscriber, as robot_state_publisher's clients are, still gets the URDF.
+        robot = h.robot_description(tmp_path)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        descriptions = _collect(h, String, "/robot_description", latched)
-        assert h.spin_until(lambda: bool(descriptions))
-        path = tmp_path / "robot.urdf"
-        path.write_text(descriptions[0].data)
-        robot = yourdfpy.URDF.load(str(path), load_meshes=False)
         children = {joint.child: joint for joint in robot.robot.joints if joint.type != "fixed"}
         last = transforms[-1].transforms
         assert [t.child_frame_id for t in last] == ["base_link", *children]

@@ -205,24 +205,17 @@ def test_sliding_speed_law_reads_the_slip_as_a_sliding_speed_whatever_the_rim_sp
     assert math.hypot(fx, fy) == pytest.approx(params.sliding_ratio * params.peak_friction)
 
 
-def test_sliding_speed_law_turns_as_diff_drive_with_a_multiplier() -> None:
-    # Linear contacts (the peak far away), equal loads, no rotating-frame terms: the moment
-    # balance gives yaw_rate = r (w_r - w_l) / (W (1 + k L^2 / W^2)) and the force balance
-    # vx = r (w_l + w_r) / 2, at every turn ratio: the multiplier is a constant of the ground.
-    params = ModelParameters(tyre_force_law="sliding_speed", sliding_reference_speed=20.0,
-                             lateral_stiffness_ratio=1.4, rotating_frame_terms=False)  # fmt: skip
-    radius, track, base = params.wheel_radius, params.track_width, params.wheelbase
-    multiplier = 1.0 + 1.4 * base**2 / track**2
-    left = np.array([2.0, 1.0, -1.0, 0.5, -3.0])
-    right = np.array([2.5, 3.0, 1.0, -0.5, -1.0])
-    solved = solve_steady_states(left, right, vehicle_model(params))
-    assert solved.converged.all()
-    assert solved.vx == pytest.approx(radius * (left + right) / 2, rel=1e-6, abs=1e-9)
-    assert solved.yaw_rate == pytest.approx(radius * (right - left) / (track * multiplier),
-                                            rel=1e-6)  # fmt: skip
-    # The friction circle's slip is a ratio to each rim speed: the two sides' contacts differ
-    # in a turn, and the robot's speed departs from the mean rim speed.
-    circle = dataclasses.replace(params, tyre_force_law="friction_circle")
-    turn = solve_steady_states(left[1:2], right[1:2], vehicle_model(circle))
-    mean = radius * (left[1] + right[1]) / 2
-    assert abs(turn.vx[0] - mean) > 0.01 * mean
+def test_sliding_speed_law_keeps_the_mean_rim_speed_in_a_turn_where_slip_ratios_do_not() -> None:
+    # Below its peak the sliding-speed law turns as diff-drive with the constant multiplier
+    # 1 + k L^2 / W^2 (derived and checked for any axle count in test_axles.py).  The friction
+    # circle's slip is a ratio to each rim speed: the two sides' contacts differ in a turn,
+    # and the robot's speed departs from the mean rim speed.
+    sliding = ModelParameters(tyre_force_law="sliding_speed", sliding_reference_speed=20.0,
+                              lateral_stiffness_ratio=1.4, rotating_frame_terms=False)  # fmt: skip
+    circle = dataclasses.replace(sliding, tyre_force_law="friction_circle")
+    left, right = np.array([1.0]), np.array([3.0])
+    mean = sliding.wheel_radius * (left[0] + right[0]) / 2
+    kept = solve_steady_states(left, right, vehicle_model(sliding)).vx[0]
+    lost = solve_steady_states(left, right, vehicle_model(circle)).vx[0]
+    assert kept == pytest.approx(mean, rel=1e-6)
+    assert abs(lost - mean) > 0.01 * mean
