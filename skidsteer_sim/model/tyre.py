@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -31,6 +32,16 @@ GradientArrays = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 Load = float | FloatArray  # N; an array broadcasts against the sliding velocities
 TYRE_FORCE_LAWS: Registry[TyreForceLaw] = Registry("tyre force law")
 
+
+
+def _elementwise(
+    method: Callable[[float, float, float, float], tuple[float, ...]], *arrays: Any
+) -> FloatArray:
+    """``method`` of each element of the broadcast arrays, stacked along a last axis."""
+    broadcast = np.broadcast_arrays(*arrays)
+    columns = [array.ravel().tolist() for array in broadcast]
+    rows = [method(*values) for values in zip(*columns, strict=True)]
+    return np.array(rows, dtype=float).reshape((*broadcast[0].shape, -1))
 
 class TyreForceLaw(Registered, ABC):
     """The force law of one contact; subclasses are chosen by name (``tyre_force_law``)."""
@@ -65,21 +76,11 @@ class TyreForceLaw(Registered, ABC):
 
         This default loops over :meth:`force`; the laws here override it with numpy.
         """
-        arrays = np.broadcast_arrays(rim_speed, sliding_x, sliding_y, load)
-        columns = [array.ravel().tolist() for array in arrays]
-        pairs = [self.force(*values) for values in zip(*columns, strict=True)]
-        forces = np.array(pairs, dtype=float).reshape((*arrays[0].shape, 2))
+        forces = _elementwise(self.force, rim_speed, sliding_x, sliding_y, load)
         return forces[..., 0], forces[..., 1]
 
-    def gradient_of(
-        self,
-        rim_speed: FloatArray,
-        sliding_x: FloatArray,
-        sliding_y: FloatArray,
-        load: Load,
-        *,
-        floor_falling: bool,
-    ) -> GradientArrays:
+    def gradient_of(self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray,
+                    load: Load, *, floor_falling: bool) -> GradientArrays:  # fmt: skip
         """d(F, P)/d(s_x, s_y) over arrays.
 
         Exact (for Newton), or with ``floor_falling`` the falling slope beyond the peak
@@ -88,10 +89,7 @@ class TyreForceLaw(Registered, ABC):
         where the gradient is approximate); the laws here override it with numpy.
         """
         del floor_falling
-        arrays = np.broadcast_arrays(rim_speed, sliding_x, sliding_y, load)
-        columns = [array.ravel().tolist() for array in arrays]
-        rows = [self.gradient(*values) for values in zip(*columns, strict=True)]
-        parts = np.array(rows, dtype=float).reshape((*arrays[0].shape, 4))
+        parts = _elementwise(self.gradient, rim_speed, sliding_x, sliding_y, load)
         return parts[..., 0], parts[..., 1], parts[..., 2], parts[..., 3]
 
     def secant_of(
@@ -158,15 +156,8 @@ class PaperTyreLaw(TyreForceLaw, name="paper"):
         _denominator, _kappa, coefficient = self._secant_terms_of(rim_speed, sliding_x, load)
         return -coefficient * sliding_x, -coefficient * sliding_y
 
-    def gradient_of(
-        self,
-        rim_speed: FloatArray,
-        sliding_x: FloatArray,
-        sliding_y: FloatArray,
-        load: Load,
-        *,
-        floor_falling: bool,
-    ) -> GradientArrays:
+    def gradient_of(self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray,
+                    load: Load, *, floor_falling: bool) -> GradientArrays:  # fmt: skip
         """:meth:`gradient` over arrays, exact unless ``floor_falling``."""
         denominator, kappa, coefficient = self._secant_terms_of(rim_speed, sliding_x, load)
         tangent = load * self.curve.slope_of(kappa, floor_falling=floor_falling) / denominator
@@ -266,15 +257,8 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         _denominator, lateral, _speed, _kappa, coefficient = terms
         return -coefficient * sliding_x, -coefficient * lateral
 
-    def gradient_of(
-        self,
-        rim_speed: FloatArray,
-        sliding_x: FloatArray,
-        sliding_y: FloatArray,
-        load: Load,
-        *,
-        floor_falling: bool,
-    ) -> GradientArrays:
+    def gradient_of(self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray,
+                    load: Load, *, floor_falling: bool) -> GradientArrays:  # fmt: skip
         """:meth:`gradient` over arrays, exact unless ``floor_falling``."""
         terms = self._secant_terms_of(rim_speed, sliding_x, sliding_y, load)
         denominator, lateral, speed, kappa, coefficient = terms

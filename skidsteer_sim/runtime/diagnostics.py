@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 from enum import Enum
 
 from skidsteer_sim.model import Observables
@@ -41,14 +41,9 @@ class EventCounts:
     dropped_bag_entries: int = 0
 
     def __sub__(self, other: EventCounts) -> EventCounts:
-        return EventCounts(
-            self.refused_commands - other.refused_commands,
-            self.clamped_commands - other.clamped_commands,
-            self.late_ticks - other.late_ticks,
-            self.over_budget_ticks - other.over_budget_ticks,
-            self.clock_jumps - other.clock_jumps,
-            self.dropped_bag_entries - other.dropped_bag_entries,
-        )
+        """The events since ``other`` was counted, counter by counter."""
+        return EventCounts(*(mine - theirs for mine, theirs in
+                             zip(astuple(self), astuple(other), strict=True)))  # fmt: skip
 
 
 def _reasons(
