@@ -68,7 +68,7 @@ setup(
             "skidsteer_sim_build_interfaces = skidsteer_sim.cli.build_interfaces:main",
         ],
         "pytest11": [
-            "skidsteer_sim = skidsteer_sim.testing",
+            "skidsteer_sim = skidsteer_sim.testing.plugin",
         ],
     },
 )

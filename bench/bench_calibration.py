@@ -34,7 +34,7 @@ from skidsteer_sim.model import (
     solve_steady_states,
     vehicle_model,
 )
-from skidsteer_sim.node_process import play_scenario
+from skidsteer_sim.testing.process import play_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 HUSKY = ROOT / "config" / "robots" / "husky.yaml"

@@ -27,8 +27,8 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
 from skidsteer_sim.model import simulate
-from skidsteer_sim.node_process import next_domain_id, play_scenario
 from skidsteer_sim.runtime import load_scenario
+from skidsteer_sim.testing.process import next_domain_id, play_scenario
 
 CONFIG = Path(__file__).resolve().parent.parent / "config"
 SCENARIO = CONFIG / "scenarios" / "paper_left_turn.yaml"

@@ -31,7 +31,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from skidsteer_sim.node_process import executable_path, next_domain_id, ros_environment
+from skidsteer_sim.testing.process import executable_path, next_domain_id, ros_environment
 
 MEASURE_SECONDS = 5.0
 TICKS_PER_SECOND = os.sysconf("SC_CLK_TCK")

@@ -8,7 +8,7 @@ The parts, each a subpackage whose ``__init__`` names its public surface:
 - :mod:`skidsteer_sim.ros`: the ROS 2 adapter (rclpy wiring only);
 - :mod:`skidsteer_sim.bag`: rosbag2 recording and reading (rosbags);
 - :mod:`skidsteer_sim.cli`: the command-line tools;
-- :mod:`skidsteer_sim.testing`: the pytest plugin.
+- :mod:`skidsteer_sim.testing`: the node as a process, and the pytest plugin.
 
 :mod:`skidsteer_sim.parameter_spec` and :mod:`skidsteer_sim.errors` are shared by all.
 """

@@ -1,10 +1,10 @@
-"""The suite's own fixtures on top of the plugin's (skidsteer_sim.testing)."""
+"""The suite's own fixtures on top of the plugin's (skidsteer_sim.testing.plugin)."""
 
 from __future__ import annotations
 
 import pytest
 
-from skidsteer_sim.node_process import next_domain_id
+from skidsteer_sim.testing.process import next_domain_id
 
 
 @pytest.fixture

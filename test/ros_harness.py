@@ -24,8 +24,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.task import Future
 from std_msgs.msg import Float64, String
 
-from skidsteer_sim.node_process import next_domain_id
 from skidsteer_sim.ros import SkidSteerSimNode
+from skidsteer_sim.testing.process import next_domain_id
 
 SIM_TOPICS: dict[str, Any] = {
     "odom": Odometry,

@@ -13,7 +13,7 @@ import pytest
 import skidsteer_sim
 
 PACKAGE = Path(skidsteer_sim.__file__).parent
-PARTS = ("model", "calibration", "runtime", "ros", "bag", "cli")
+PARTS = ("model", "calibration", "runtime", "ros", "bag", "cli", "messages", "testing")
 THIRD_PARTY_GUIS_AND_ROS = ("rclpy", "rosbags", "matplotlib")
 # What each part must never import: third-party packages and other parts of skidsteer_sim.
 FORBIDDEN: dict[str, tuple[str, ...]] = {
@@ -27,7 +27,11 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "bag": ("rclpy", "matplotlib", "skidsteer_sim.ros", "skidsteer_sim.cli",
             "skidsteer_sim.testing"),
     "ros": ("matplotlib", "skidsteer_sim.cli", "skidsteer_sim.testing"),
-    "cli": ("pytest", "skidsteer_sim.testing"),  # the tools run from a plain wheel install
+    # the tools run from a plain wheel install: the process helpers, never the plugin
+    "cli": ("pytest", "skidsteer_sim.testing.plugin"),
+    "messages": (*THIRD_PARTY_GUIS_AND_ROS, "skidsteer_sim.ros", "skidsteer_sim.bag",
+                 "skidsteer_sim.cli", "skidsteer_sim.testing"),
+    "testing": ("matplotlib", "skidsteer_sim.cli"),
 }  # fmt: skip
 
 

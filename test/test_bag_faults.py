@@ -24,9 +24,9 @@ from nav_msgs.msg import Odometry
 from ros_harness import probe, stamp_seconds
 from skidsteer_sim.bag import BagSpec, BagWriterProcess, read_run
 from skidsteer_sim.cli.recover_bag import main as recover_main
-from skidsteer_sim.node_process import SimulatorProcess
+from skidsteer_sim.messages.tick import TICK_TOPICS
 from skidsteer_sim.ros.recorder import EXIT_BAG_INCOMPLETE
-from skidsteer_sim.tick_messages import TICK_TOPICS
+from skidsteer_sim.testing.process import SimulatorProcess
 
 pytestmark = pytest.mark.ros
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"

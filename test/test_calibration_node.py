@@ -22,7 +22,7 @@ from skidsteer_sim.calibration.workflow import window_table
 from skidsteer_sim.cli.calibrate import main as calibrate_main
 from skidsteer_sim.cli.params_file import tables_from_params_file
 from skidsteer_sim.cli.track_table import main as track_table_main
-from skidsteer_sim.node_process import SimulatorProcess
+from skidsteer_sim.testing.process import SimulatorProcess
 
 pytestmark = pytest.mark.ros
 ROOT = Path(__file__).resolve().parent.parent

@@ -8,7 +8,7 @@ import pytest
 from rclpy.serialization import deserialize_message
 from rosbags.typesys import Stores, get_typestore
 
-from skidsteer_sim import cdr
+from skidsteer_sim.messages import cdr
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
@@ -101,10 +101,10 @@ def test_scalars() -> None:
 
 
 def test_the_tick_topic_table_drives_the_encoders_and_the_publishers_classes() -> None:
+    from skidsteer_sim.messages.tick import TICK_TOPIC_TABLE, TICK_TOPICS, TickEncoder  # noqa: PLC0415
     from skidsteer_sim.model import ModelParameters, motion_outputs, vehicle_model  # noqa: PLC0415
     from skidsteer_sim.ros.publishers import TICK_TYPES, tick_frames, type_name  # noqa: PLC0415
     from skidsteer_sim.runtime import NodeParameters  # noqa: PLC0415
-    from skidsteer_sim.tick_messages import TICK_TOPIC_TABLE, TICK_TOPICS, TickEncoder  # noqa: PLC0415
 
     model = vehicle_model(ModelParameters())
     frames = tick_frames(NodeParameters(), model.parameters)

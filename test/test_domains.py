@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from skidsteer_sim.node_process import DOMAIN_IDS, next_domain_id
+from skidsteer_sim.testing.process import DOMAIN_IDS, next_domain_id
 
 # Claims per process: 3 x 10 leave room for another suite's 32 held domains on the same
 # machine (a second checkout testing at the same time), out of 101.
@@ -16,7 +16,7 @@ CLAIMS = 10
 HOLD_AND_PRINT = (
     f"CLAIMS = {CLAIMS}\n"
     "import sys, time\n"
-    "from skidsteer_sim.node_process import next_domain_id\n"
+    "from skidsteer_sim.testing.process import next_domain_id\n"
     "print(' '.join(str(next_domain_id()) for _ in range(CLAIMS)), flush=True)\n"
     "sys.stdin.read()\n"  # hold the claims until the test closes stdin
 )

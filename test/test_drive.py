@@ -17,7 +17,7 @@ from sensor_msgs.msg import JointState
 
 from ros_harness import probe
 from skidsteer_sim.model import rpm
-from skidsteer_sim.node_process import SimulatorProcess, ros_environment
+from skidsteer_sim.testing.process import SimulatorProcess, ros_environment
 
 pytestmark = pytest.mark.ros
 DRIVE = Path(sys.executable).with_name("skidsteer_sim_drive")

@@ -19,7 +19,7 @@ from std_msgs.msg import Float64
 
 from ros_harness import probe
 from skidsteer_sim.model import rpm, solve_steady_state
-from skidsteer_sim.node_process import SimulatorProcess, executable_path, ros_environment
+from skidsteer_sim.testing.process import SimulatorProcess, executable_path, ros_environment
 
 pytestmark = pytest.mark.ros
 REPOSITORY = Path(__file__).resolve().parent.parent

@@ -16,7 +16,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from ros_harness import harness
-from skidsteer_sim.node_process import SimulatorProcess
+from skidsteer_sim.testing.process import SimulatorProcess
 
 pytestmark = pytest.mark.ros
 

@@ -28,15 +28,15 @@ from ros_harness import probe, stamp_ns
 from skidsteer_sim.bag import read_run
 from skidsteer_sim.cli.analyze import main as analyze
 from skidsteer_sim.cli.recover_bag import main as recover_main
-from skidsteer_sim.node_process import (
+from skidsteer_sim.ros.clock_guard import LATEST_CLOCK_SEC, refusal
+from skidsteer_sim.runtime import ScenarioError, load_scenario
+from skidsteer_sim.runtime.commands import finite_wheel_speeds_for_twist
+from skidsteer_sim.testing.process import (
     SimulatorProcess,
     executable_path,
     play_scenario,
     ros_environment,
 )
-from skidsteer_sim.ros.clock_guard import LATEST_CLOCK_SEC, refusal
-from skidsteer_sim.runtime import ScenarioError, load_scenario
-from skidsteer_sim.runtime.commands import finite_wheel_speeds_for_twist
 
 pytestmark = pytest.mark.ros
 PLAY = Path(sys.executable).with_name("skidsteer_sim_play")

@@ -18,7 +18,7 @@ from skidsteer_sim.model import (
     solve_steady_state,
     wheel_speeds_for_twist,
 )
-from skidsteer_sim.node_process import play_scenario
+from skidsteer_sim.testing.process import play_scenario
 
 pytestmark = pytest.mark.ros
 RESOURCES = Path(__file__).parent / "resources"

@@ -15,7 +15,7 @@ from std_msgs.msg import Float64
 
 from bag_helpers import TYPESTORE, canonical_messages
 from ros_harness import harness, probe, stamp_ns
-from skidsteer_sim.node_process import play_scenario
+from skidsteer_sim.testing.process import play_scenario
 
 pytestmark = pytest.mark.ros
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"

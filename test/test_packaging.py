@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from skidsteer_sim.node_process import next_domain_id
+from skidsteer_sim.testing.process import next_domain_id
 
 pytestmark = pytest.mark.ros
 REPOSITORY = Path(__file__).resolve().parent.parent

@@ -21,8 +21,8 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 
-from skidsteer_sim.node_process import SimulatorProcess, ros_environment
 from skidsteer_sim.runtime import load_scenario
+from skidsteer_sim.testing.process import SimulatorProcess, ros_environment
 
 pytestmark = pytest.mark.ros
 GRID = Path(__file__).resolve().parent.parent / "config" / "scenarios" / "calibration_grid.yaml"

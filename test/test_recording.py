@@ -27,15 +27,15 @@ from skidsteer_sim.cli.analyze import main as analyze
 from skidsteer_sim.cli.analyze import summarize
 from skidsteer_sim.description import robot_description
 from skidsteer_sim.model import model_parameters, rpm, solve_steady_state
-from skidsteer_sim.node_process import (
+from skidsteer_sim.ros.recorder import FAST_MODE_QUEUE_BATCHES
+from skidsteer_sim.runtime import NodeParameters
+from skidsteer_sim.testing.process import (
     SimulatorProcess,
     executable_path,
     next_domain_id,
     play_scenario,
     ros_environment,
 )
-from skidsteer_sim.ros.recorder import FAST_MODE_QUEUE_BATCHES
-from skidsteer_sim.runtime import NodeParameters
 
 pytestmark = pytest.mark.ros
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"

@@ -20,8 +20,8 @@ from std_srvs.srv import Trigger
 from bag_helpers import canonical_messages
 from ros_harness import harness
 from skidsteer_sim.model import rpm, simulate
-from skidsteer_sim.node_process import SimulatorProcess, play_scenario
 from skidsteer_sim.runtime import load_scenario
+from skidsteer_sim.testing.process import SimulatorProcess, play_scenario
 
 pytestmark = pytest.mark.ros
 SCENARIOS = Path(__file__).resolve().parent.parent / "config" / "scenarios"

@@ -16,7 +16,7 @@ from typing import Any
 
 import pytest
 
-from skidsteer_sim.node_process import SimulatorProcess, ros_environment
+from skidsteer_sim.testing.process import SimulatorProcess, ros_environment
 
 pytestmark = pytest.mark.ros
 ROS2 = Path(sys.executable).with_name("ros2")

@@ -11,8 +11,8 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from skidsteer_sim.node_process import next_domain_id
 from skidsteer_sim.ros.parameters import PARAMETERS, descriptor, start_up_overrides
+from skidsteer_sim.testing.process import next_domain_id
 
 pytestmark = pytest.mark.ros
 

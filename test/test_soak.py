@@ -20,7 +20,7 @@ from rclpy.task import Future
 from std_msgs.msg import Float64
 
 from ros_harness import probe
-from skidsteer_sim.node_process import SimulatorProcess, executable_path, ros_environment
+from skidsteer_sim.testing.process import SimulatorProcess, executable_path, ros_environment
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 MEMORY_BOUND_MB = 50.0  # growth of resident memory allowed over a run

@@ -16,7 +16,7 @@ from typing import Any
 import pytest
 
 from skidsteer_sim.bag import read_run
-from skidsteer_sim.node_process import SimulatorProcess, executable_path, ros_environment
+from skidsteer_sim.testing.process import SimulatorProcess, executable_path, ros_environment
 
 pytestmark = pytest.mark.ros
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from skidsteer_sim.node_process import next_domain_id, ros_environment
+from skidsteer_sim.testing.process import next_domain_id, ros_environment
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 NOT_SOURCES = shutil.ignore_patterns(".venv", ".git", "out", "build", "install", "log",

@@ -42,17 +42,17 @@ from rosbags.interfaces import (
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
-from skidsteer_sim import cdr
 from skidsteer_sim.errors import InputError
-from skidsteer_sim.model import ModelParameters, motion_outputs, vehicle_model
-from skidsteer_sim.runtime.parameters import BAG_STORAGES
-from skidsteer_sim.runtime.schedule import NS_PER_S
-from skidsteer_sim.tick_messages import (
+from skidsteer_sim.messages import cdr
+from skidsteer_sim.messages.tick import (
     TICK_TOPICS,
     TickEncoder,
     TickFrames,
     TickSample,
 )
+from skidsteer_sim.model import ModelParameters, motion_outputs, vehicle_model
+from skidsteer_sim.runtime.parameters import BAG_STORAGES
+from skidsteer_sim.runtime.schedule import NS_PER_S
 
 STORAGES = {name: StoragePlugin[name.upper()] for name in BAG_STORAGES}  # bag_storage's choices
 PARAMETERS_KEY = "skidsteer_sim.parameters"  # custom_data: the run's parameters as YAML

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from skidsteer_sim.cli import analyze
 from skidsteer_sim.errors import InputError
-from skidsteer_sim.node_process import executable_path, next_domain_id, ros_environment
+from skidsteer_sim.testing.process import executable_path, next_domain_id, ros_environment
 
 
 def config_path(relative: str) -> Path:

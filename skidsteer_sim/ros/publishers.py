@@ -12,13 +12,9 @@ from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
-from skidsteer_sim import cdr
 from skidsteer_sim.description import frame, wheel_link_names
-from skidsteer_sim.model import ModelParameters, VehicleModel, motion_outputs
-from skidsteer_sim.model.vehicle import wheel_positions
-from skidsteer_sim.runtime import NS_PER_S, Health, NodeParameters, Simulator
-from skidsteer_sim.runtime.simulator import imu_densities
-from skidsteer_sim.tick_messages import (
+from skidsteer_sim.messages import cdr
+from skidsteer_sim.messages.tick import (
     TICK_TOPIC_TABLE,
     TICK_TOPICS,
     TickEncoder,
@@ -27,6 +23,10 @@ from skidsteer_sim.tick_messages import (
     TickSample,
     covariance,
 )
+from skidsteer_sim.model import ModelParameters, VehicleModel, motion_outputs
+from skidsteer_sim.model.vehicle import wheel_positions
+from skidsteer_sim.runtime import NS_PER_S, Health, NodeParameters, Simulator
+from skidsteer_sim.runtime.simulator import imu_densities
 
 
 def message_class(message_type: str) -> Any:

@@ -5,7 +5,7 @@ skidsteer_sim installed these fixtures are available:
 
 ``ros_domain_id``
     ROS_DOMAIN_ID when it is set; otherwise a domain in 1-101 that no parallel test process
-    holds (:func:`~skidsteer_sim.node_process.next_domain_id`).  DDS discovery is kept on
+    holds (:func:`~skidsteer_sim.testing.process.next_domain_id`).  DDS discovery is kept on
     localhost either way.
 ``ros_context``
     an rclpy Context initialised on that domain, shut down after the test.
@@ -21,7 +21,7 @@ Example (see README.md)::
         ...  # publish to skidsteer_sim.topic("wheel_speed_cmd/left"), read .topic("odom")
 
 rclpy is imported lazily, so loading the plugin costs nothing in projects that do not use it.
-The process helpers behind the fixtures are in :mod:`skidsteer_sim.node_process`.
+The process helpers behind the fixtures are in :mod:`skidsteer_sim.testing.process`.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from typing import Any
 
 import pytest
 
-from skidsteer_sim.node_process import SimulatorProcess, next_domain_id
+from skidsteer_sim.testing.process import SimulatorProcess, next_domain_id
 
 __all__ = ["ros_context", "ros_domain_id", "skidsteer_sim"]
 

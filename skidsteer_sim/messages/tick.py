@@ -6,7 +6,7 @@ bytes on DDS and in the bag are the same, and recording costs the node one recor
 instead of ten encoded messages.  The slips, skid, ICRs and joint efforts are derived from the
 sample's motion by the function the encoder is given (the model's ``motion_outputs``), once
 per sample and only when one of those topics is encoded: in the node only for a subscriber,
-in the writer process for the bag.  Standard library only (``skidsteer_sim.cdr``).
+in the writer process for the bag.  Standard library only (``skidsteer_sim.messages.cdr``).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple
 
-from skidsteer_sim import cdr
+from skidsteer_sim.messages import cdr
 from skidsteer_sim.runtime.schedule import NS_PER_S
 
 if TYPE_CHECKING:
