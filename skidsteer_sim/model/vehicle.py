@@ -52,12 +52,58 @@ def contact_speeds_x(vx: float, yaw_rate: float, params: ModelParameters) -> tup
     return vx - half_track * yaw_rate, vx + half_track * yaw_rate
 
 
-def _total(values: Sequence[Any]) -> Any:
-    """values[0] + values[1] + ..., left to right (floats or arrays alike)."""
-    total = values[0]
-    for value in values[1:]:
-        total = total + value
-    return total
+def _signed(terms: Sequence[tuple[float, str]], scale: str) -> str:
+    """``c0 v0 + c1 v1 + ...`` as source: +/-1 as a sign, other factors by name."""
+    parts = []
+    for index, (factor, name) in enumerate(terms):
+        if factor in (1.0, -1.0):
+            sign = "+" if factor > 0 else "-"
+            parts.append(f"{sign} {name}" if index else ("" if factor > 0 else "-") + name)
+        else:
+            parts.append(f"{'+ ' if index else ''}{scale}_{index} * {name}")
+    return " ".join(parts)
+
+
+def _written_out(
+    sides: Sequence[int], positions_x: Sequence[float], loads: Sequence[float],
+    signs: Sequence[float], stations: Sequence[float],
+) -> dict[str, Any]:  # fmt: skip
+    """The per-wheel sums of eqs. 14-15 written out for these wheels, compiled once.
+
+    As the paper writes them for four wheels (F1 + F2 + F3 + F4, -F1 - F2 + F3 + F4,
+    P1 - P2 + P3 - P4): evaluated as fast as hand-written arithmetic and in the same order
+    for any number of wheels (so four wheels keep the paper's floating-point results), on
+    floats or arrays alike.
+    """
+    count, per_side = len(sides), len(sides) // 2
+    f = [f"f{i}" for i in range(count)]
+    p = [f"p{i}" for i in range(count)]
+    calls = "\n".join(
+        f"    f{i}, p{i} = force(rims[{side}], slides[{side}], vy + x_{i} * yaw_rate, load_{i})"
+        for i, side in enumerate(sides)
+    )
+    source = f"""
+def tyre_forces(force, rims, slides, vy, yaw_rate):
+{calls}
+    return ({", ".join(f)},), ({", ".join(p)},)
+
+def sums(longitudinal, lateral):
+    {", ".join(f)}, = longitudinal
+    {", ".join(p)}, = lateral
+    return ({" + ".join(f)}, {" + ".join(p)}, {_signed(list(zip(signs, f, strict=True)), "sign")},
+            {_signed(list(zip(stations, p, strict=True)), "station")})
+
+def side_sums(values):
+    {", ".join(f)}, = values
+    return {" + ".join(f[:per_side])}, {" + ".join(f[per_side:])}
+"""
+    names: dict[str, Any] = {}
+    for i in range(count):
+        names |= {f"x_{i}": positions_x[i], f"load_{i}": loads[i], f"sign_{i}": signs[i],
+                  f"station_{i}": stations[i]}  # fmt: skip
+    exec(compile(source, f"<contact sums of {count} wheels>", "exec"), names)
+    names["source"] = source  # for a reader: what was compiled
+    return names
 
 
 class SkidSteerContacts:
@@ -74,9 +120,12 @@ class SkidSteerContacts:
         self.loads = params.wheel_loads
         self.sides = params.wheel_sides
         self.stations = (*params.axle_stations, *params.axle_stations)
+        self.signs = tuple(1.0 if side else -1.0 for side in self.sides)  # of F_i in the moment
         self.wheel_radius = params.wheel_radius
         self.half_track = 0.5 * params.track_width
         self.positions = wheel_positions(params)
+        self._written = _written_out(self.sides, [x for x, _y in self.positions], self.loads,
+                                     self.signs, self.stations)  # fmt: skip
         self.half_base = 0.5 * params.wheelbase
         self.com_offset = params.com_offset_x
         self.rolling_resistance = params.rolling_resistance
@@ -93,12 +142,9 @@ class SkidSteerContacts:
         rims = (self.wheel_radius * omega_left, self.wheel_radius * omega_right)
         half_track = self.half_track
         slides = (vx - half_track * yaw_rate - rims[0], vx + half_track * yaw_rate - rims[1])
-        law, longitudinal, lateral = self.tyre_law, [], []
-        for side, (x_wheel, _y), load in zip(self.sides, self.positions, self.loads, strict=True):
-            along, across = law.force(rims[side], slides[side], vy + x_wheel * yaw_rate, load)
-            longitudinal.append(along)
-            lateral.append(across)
-        return WheelForces(tuple(longitudinal), tuple(lateral))
+        longitudinal, lateral = self._written["tyre_forces"](self.tyre_law.force, rims, slides,
+                                                             vy, yaw_rate)  # fmt: skip
+        return WheelForces(longitudinal, lateral)
 
     def with_rolling_resistance(self, tyre: WheelForces, vx: float, yaw_rate: float) -> WheelForces:
         """The contact forces: tyre forces plus rolling resistance along each rolling speed."""
@@ -122,8 +168,7 @@ class SkidSteerContacts:
 
     def side_sums(self, values: Sequence[Any]) -> tuple[Any, Any]:
         """(left, right): the sums of a per-wheel quantity over each side's wheels."""
-        count = len(values) // 2
-        return _total(values[:count]), _total(values[count:])
+        return self._written["side_sums"](values)  # type: ignore[no-any-return]
 
     def _rolling(self, rolling_speed: float) -> float:
         """Rolling resistance per newton of load: -c_rr u / max(|u|, floor)."""
@@ -143,15 +188,11 @@ class SkidSteerContacts:
         with x_i = t_i L/2 - d (the paper's W/2 (-F1 - F2 + F3 + F4) + L/2 (P1 - P2 + P3 - P4)
         for four wheels, and the same floating-point operations).
         """
-        signed = [force if side else -force
-                  for force, side in zip(forces.longitudinal, self.sides, strict=True)]  # fmt: skip
-        placed = [station * push
-                  for station, push in zip(self.stations, forces.lateral, strict=True)]  # fmt: skip
-        lateral = _total(forces.lateral)
-        moment = self.half_track * _total(signed) + self.half_base * _total(placed)
+        along, lateral, turning, across = self._written["sums"](forces.longitudinal, forces.lateral)
+        moment = self.half_track * turning + self.half_base * across
         if self.com_offset:  # sum x_i P_i with x_i = t_i L/2 - offset
             moment -= self.com_offset * lateral
-        return _total(forces.longitudinal), lateral, moment
+        return along, lateral, moment
 
     def resultant(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
