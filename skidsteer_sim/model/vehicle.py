@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from functools import partial
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
@@ -124,8 +125,10 @@ class SkidSteerContacts:
         self.wheel_radius = params.wheel_radius
         self.half_track = 0.5 * params.track_width
         self.positions = wheel_positions(params)
-        self._written = _written_out(self.sides, [x for x, _y in self.positions], self.loads,
-                                     self.signs, self.stations)  # fmt: skip
+        written = _written_out(self.sides, [x for x, _y in self.positions], self.loads,
+                               self.signs, self.stations)  # fmt: skip
+        self._tyre_forces = partial(written["tyre_forces"], tyre_law.force)
+        self._sums, self._side_sums = written["sums"], written["side_sums"]
         self.half_base = 0.5 * params.wheelbase
         self.com_offset = params.com_offset_x
         self.rolling_resistance = params.rolling_resistance
@@ -142,8 +145,7 @@ class SkidSteerContacts:
         rims = (self.wheel_radius * omega_left, self.wheel_radius * omega_right)
         half_track = self.half_track
         slides = (vx - half_track * yaw_rate - rims[0], vx + half_track * yaw_rate - rims[1])
-        longitudinal, lateral = self._written["tyre_forces"](self.tyre_law.force, rims, slides,
-                                                             vy, yaw_rate)  # fmt: skip
+        longitudinal, lateral = self._tyre_forces(rims, slides, vy, yaw_rate)
         return WheelForces(longitudinal, lateral)
 
     def with_rolling_resistance(self, tyre: WheelForces, vx: float, yaw_rate: float) -> WheelForces:
@@ -168,7 +170,7 @@ class SkidSteerContacts:
 
     def side_sums(self, values: Sequence[Any]) -> tuple[Any, Any]:
         """(left, right): the sums of a per-wheel quantity over each side's wheels."""
-        return self._written["side_sums"](values)  # type: ignore[no-any-return]
+        return self._side_sums(values)  # type: ignore[no-any-return]
 
     def _rolling(self, rolling_speed: float) -> float:
         """Rolling resistance per newton of load: -c_rr u / max(|u|, floor)."""
@@ -188,7 +190,7 @@ class SkidSteerContacts:
         with x_i = t_i L/2 - d (the paper's W/2 (-F1 - F2 + F3 + F4) + L/2 (P1 - P2 + P3 - P4)
         for four wheels, and the same floating-point operations).
         """
-        along, lateral, turning, across = self._written["sums"](forces.longitudinal, forces.lateral)
+        along, lateral, turning, across = self._sums(forces.longitudinal, forces.lateral)
         moment = self.half_track * turning + self.half_base * across
         if self.com_offset:  # sum x_i P_i with x_i = t_i L/2 - offset
             moment -= self.com_offset * lateral
