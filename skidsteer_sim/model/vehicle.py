@@ -14,8 +14,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
-from functools import partial
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
@@ -65,45 +64,61 @@ def _signed(terms: Sequence[tuple[float, str]], scale: str) -> str:
     return " ".join(parts)
 
 
-def _written_out(
-    sides: Sequence[int], positions_x: Sequence[float], loads: Sequence[float],
-    signs: Sequence[float], stations: Sequence[float],
-) -> dict[str, Any]:  # fmt: skip
-    """The per-wheel sums of eqs. 14-15 written out for these wheels, compiled once.
+def _written_out(contacts: SkidSteerContacts) -> dict[str, Any]:
+    """The per-wheel arithmetic of eqs. 14-15 written out for these wheels, compiled once.
 
-    As the paper writes them for four wheels (F1 + F2 + F3 + F4, -F1 - F2 + F3 + F4,
-    P1 - P2 + P3 - P4): evaluated as fast as hand-written arithmetic and in the same order
-    for any number of wheels (so four wheels keep the paper's floating-point results), on
-    floats or arrays alike.
+    As the paper writes it for four wheels (F1 + F2 + F3 + F4, W/2 (-F1 - F2 + F3 + F4) +
+    L/2 (P1 - P2 + P3 - P4)): evaluated as fast as hand-written arithmetic and in the same
+    order for any number of wheels (so four wheels keep the paper's floating-point results),
+    on floats or arrays alike.  ``source`` is what was compiled.
     """
-    count, per_side = len(sides), len(sides) // 2
+    sides, count = contacts.sides, len(contacts.sides)
+    per_side = count // 2
     f = [f"f{i}" for i in range(count)]
     p = [f"p{i}" for i in range(count)]
+    rims, slides = ("rim_left", "rim_right"), ("slide_left", "slide_right")
     calls = "\n".join(
-        f"    f{i}, p{i} = force(rims[{side}], slides[{side}], vy + x_{i} * yaw_rate, load_{i})"
+        f"    f{i}, p{i} = force({rims[side]}, {slides[side]}, vy + x_{i} * yaw_rate, load_{i})"
         for i, side in enumerate(sides)
     )
+    offset = "\n    moment -= com_offset * lateral" if contacts.com_offset else ""
+    turning = _signed(list(zip(contacts.signs, f, strict=True)), "sign")
+    across = _signed(list(zip(contacts.stations, p, strict=True)), "station")
+    rolled = ", ".join(f"f{i} + rolling[{side}] * load_{i}" for i, side in enumerate(sides))
     source = f"""
-def tyre_forces(force, rims, slides, vy, yaw_rate):
+def tyre_forces(vx, vy, yaw_rate, omega_left, omega_right):
+    rim_left, rim_right = wheel_radius * omega_left, wheel_radius * omega_right
+    slide_left = vx - half_track * yaw_rate - rim_left
+    slide_right = vx + half_track * yaw_rate - rim_right
 {calls}
-    return ({", ".join(f)},), ({", ".join(p)},)
+    return WheelForces(({", ".join(f)},), ({", ".join(p)},))
 
-def sums(longitudinal, lateral):
-    {", ".join(f)}, = longitudinal
-    {", ".join(p)}, = lateral
-    return ({" + ".join(f)}, {" + ".join(p)}, {_signed(list(zip(signs, f, strict=True)), "sign")},
-            {_signed(list(zip(stations, p, strict=True)), "station")})
+def generalized_force(forces):
+    {", ".join(f)}, = forces.longitudinal
+    {", ".join(p)}, = forces.lateral
+    lateral = {" + ".join(p)}
+    moment = half_track * ({turning}) + half_base * ({across}){offset}
+    return {" + ".join(f)}, lateral, moment
 
 def side_sums(values):
     {", ".join(f)}, = values
     return {" + ".join(f[:per_side])}, {" + ".join(f[per_side:])}
+
+def with_rolling(longitudinal, rolling):
+    {", ".join(f)}, = longitudinal
+    return ({rolled},)
 """
-    names: dict[str, Any] = {}
-    for i in range(count):
-        names |= {f"x_{i}": positions_x[i], f"load_{i}": loads[i], f"sign_{i}": signs[i],
-                  f"station_{i}": stations[i]}  # fmt: skip
-    exec(compile(source, f"<contact sums of {count} wheels>", "exec"), names)
-    names["source"] = source  # for a reader: what was compiled
+    names: dict[str, Any] = {
+        "WheelForces": WheelForces, "force": contacts.tyre_law.force,
+        "wheel_radius": contacts.wheel_radius, "half_track": contacts.half_track,
+        "half_base": contacts.half_base, "com_offset": contacts.com_offset,
+    }  # fmt: skip
+    for i, ((x_wheel, _y), load) in enumerate(zip(contacts.positions, contacts.loads,
+                                                  strict=True)):  # fmt: skip
+        names |= {f"x_{i}": x_wheel, f"load_{i}": load, f"sign_{i}": contacts.signs[i],
+                  f"station_{i}": contacts.stations[i]}  # fmt: skip
+    exec(compile(source, f"<contacts of {count} wheels>", "exec"), names)
+    names["source"] = source
     return names
 
 
@@ -112,9 +127,21 @@ class SkidSteerContacts:
 
     Each contact's force is the tyre law's under its axle's normal load (equal loads, the
     paper's assumption 6, when the mass centre is centred), plus rolling resistance.  The
-    wheels of a side share its wheel speed.  The arithmetic is written over the sequence of
-    contacts so that the vectorised field (arrays in place of floats) uses it as it is.
+    wheels of a side share its wheel speed.  Written out per wheel (:func:`_written_out`):
+
+    - ``tyre_forces(vx, vy, yaw_rate, omega_left, omega_right)``: the tyre laws' forces, F_i
+      (eq. 15) and P_i (eqs. 10-13, corrected labels), each opposing the contact's sliding
+      velocity (u_x - r*omega, u_y), for either wheel direction;
+    - ``generalized_force(forces)``: (sum F_i, sum P_i, yaw moment) about the mass centre,
+      the right-hand sides of eq. 14, M = (W/2)(sum_right F_i - sum_left F_i) +
+      (L/2) sum_i t_i P_i - d sum_i P_i with x_i = t_i L/2 - d; floats or arrays (the
+      vectorised field uses it as it is);
+    - ``side_sums(values)``: (left, right) sums of a per-wheel quantity.
     """
+
+    tyre_forces: Callable[[float, float, float, float, float], WheelForces]
+    generalized_force: Callable[[WheelForces], Vector3]
+    side_sums: Callable[[Sequence[Any]], tuple[Any, Any]]
 
     def __init__(self, params: ModelParameters, tyre_law: TyreForceLaw) -> None:
         self.tyre_law = tyre_law
@@ -125,28 +152,14 @@ class SkidSteerContacts:
         self.wheel_radius = params.wheel_radius
         self.half_track = 0.5 * params.track_width
         self.positions = wheel_positions(params)
-        written = _written_out(self.sides, [x for x, _y in self.positions], self.loads,
-                               self.signs, self.stations)  # fmt: skip
-        self._tyre_forces = partial(written["tyre_forces"], tyre_law.force)
-        self._sums, self._side_sums = written["sums"], written["side_sums"]
         self.half_base = 0.5 * params.wheelbase
         self.com_offset = params.com_offset_x
         self.rolling_resistance = params.rolling_resistance
         self.rolling_floor = params.slip_speed_floor
-
-    def tyre_forces(
-        self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
-    ) -> WheelForces:
-        """The tyre laws' forces, F_i (eq. 15) and P_i (eqs. 10-13, corrected labels).
-
-        Each opposes the contact's sliding velocity (u_x - r*omega, u_y), for either wheel
-        direction.
-        """
-        rims = (self.wheel_radius * omega_left, self.wheel_radius * omega_right)
-        half_track = self.half_track
-        slides = (vx - half_track * yaw_rate - rims[0], vx + half_track * yaw_rate - rims[1])
-        longitudinal, lateral = self._tyre_forces(rims, slides, vy, yaw_rate)
-        return WheelForces(longitudinal, lateral)
+        written = _written_out(self)
+        self.tyre_forces = written["tyre_forces"]
+        self.generalized_force = written["generalized_force"]
+        self.side_sums, self._with_rolling = written["side_sums"], written["with_rolling"]
 
     def with_rolling_resistance(self, tyre: WheelForces, vx: float, yaw_rate: float) -> WheelForces:
         """The contact forces: tyre forces plus rolling resistance along each rolling speed."""
@@ -155,11 +168,7 @@ class SkidSteerContacts:
         half_track = self.half_track
         rolling = (self._rolling(vx - half_track * yaw_rate),
                    self._rolling(vx + half_track * yaw_rate))  # fmt: skip
-        longitudinal = tuple(
-            force + rolling[side] * load
-            for force, side, load in zip(tyre.longitudinal, self.sides, self.loads, strict=True)
-        )
-        return WheelForces(longitudinal, tyre.lateral)
+        return WheelForces(self._with_rolling(tyre.longitudinal, rolling), tyre.lateral)
 
     def wheel_forces(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
@@ -167,10 +176,6 @@ class SkidSteerContacts:
         """Contact forces on the robot of the wheels in the body frame: tyre and rolling."""
         tyre = self.tyre_forces(vx, vy, yaw_rate, omega_left, omega_right)
         return self.with_rolling_resistance(tyre, vx, yaw_rate)
-
-    def side_sums(self, values: Sequence[Any]) -> tuple[Any, Any]:
-        """(left, right): the sums of a per-wheel quantity over each side's wheels."""
-        return self._side_sums(values)  # type: ignore[no-any-return]
 
     def _rolling(self, rolling_speed: float) -> float:
         """Rolling resistance per newton of load: -c_rr u / max(|u|, floor)."""
@@ -182,19 +187,6 @@ class SkidSteerContacts:
         if abs(rolling_speed) >= self.rolling_floor:
             return 0.0
         return -self.rolling_resistance / self.rolling_floor
-
-    def generalized_force(self, forces: WheelForces) -> Vector3:
-        """(sum F_i, sum P_i, yaw moment) about the mass centre: right-hand sides of eq. 14.
-
-        The moment is (W/2) (sum_right F_i - sum_left F_i) + (L/2) sum_i t_i P_i - d sum_i P_i
-        with x_i = t_i L/2 - d (the paper's W/2 (-F1 - F2 + F3 + F4) + L/2 (P1 - P2 + P3 - P4)
-        for four wheels, and the same floating-point operations).
-        """
-        along, lateral, turning, across = self._sums(forces.longitudinal, forces.lateral)
-        moment = self.half_track * turning + self.half_base * across
-        if self.com_offset:  # sum x_i P_i with x_i = t_i L/2 - offset
-            moment -= self.com_offset * lateral
-        return along, lateral, moment
 
     def resultant(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
