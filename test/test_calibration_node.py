@@ -66,6 +66,11 @@ def test_the_node_records_and_the_tool_recovers_the_hidden_robot(
         # Known regression of the window fit (closing note of issue 21): the default set now
         # fits radius and track beside the tyre law, and K trades off with them (4.97 for 4).
         assert _value(output, name) == pytest.approx(truth, rel=0.3), output
+    # The torque limit moves the start model's residuals, not the fitted one's: kept, and
+    # no fitted row is printed with an unbounded uncertainty.
+    assert re.search(r"^motor_max_torque +41.2 +\(kept\) +not excited at the fitted", output,
+                     re.MULTILINE), output  # fmt: skip
+    assert not re.search(r"^\S+ +\S+ +\S+ +inf +", output, re.MULTILINE), output
     fitted, multiplier = _row(output, "(d) model, fitted"), _row(output, "(b) diff-drive")
     assert fitted[-1] < multiplier[-1], output  # yaw rate RMSE, all held-out windows
 

@@ -414,6 +414,18 @@ def _fit(problem: GroundProblem | PowertrainProblem, request: Request) -> Fitted
     problem = problem.narrowed(excited)
     columns = [names.index(name) for name in excited]
     outcome = fit(problem, values[columns], known=(base, jacobian[:, columns]))
+    blind = [name for name, sigma in zip(outcome.names, outcome.uncertainties, strict=True)
+             if not math.isfinite(sigma)]  # fmt: skip
+    if blind and request.names is None:  # moved at the start, nothing at the solution
+        for name in blind:
+            kept[name] = (f"not excited at the fitted values, kept at the start value "
+                          f"({EXCITATION_HINTS[name]})")  # fmt: skip
+        rest = [name for name in outcome.names if name not in blind]
+        if not rest:
+            return Fitted(problem.start, None, kept, [])
+        problem = problem.narrowed(rest)
+        outcome = fit(problem, np.array([outcome.values[outcome.names.index(name)]
+                                         for name in rest]))  # fmt: skip
     return Fitted(problem.parameters(outcome.values), outcome, kept,
                   _poorly_identified(outcome, request) + _remarks(outcome))  # fmt: skip
 
