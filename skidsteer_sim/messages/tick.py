@@ -6,7 +6,7 @@ bytes on DDS and in the bag are the same, and recording costs the node one recor
 instead of ten encoded messages.  The slips, skid, ICRs and joint efforts are derived from the
 sample's motion by the function the encoder is given (the model's ``motion_outputs``), once
 per sample and only when one of those topics is encoded: in the node only for a subscriber,
-in the writer process for the bag.  Standard library only (``skidsteer_sim.messages.cdr``).
+in the writer process for the bag.  The CDR encoders and the runtime's clock constants only.
 """
 
 from __future__ import annotations
@@ -110,6 +110,8 @@ class TickEncoder:
         self.frames = frames
         self._outputs_of = outputs_of
         self._derived: tuple[TickSample, MotionOutputs] | None = None  # the last sample's
+        self._joints_per_side = len(frames.joint_names) // 2  # the left side's wheels first
+        self._wheel_frames_per_side = len(frames.wheel_frames) // 2
         self._odometry_encoder = cdr.OdometryEncoder(frames.odom_frame_id, frames.base_frame_id)
         self._point_encoder = cdr.PointStampedEncoder(frames.base_frame_id)
         self._joint_encoder = cdr.JointStateEncoder("", frames.joint_names)
@@ -161,7 +163,7 @@ class TickEncoder:
         return self._point_encoder.encode(*divmod(sample.stamp_ns, NS_PER_S), point)
 
     def _joint_states(self, sample: TickSample) -> bytes:
-        per_side = len(self.frames.joint_names) // 2  # the left side's wheels first
+        per_side = self._joints_per_side
         angles, speeds = sample.wheel_angles, sample.wheel_speeds
         return self._joint_encoder.encode(
             *divmod(sample.stamp_ns, NS_PER_S),
@@ -180,7 +182,7 @@ class TickEncoder:
             x, y, yaw = sample.pose
             transforms.append((x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)))
         left, right = sample.wheel_angles
-        per_side = len(self.frames.wheel_frames) // 2  # the left side's wheels first
+        per_side = self._wheel_frames_per_side
         for index, (_frame, x, y) in enumerate(self.frames.wheel_frames):
             half = 0.5 * (left if index < per_side else right)
             transforms.append((x, y, 0.0, 0.0, math.sin(half), 0.0, math.cos(half)))

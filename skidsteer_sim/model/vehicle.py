@@ -82,7 +82,8 @@ def _written_out(contacts: SkidSteerContacts) -> dict[str, Any]:
         for i, side in enumerate(sides)
     )
     offset = "\n    moment -= com_offset * lateral" if contacts.com_offset else ""
-    turning = _signed(list(zip(contacts.signs, f, strict=True)), "sign")
+    signs = [1.0 if side else -1.0 for side in sides]  # of F_i in the moment
+    turning = _signed(list(zip(signs, f, strict=True)), "sign")
     across = _signed(list(zip(contacts.stations, p, strict=True)), "station")
     rolled = ", ".join(f"f{i} + rolling[{side}] * load_{i}" for i, side in enumerate(sides))
     source = f"""
@@ -115,7 +116,7 @@ def with_rolling(longitudinal, rolling):
     }  # fmt: skip
     for i, ((x_wheel, _y), load) in enumerate(zip(contacts.positions, contacts.loads,
                                                   strict=True)):  # fmt: skip
-        names |= {f"x_{i}": x_wheel, f"load_{i}": load, f"sign_{i}": contacts.signs[i],
+        names |= {f"x_{i}": x_wheel, f"load_{i}": load, f"sign_{i}": signs[i],
                   f"station_{i}": contacts.stations[i]}  # fmt: skip
     exec(compile(source, f"<contacts of {count} wheels>", "exec"), names)
     names["source"] = source
@@ -148,7 +149,6 @@ class SkidSteerContacts:
         self.loads = params.wheel_loads
         self.sides = params.wheel_sides
         self.stations = (*params.axle_stations, *params.axle_stations)
-        self.signs = tuple(1.0 if side else -1.0 for side in self.sides)  # of F_i in the moment
         self.wheel_radius = params.wheel_radius
         self.half_track = 0.5 * params.track_width
         self.positions = wheel_positions(params)
