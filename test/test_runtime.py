@@ -6,6 +6,7 @@ Everything runs on simulated time and a fake clock of integer nanoseconds.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import pytest
@@ -263,7 +264,7 @@ def report(
     *,
     sim: Simulator | None = None,
     watchdog: tuple[str, ...] = (),
-    totals: EventCounts = EventCounts(),  # noqa: B008 (frozen)
+    totals: EventCounts = EventCounts.none(),  # noqa: B008 (frozen)
 ) -> Health:
     sim = sim if sim is not None else simulator()
     return reporter.report(
@@ -295,11 +296,12 @@ def test_ok_at_rest_and_the_real_time_factor_is_simulated_over_wall_time() -> No
 def test_events_warn_in_the_period_they_happened_in_and_totals_keep_counting() -> None:
     reporter = DiagnosticsReporter()
     reporter.start(0, wall_s=0.0)
-    first = report(reporter, 10**9, 1.0, totals=EventCounts(refused_commands=2, late_ticks=1))
+    totals = replace(EventCounts.none(), refused_commands=2, late_ticks=1)
+    first = report(reporter, 10**9, 1.0, totals=totals)
     assert first.level is Level.WARN
     assert "2 non-finite command(s) refused" in first.message
     assert "1 tick(s) ran late" in first.message
-    second = report(reporter, 2 * 10**9, 2.0, totals=EventCounts(refused_commands=2, late_ticks=1))
+    second = report(reporter, 2 * 10**9, 2.0, totals=totals)
     assert second.level is Level.OK
     assert dict(second.values)["refused_commands"] == "2"
     watchdog = report(reporter, 3 * 10**9, 3.0, watchdog=("left",))

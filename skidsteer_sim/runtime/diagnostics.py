@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import astuple, dataclass
+from dataclasses import astuple, dataclass, fields
 from enum import Enum
 
 from skidsteer_sim.model import Observables
@@ -31,14 +31,23 @@ class Health:
 
 @dataclass(frozen=True)
 class EventCounts:
-    """Counters of events the operator should hear about."""
+    """Counters of events the operator should hear about, since the run started.
 
-    refused_commands: int = 0
-    clamped_commands: int = 0
-    late_ticks: int = 0
-    over_budget_ticks: int = 0
-    clock_jumps: int = 0
-    dropped_bag_entries: int = 0
+    Every counter is given where they are counted together (the simulation loop);
+    :meth:`none` is the count before anything happened.
+    """
+
+    refused_commands: int
+    clamped_commands: int
+    late_ticks: int
+    over_budget_ticks: int
+    clock_jumps: int
+    dropped_bag_entries: int
+
+    @classmethod
+    def none(cls) -> EventCounts:
+        """No event of any kind yet."""
+        return cls(*(0 for _ in fields(cls)))
 
     def __sub__(self, other: EventCounts) -> EventCounts:
         """The events since ``other`` was counted, counter by counter."""
@@ -140,7 +149,7 @@ class DiagnosticsReporter:
     def __init__(self, period_s: float = DIAGNOSTICS_PERIOD) -> None:
         self._period_ns = round(period_s * NS_PER_S)
         self._next_ns = 0
-        self._reported = EventCounts()
+        self._reported = EventCounts.none()
         self._last_level = Level.OK
         self._wall_s = 0.0
         self._sim_ns = 0

@@ -151,9 +151,14 @@ class SimulationLoop:
             return None
         held, schedule = self.arbiter.held, self.schedule
         recorder_health = recorder() if recorder is not None else RecorderHealth()
-        totals = EventCounts(held.refused, held.clamped, schedule.late_callbacks,
-                             self.simulator.over_budget_ticks, schedule.clock_jumps,
-                             recorder_health.dropped)  # fmt: skip
+        totals = EventCounts(
+            refused_commands=held.refused,
+            clamped_commands=held.clamped,
+            late_ticks=schedule.late_callbacks,
+            over_budget_ticks=self.simulator.over_budget_ticks,
+            clock_jumps=schedule.clock_jumps,
+            dropped_bag_entries=recorder_health.dropped,
+        )
         return self.diagnostics.report(
             stamp_ns,
             wall_now,
