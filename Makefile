@@ -10,6 +10,12 @@ STAMP := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= $(shell echo $$(( $$$$ % 90 + 10 )))
 
+# The tests in one pytest-xdist worker per core: most of the suite waits on processes and
+# DDS, not on the CPU, and `worksteal` hands an idle worker the tests another has not started,
+# so the long calibrations do not queue behind each other.  PYTEST_WORKERS=0: in one process.
+PYTEST_WORKERS ?= auto
+PYTEST_DISTRIBUTE := -n $(PYTEST_WORKERS) --dist worksteal
+
 .PHONY: venv test check lint typecheck pytest soak demo run reproduce bench docs calibration-example clean
 
 venv: $(STAMP)
@@ -24,7 +30,7 @@ test: lint typecheck pytest
 # The edit loop's tier: lint, types, and the tests that start no process, no DDS and build
 # nothing (pytest.ini's markers); `make test` runs everything, as CI does.
 check: lint typecheck $(STAMP)
-	$(VPY) -m pytest -m "not ros and not process and not heavy and not slow"
+	$(VPY) -m pytest $(PYTEST_DISTRIBUTE) -m "not ros and not process and not heavy and not slow"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check skidsteer_sim test bench tools
@@ -33,7 +39,7 @@ typecheck: $(STAMP)
 	$(VENV)/bin/mypy
 
 pytest: $(STAMP)
-	$(VPY) -m pytest
+	$(VPY) -m pytest $(PYTEST_DISTRIBUTE)
 
 soak: $(STAMP)
 	$(VPY) -m pytest -m slow -s

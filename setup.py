@@ -37,6 +37,7 @@ setup(
         "test": [
             "pytest",
             "pytest-timeout",
+            "pytest-xdist",  # make test runs the suite in one worker per core
             "wheel",  # test_wheel_install builds the wheel without build isolation
             "pyyaml",
             "types-PyYAML",

@@ -226,9 +226,13 @@ def test_non_finite_samples_are_skipped_and_counted(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = write_robot_bag(tmp_path / "nan", _grid(), TRUE, noise=0.005, non_finite=7)
-    start = _params_file(tmp_path / "robot.yaml")
-    assert calibrate_main([str(bag), "--params-file", str(start)]) == 0
-    assert "7 non-finite samples skipped" in capsys.readouterr().out
+    start = _params_file(tmp_path / "robot.yaml", wheel_radius=0.9 * TRUE.wheel_radius)
+    # One fit, not the candidates: what is under test is that the skipped samples are counted
+    # and leave the rest usable (the radius comes back), not the choice between candidates.
+    assert calibrate_main([str(bag), "--params-file", str(start), "--fit", "wheel_radius"]) == 0
+    output = capsys.readouterr().out
+    assert "7 non-finite samples skipped" in output
+    assert _fitted(output, "wheel_radius") == pytest.approx(TRUE.wheel_radius, rel=0.01), output
 
 
 def _refusal(arguments: list[str], capsys: pytest.CaptureFixture[str]) -> str:

@@ -63,17 +63,14 @@ def test_the_real_run_is_used_whole_and_the_fit_is_checked_held_out(
     used = int(output.split("windows of reference motion: ")[1].split()[0])
     assert used >= 0.8 * moving and used == moving, output
     assert "a held reference (window means)" in output
+    # Item 3: the fit is written only if it predicts the held-out windows better, as here.
+    assert "the start values are kept" not in output, output
+    assert re.search(r"\(cost ([\d.e+]+) against ([\d.e+]+)\)", output) is None, output
     # Item 2: the effective radius is fitted (the preset's 0.3 m is a few per cent off).
     start, _node = tables_from_params_file(preset)
     written = model_from_params_file(fitted_file)
-    if "the start values are kept" not in output:
-        assert abs(written.wheel_radius / start.wheel_radius - 1.0) > 0.01, output
-    # Item 3: the fit is written only if it predicts the held-out windows better.
-    kept = "the start values are kept" in output
-    assert (written == start) == kept, output
-    if not kept:
-        cost = re.search(r"\(cost ([\d.e+]+) against ([\d.e+]+)\)", output)
-        assert cost is None, output
+    assert written != start
+    assert abs(written.wheel_radius / start.wheel_radius - 1.0) > 0.01, output
 
 
 def test_a_fit_that_is_not_better_held_out_keeps_the_start_values(
@@ -82,13 +79,18 @@ def test_a_fit_that_is_not_better_held_out_keeps_the_start_values(
     bag, preset, _moving = grass
     start, _node = tables_from_params_file(preset)
     # Two windows of training for six parameters: what it learns does not carry over.
+    # On grass the fit is worse held out (cost 1.48e5 against 1.38e5): the preset is kept,
+    # the user is told so, and every fitted name is said to be kept for that reason.
     recordings = _recording(bag, preset)
     outcome = calibrate(recordings, Request(start, holdout=0.9))
     assert outcome.check.names  # something was fitted and checked
-    if not outcome.check.better:
-        assert outcome.fitted == start and "the start values are kept" in outcome.notes[0]
-    else:
-        assert outcome.check.fitted_cost < outcome.check.start_cost
+    assert not outcome.check.better
+    assert outcome.check.fitted_cost > outcome.check.start_cost
+    assert outcome.fitted == start and outcome.ground is None
+    assert outcome.notes[0].startswith("the fit does not predict the held-out windows better")
+    assert "the start values are kept" in outcome.notes[0]
+    for name in outcome.check.names:
+        assert outcome.kept[name] == "the fit is not better held out"
 
 
 def test_the_real_drive_is_judged_before_it_is_fitted(grass: tuple[Path, Path, int]) -> None:
