@@ -225,6 +225,28 @@ def test_secant_coefficients_give_the_force_and_are_continuous(law: TyreForceLaw
     assert below == pytest.approx(above, rel=1e-6)  # where the tangent jumps
 
 
+@pytest.mark.parametrize("law", _laws(), ids=lambda law: law.name)
+def test_force_and_secant_at_once_are_the_force_and_the_secant(law: TyreForceLaw) -> None:
+    rim, sliding_x, sliding_y = _contacts(1000)
+    together = law.force_and_secant_of(rim, sliding_x, sliding_y, 90.0)
+    apart = (*law.force_of(rim, sliding_x, sliding_y, 90.0),
+             *law.secant_of(rim, sliding_x, sliding_y, 90.0))  # fmt: skip
+    for once, separately in zip(together, apart, strict=True):
+        assert np.array_equal(once, separately)  # bit for bit: the calibration's results
+
+
+def test_the_diagonal_sums_are_the_general_sums_with_zero_off_diagonals() -> None:
+    field = VelocityField(vehicle_model(dataclasses.replace(ROUGH, axle_count=3)))
+    rng = np.random.default_rng(RNG_SEED)
+    g11, g22 = -rng.uniform(0.0, 5e3, (2, 40, 6))
+    zeros = np.zeros_like(g11)
+    diagonal = field._diagonal_sums(g11, g22)
+    general = field._sums(g11, zeros, zeros, g22)
+    for row, expected_row in zip(diagonal, general, strict=True):
+        for entry, expected in zip(row, expected_row, strict=True):
+            assert np.array_equal(np.broadcast_to(entry, expected.shape), expected)
+
+
 def test_side_traction_is_the_drives_load() -> None:
     model = vehicle_model(ROUGH)
     velocity, omegas = _states(50)

@@ -106,6 +106,18 @@ class TyreForceLaw(Registered, ABC):
                                                 floor_falling=True)  # fmt: skip
         return -g11, -g22
 
+    def force_and_secant_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(F, P, c_x, c_y): :meth:`force_of` and :meth:`secant_of` of the same contacts.
+
+        A W-method step with the secant gradient needs both at its first stage; the laws here
+        share their terms between the two.
+        """
+        longitudinal, lateral = self.force_of(rim_speed, sliding_x, sliding_y, load)
+        along, across = self.secant_of(rim_speed, sliding_x, sliding_y, load)
+        return longitudinal, lateral, along, across
+
 
 class PaperTyreLaw(TyreForceLaw, name="paper"):
     """Eqs. 10-13 and 15: F = N mu(lambda), P = F tan(theta), in secant form -C (s_x, s_y).
@@ -170,6 +182,13 @@ class PaperTyreLaw(TyreForceLaw, name="paper"):
         """C on both axes: the force is exactly -C (s_x, s_y)."""
         _denominator, _kappa, coefficient = self._secant_terms_of(rim_speed, sliding_x, load)
         return coefficient, coefficient
+
+    def force_and_secant_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """:meth:`force_of` and :meth:`secant_of` from one evaluation of C."""
+        _denominator, _kappa, coefficient = self._secant_terms_of(rim_speed, sliding_x, load)
+        return -coefficient * sliding_x, -coefficient * sliding_y, coefficient, coefficient
 
 
 class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
@@ -276,6 +295,15 @@ class FrictionCircleTyreLaw(TyreForceLaw, name="friction_circle"):
         """(C, k C): the force is exactly -(C s_x, k C s_y)."""
         coefficient = self._secant_terms_of(rim_speed, sliding_x, sliding_y, load)[-1]
         return coefficient, self.lateral_stiffness_ratio * coefficient
+
+    def force_and_secant_of(
+        self, rim_speed: FloatArray, sliding_x: FloatArray, sliding_y: FloatArray, load: Load
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """:meth:`force_of` and :meth:`secant_of` from one evaluation of C."""
+        terms = self._secant_terms_of(rim_speed, sliding_x, sliding_y, load)
+        _denominator, lateral, _speed, _kappa, coefficient = terms
+        return (-coefficient * sliding_x, -coefficient * lateral, coefficient,
+                self.lateral_stiffness_ratio * coefficient)  # fmt: skip
 
 
 class SlidingSpeedTyreLaw(FrictionCircleTyreLaw, name="sliding_speed"):

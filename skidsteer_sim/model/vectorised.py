@@ -74,8 +74,14 @@ class VelocityField:
         """
         model, contacts, law = self.arithmetic, self.contacts, self.law
         (vx, vy, yaw_rate), rims, sliding_x, sliding_y = self._sliding(velocity, omegas)
-        x_wheel, y_wheel, loads = self.x_wheel, self.y_wheel, self.loads
-        longitudinal, lateral = law.force_of(rims, sliding_x, sliding_y, loads)
+        loads = self.loads
+        secant = jacobian and secant_jacobian
+        if secant:
+            longitudinal, lateral, along, across = law.force_and_secant_of(
+                rims, sliding_x, sliding_y, loads
+            )
+        else:
+            longitudinal, lateral = law.force_of(rims, sliding_x, sliding_y, loads)
         rolling_speed = sliding_x + rims
         if contacts.rolling_resistance:
             longitudinal = longitudinal + loads * self._rolling(rolling_speed)
@@ -83,33 +89,54 @@ class VelocityField:
         resultant = contacts.generalized_force(forces)
         rates = model.acceleration(resultant, vx, vy, yaw_rate)
         count = len(vx)
-        derivative = _matrices((rates,), count)[:, 0, :]
+        derivative = _columns(rates, count)
         if not jacobian:
             return derivative, None
-        if secant_jacobian:
-            along, across = law.secant_of(rims, sliding_x, sliding_y, loads)
+        if secant:
             g11, g22 = -along, -across
-            g12 = g21 = np.zeros_like(along)
+            if contacts.rolling_resistance:  # its secant, continuous too
+                rolling = np.maximum(np.abs(rolling_speed), contacts.rolling_floor)
+                g11 = g11 - loads * contacts.rolling_resistance / rolling
+            rows = self._diagonal_sums(g11, g22)
         else:
             g11, g12, g21, g22 = law.gradient_of(
                 rims, sliding_x, sliding_y, loads, floor_falling=floor_falling
             )
-        if contacts.rolling_resistance and secant_jacobian:  # its secant, continuous too
-            rolling = np.maximum(np.abs(rolling_speed), contacts.rolling_floor)
-            g11 = g11 - loads * contacts.rolling_resistance / rolling
-        elif contacts.rolling_resistance:
-            g11 = g11 + loads * self._rolling_slope(rolling_speed)
-        # sum over the contacts of B^T G B, B = d(sliding)/d(vx, vy, r) = [[1, 0, -y], [0, 1, x]]
+            if contacts.rolling_resistance:
+                g11 = g11 + loads * self._rolling_slope(rolling_speed)
+            rows = self._sums(g11, g12, g21, g22)
+        matrix = model.acceleration_jacobian(rows, vx, vy, yaw_rate)
+        return derivative, _matrices(matrix, count)
+
+    def _sums(self, g11: FloatArray, g12: FloatArray, g21: FloatArray, g22: FloatArray) -> Any:
+        """The sum over the contacts of B^T G B: three rows of three (N,) arrays.
+
+        B = d(sliding)/d(vx, vy, r) = [[1, 0, -y], [0, 1, x]]; G = [[g11, g12], [g21, g22]]
+        per contact, as (N, 2n) arrays.
+        """
+        x_wheel, y_wheel = self.x_wheel, self.y_wheel
         g13, g23 = x_wheel * g12 - y_wheel * g11, x_wheel * g22 - y_wheel * g21
         top, bottom = (g11, g12, g13), (g21, g22, g23)
-        rows = (
+        return (
             tuple(column.sum(axis=1) for column in top),
             tuple(column.sum(axis=1) for column in bottom),
             tuple((x_wheel * low - y_wheel * high).sum(axis=1)
                   for high, low in zip(top, bottom, strict=True)),
         )  # fmt: skip
-        matrix = model.acceleration_jacobian(rows, vx, vy, yaw_rate)
-        return derivative, _matrices(matrix, count)
+
+    def _diagonal_sums(self, g11: FloatArray, g22: FloatArray) -> Any:
+        """:meth:`_sums` for a diagonal G (the secant gradient): the same numbers, fewer terms.
+
+        With g12 = g21 = 0 the sums keep what is not a product with zero, in the same order.
+        """
+        g13, g23 = -(self.y_wheel * g11), self.x_wheel * g22
+        sum13, sum23 = g13.sum(axis=1), g23.sum(axis=1)  # symmetric: the same sums below
+        moment = (self.x_wheel * g23 - self.y_wheel * g13).sum(axis=1)
+        return (
+            (g11.sum(axis=1), 0.0, sum13),
+            (0.0, g22.sum(axis=1), sum23),
+            (sum13, sum23, moment),
+        )
 
     def side_traction(self, velocity: FloatArray, omegas: FloatArray) -> FloatArray:
         """(N, 2) traction of each side's contacts (tyre forces only: the drive's load).
@@ -139,7 +166,7 @@ class VelocityField:
     def constrain(self, velocity: FloatArray) -> FloatArray:
         """(N, 3) velocities with the model's constraint imposed."""
         constrained = self.arithmetic.constrained(velocity[:, 0], velocity[:, 1], velocity[:, 2])
-        return _matrices((constrained,), len(velocity))[:, 0, :]
+        return _columns(constrained, len(velocity))
 
     def _rolling(self, rolling_speed: FloatArray) -> FloatArray:
         """Rolling resistance per newton of load, as SkidSteerContacts._rolling."""
@@ -163,6 +190,14 @@ class VelocityField:
         if matrix is None:
             return residual, None
         return residual, matrix[:, free][:, :, free]
+
+
+def _columns(entries: Any, count: int) -> FloatArray:
+    """(N, 3) from three entries, each an (N,) array or a float."""
+    out = np.empty((count, 3))
+    for j, entry in enumerate(entries):
+        out[:, j] = entry
+    return out
 
 
 def inverse3_of(matrix: FloatArray) -> FloatArray:
