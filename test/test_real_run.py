@@ -78,11 +78,12 @@ def test_a_fit_that_is_not_better_held_out_keeps_the_start_values(
 ) -> None:
     bag, preset, _moving = grass
     start, _node = tables_from_params_file(preset)
-    # Two windows of training for six parameters: what it learns does not carry over.
-    # On grass the fit is worse held out (cost 1.48e5 against 1.38e5): the preset is kept,
-    # the user is told so, and every fitted name is said to be kept for that reason.
+    # Two windows of training: the effective radius and track they give do not carry over
+    # (held-out cost 1.97e5 against the preset's 1.38e5).  The preset is kept, the user is
+    # told so, and every fitted name is said to be kept for that reason.  (The default
+    # candidates take the same path: 1.48e5 against 1.38e5, in a minute instead of seconds.)
     recordings = _recording(bag, preset)
-    outcome = calibrate(recordings, Request(start, holdout=0.9))
+    outcome = calibrate(recordings, Request(start, ("wheel_radius", "track_width"), holdout=0.9))
     assert outcome.check.names  # something was fitted and checked
     assert not outcome.check.better
     assert outcome.check.fitted_cost > outcome.check.start_cost
