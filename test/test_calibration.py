@@ -309,12 +309,12 @@ def test_the_candidates_fitted_side_by_side_give_what_one_after_the_other_gives(
 def test_a_requested_parameter_the_data_cannot_see_is_refused() -> None:
     # Wheels that spin up slowly never slide beyond the peak: nothing depends on peak_slip.
     soft = dataclasses.replace(TRUE, powertrain="motor", motor_time_constant=1.0)
-    profile = _profile([Segment(4.0, 5.0, 5.0), Segment(4.0, 5.2, 5.0)])
+    profile = _profile([Segment(2.0, 5.0, 5.0), Segment(2.0, 5.2, 5.0)])  # a gentle turn
     recordings = _recording(profile, soft)
     with pytest.raises(CalibrationError, match="too little excitation to identify peak_slip"):
         calibrate(recordings, Request(TRUE, ("peak_slip",), 0.0))
     default = calibrate(recordings, Request(TRUE, None, 0.0))  # not asked: kept and said
-    assert "peak_slip" in default.kept
+    assert default.kept["peak_slip"].startswith("not excited, kept at the start value")
     assert math.isfinite(default.multiplier)
 
 
