@@ -38,8 +38,9 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(VENV)/bin/mypy
 
+# The ten slowest tests are listed at the end: what the suite's time is spent on.
 pytest: $(STAMP)
-	$(VPY) -m pytest $(PYTEST_DISTRIBUTE)
+	$(VPY) -m pytest $(PYTEST_DISTRIBUTE) --durations=10
 
 soak: $(STAMP)
 	$(VPY) -m pytest -m slow -s

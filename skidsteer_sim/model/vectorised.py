@@ -3,7 +3,8 @@
 The integrator and the node step one robot with Python floats; the steady-state solver and the
 calibration need the same dynamics at hundreds of operating points or segments at once.
 :class:`VelocityField` evaluates d(vx, vy, yaw_rate)/dt and its Jacobian for N states with the
-tyre law's array form (``force_of``/``gradient_of``) and the vehicle model's own
+tyre law's array forms (``force_of``, ``gradient_of``, or ``force_and_secant_of`` for the
+calibration's secant steps) and the vehicle model's own
 ``constrained``/``acceleration``/``acceleration_jacobian`` (plain arithmetic, so they take
 arrays as they are): eqs. 14 and 21 live once, in vehicle.py.  :func:`advance` integrates N
 states over an interval with the integrator's ROS2 method and substep rule, each state with its
