@@ -23,7 +23,6 @@ if TYPE_CHECKING:
     from skidsteer_sim.model.observables import MotionOutputs
 
 
-
 class TickTopic(NamedTuple):
     """One per-tick topic of the contract: its name and its ROS message type."""
 

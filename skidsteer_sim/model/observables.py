@@ -91,5 +91,5 @@ def motion_outputs(
         (seen.slip_left, seen.slip_right),
         seen.skid,
         (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),
-        tuple(map(radius.__rmul__, forces)),  # F_i * r
+        tuple(force * radius for force in forces),  # F_i r
     )

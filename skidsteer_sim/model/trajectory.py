@@ -186,15 +186,16 @@ def _every(run: Trajectory, output_interval: float, tick: float) -> Trajectory:
 def _trajectory(rows: Sequence[Sequence[float]], substeps: list[int], wheels: int) -> Trajectory:
     """A Trajectory of sampled rows (see :func:`_sample`) and the substeps after each."""
     table = np.array(rows, dtype=float)
-    forces = 15 + 2 * wheels  # the longitudinal forces start at 15, the lateral ones follow
     names = (
         "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "omega_left", "omega_right",
         "slip_left", "slip_right", "skid", "icr_left_y", "icr_right_y", "icr_body_y",
     )  # fmt: skip
+    first = len(names)  # the longitudinal forces follow the named columns, then the lateral
+    forces = first + 2 * wheels
     return Trajectory(
         **{name: table[:, column] for column, name in enumerate(names)},
-        longitudinal_force=table[:, 15 : 15 + wheels],
-        lateral_force=table[:, 15 + wheels : forces],
+        longitudinal_force=table[:, first : first + wheels],
+        lateral_force=table[:, first + wheels : forces],
         command_left=table[:, forces],
         command_right=table[:, forces + 1],
         substeps=np.array(substeps, dtype=np.int64),

@@ -33,7 +33,6 @@ Load = float | FloatArray  # N; an array broadcasts against the sliding velociti
 TYRE_FORCE_LAWS: Registry[TyreForceLaw] = Registry("tyre force law")
 
 
-
 def _elementwise(
     method: Callable[[float, float, float, float], tuple[float, ...]], *arrays: Any
 ) -> FloatArray:
@@ -42,6 +41,7 @@ def _elementwise(
     columns = [array.ravel().tolist() for array in broadcast]
     rows = [method(*values) for values in zip(*columns, strict=True)]
     return np.array(rows, dtype=float).reshape((*broadcast[0].shape, -1))
+
 
 class TyreForceLaw(Registered, ABC):
     """The force law of one contact; subclasses are chosen by name (``tyre_force_law``)."""

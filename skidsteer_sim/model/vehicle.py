@@ -82,7 +82,7 @@ def _written_out(contacts: SkidSteerContacts) -> dict[str, Any]:
         for i, side in enumerate(sides)
     )
     offset = "\n    moment -= com_offset * lateral" if contacts.com_offset else ""
-    signs = [1.0 if side else -1.0 for side in sides]  # of F_i in the moment
+    signs = [1.0 if side else -1.0 for side in sides]  # of F_i in the moment: written as signs
     turning = _signed(list(zip(signs, f, strict=True)), "sign")
     across = _signed(list(zip(contacts.stations, p, strict=True)), "station")
     rolled = ", ".join(f"f{i} + rolling[{side}] * load_{i}" for i, side in enumerate(sides))
@@ -116,8 +116,7 @@ def with_rolling(longitudinal, rolling):
     }  # fmt: skip
     for i, ((x_wheel, _y), load) in enumerate(zip(contacts.positions, contacts.loads,
                                                   strict=True)):  # fmt: skip
-        names |= {f"x_{i}": x_wheel, f"load_{i}": load, f"sign_{i}": signs[i],
-                  f"station_{i}": contacts.stations[i]}  # fmt: skip
+        names |= {f"x_{i}": x_wheel, f"load_{i}": load, f"station_{i}": contacts.stations[i]}
     exec(compile(source, f"<contacts of {count} wheels>", "exec"), names)
     names["source"] = source
     return names
