@@ -29,17 +29,24 @@ RESOURCES = Path(__file__).parent / "resources"
 def drive_and_collect(
     context: Any, simulator: SimulatorProcess, left: float, right: float, seconds: float
 ) -> list[Odometry]:
-    """Publish commands at 20 Hz and record odom for ``seconds`` of simulated time."""
+    """Publish commands at 20 Hz; record odom for ``seconds`` of simulated time after it moves.
+
+    The window opens at the first odom that shows motion, not at the first odom: under load the
+    commands can reach the node some ticks after its odom reaches us (discovery), and those
+    still ticks would otherwise eat into the window.
+    """
     odometry: list[Odometry] = []
     done: Future = Future()
 
+    def stamp_of(message: Odometry) -> float:
+        return message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
+
     def record(message: Odometry) -> None:
+        moving = message.twist.twist.linear.x != 0.0 or message.twist.twist.angular.z != 0.0
+        if not odometry and not moving:
+            return
         odometry.append(message)
-        elapsed = message.header.stamp.sec - odometry[0].header.stamp.sec
-        if (
-            elapsed + 1e-9 * (message.header.stamp.nanosec - odometry[0].header.stamp.nanosec)
-            >= seconds
-        ):
+        if stamp_of(message) - stamp_of(odometry[0]) >= seconds:
             done.done() or done.set_result(True)
 
     with probe(context, "controller_under_test") as controller:
