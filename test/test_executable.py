@@ -39,7 +39,7 @@ def drive_and_collect(
     done: Future = Future()
 
     def stamp_of(message: Odometry) -> float:
-        return message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
+        return float(message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec)
 
     def record(message: Odometry) -> None:
         moving = message.twist.twist.linear.x != 0.0 or message.twist.twist.angular.z != 0.0
