@@ -377,18 +377,37 @@ def test_a_ground_of_the_other_tyre_law_is_recognised_held_out(
         output_file.read_text())  # fmt: skip
 
 
-def test_an_axis_the_multiplier_predicts_better_is_named() -> None:
+def test_an_axis_the_multiplier_predicts_better_is_named_and_its_lead_weighed() -> None:
     from skidsteer_sim.calibration.workflow import (  # noqa: PLC0415
         PREDICTORS,
+        RESAMPLES,
         Scores,
+        share_of_draws_won,
         worse_than_the_multiplier,
     )
 
-    scores = Scores(12, {PREDICTORS[1]: (0.08, 0.03, 0.025), PREDICTORS[3]: (0.10, 0.02, 0.025)})
-    notes = worse_than_the_multiplier(scores)
-    assert notes == ["on the held-out steady windows the fitted model predicts vx worse than "
-                     "diff-drive with the fitted multiplier (0.1 against 0.08 m/s)"]  # fmt: skip
-    assert worse_than_the_multiplier(Scores(0, scores.rmse)) == []
+    count = 12
+    multiplier = np.tile([0.08, 0.03, 0.025], (count, 1))
+    model = np.tile([0.10, 0.02, 0.025], (count, 1))  # vx worse on every window, yaw level
+    scores = Scores(count, {PREDICTORS[1]: multiplier, PREDICTORS[3]: model})
+    assert scores.rmse[PREDICTORS[3]] == pytest.approx((0.10, 0.02, 0.025))
+    assert worse_than_the_multiplier(scores) == [
+        "on the held-out steady windows the fitted model predicts vx worse than diff-drive with "
+        f"the fitted multiplier (0.1 against 0.08 m/s; the multiplier is better in 100% of "
+        f"{RESAMPLES} resamplings of the 12 windows: a clear lead)"]  # fmt: skip
+    # Level on all windows but one: the multiplier wins exactly the draws that pick that
+    # window, a share of 1 - (1 - 1/n)^n of them.
+    one_window = multiplier.copy()
+    one_window[0, 2] += 0.1
+    share = share_of_draws_won(one_window, multiplier)
+    assert share[2] == pytest.approx(1.0 - (1.0 - 1.0 / count) ** count, abs=0.03)
+    assert share[0] == share[1] == 0.0  # equal gaps: never lower
+    lead = worse_than_the_multiplier(Scores(count, {PREDICTORS[1]: multiplier,
+                                                    PREDICTORS[3]: one_window}))  # fmt: skip
+    assert len(lead) == 1 and "yaw rate" in lead[0] and lead[0].endswith("not a clear lead)")
+    assert (share_of_draws_won(one_window, multiplier) == share).all()  # a fixed seed
+    empty = np.zeros((0, 3))
+    assert worse_than_the_multiplier(Scores(0, {PREDICTORS[1]: empty, PREDICTORS[3]: empty})) == []
 
 
 def test_values_the_table_refuses_together_are_penalised_not_fatal() -> None:

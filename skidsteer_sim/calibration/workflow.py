@@ -698,12 +698,21 @@ def _wheel_rmse(
 # --- 6. scores and the outcome ---------------------------------------------------------------
 
 
+RESAMPLES = 2000  # bootstrap draws of the held-out windows behind a worse axis's note
+CLEAR = 0.95  # the share of draws one predictor must win for its lead to be called clear
+
+
 @dataclass(frozen=True)
 class Scores:
-    """RMSE of (vx, vy, yaw rate) per predictor, over ``count`` held-out windows."""
+    """Each predictor's gaps (prediction - measurement) on ``count`` held-out windows."""
 
     count: int
-    rmse: dict[str, tuple[float, float, float]]
+    gaps: dict[str, FloatArray]  # per predictor: (count, 3), vx, vy, yaw rate
+
+    @property
+    def rmse(self) -> dict[str, tuple[float, float, float]]:
+        """RMSE of (vx, vy, yaw rate) per predictor (NaN without windows)."""
+        return {name: _rmse(gap) for name, gap in self.gaps.items()}
 
 
 @dataclass(frozen=True)
@@ -716,12 +725,27 @@ class FigureData:
     held_out_multiplier: FloatArray
 
 
-def _rmse(predicted: FloatArray, measured: FloatArray) -> tuple[float, float, float]:
-    if not len(measured):
+def _rmse(gap: FloatArray) -> tuple[float, float, float]:
+    if not len(gap):
         return math.nan, math.nan, math.nan
-    gap = (predicted - measured).reshape(-1, 3)
     value = np.sqrt(np.mean(gap * gap, axis=0))
     return float(value[0]), float(value[1]), float(value[2])
+
+
+def share_of_draws_won(ours: FloatArray, theirs: FloatArray, *, seed: int = 0) -> FloatArray:
+    """Per axis, the share of bootstrap draws of the windows where ``theirs`` has the lower RMSE.
+
+    ``ours``, ``theirs``: two predictors' gaps on the same windows, (count, 3).  RESAMPLES
+    draws of ``count`` windows with replacement, from a fixed seed (the same run, the same
+    share): a few windows that neither predictor explains can decide a small lead, and this
+    says whether the lead outlasts a different draw of windows.
+    """
+    picks = np.random.default_rng(seed).integers(0, len(ours), (RESAMPLES, len(ours)))
+    ours_square, theirs_square = ours * ours, theirs * theirs
+    won = np.zeros(3)
+    for draw in picks:  # one draw at a time: memory stays one window set, not RESAMPLES
+        won += theirs_square[draw].mean(axis=0) < ours_square[draw].mean(axis=0)
+    return won / RESAMPLES
 
 
 def held_out_scores(
@@ -737,10 +761,9 @@ def held_out_scores(
         PREDICTORS[3]: window_means(checked, data.test),
     }
     steady = table.steady
-    every = Scores(len(test), {name: _rmse(value, table.twist)
-                               for name, value in predictions.items()})  # fmt: skip
-    settled = Scores(int(steady.sum()), {name: _rmse(value[steady], table.twist[steady])
-                                         for name, value in predictions.items()})  # fmt: skip
+    gaps = {name: (value - table.twist).reshape(-1, 3) for name, value in predictions.items()}
+    every = Scores(len(test), gaps)
+    settled = Scores(int(steady.sum()), {name: gap[steady] for name, gap in gaps.items()})
     figure = FigureData(data.train_table.steady_data(), table, predictions[PREDICTORS[3]],
                         predictions[PREDICTORS[1]])  # fmt: skip
     return settled, every, figure
@@ -752,13 +775,19 @@ AXES = (("vx", "m/s"), ("vy", "m/s"), ("yaw rate", "rad/s"))
 def worse_than_the_multiplier(scores: Scores) -> list[str]:
     """A line per axis on which the fitted model does worse held out than the multiplier.
 
-    The user then knows which predictor to trust on that axis of the run.
+    The user then knows which predictor to trust on that axis of the run, and, from the
+    resampled windows, whether the multiplier's lead is clear or within the windows' spread.
     """
+    if not scores.count:
+        return []
     model, multiplier = scores.rmse[PREDICTORS[3]], scores.rmse[PREDICTORS[1]]
+    won = share_of_draws_won(scores.gaps[PREDICTORS[3]], scores.gaps[PREDICTORS[1]])
     return [f"on the held-out steady windows the fitted model predicts {axis} worse than "
-            f"diff-drive with the fitted multiplier ({ours:.3g} against {theirs:.3g} {unit})"
-            for (axis, unit), ours, theirs in zip(AXES, model, multiplier, strict=True)
-            if scores.count and ours > theirs]  # fmt: skip
+            f"diff-drive with the fitted multiplier ({ours:.3g} against {theirs:.3g} {unit}; "
+            f"the multiplier is better in {share:.0%} of {RESAMPLES} resamplings of the "
+            f"{scores.count} windows: {'a clear' if share >= CLEAR else 'not a clear'} lead)"
+            for (axis, unit), ours, theirs, share in zip(AXES, model, multiplier, won, strict=True)
+            if ours > theirs]  # fmt: skip
 
 
 @dataclass
