@@ -410,6 +410,26 @@ def test_an_axis_the_multiplier_predicts_better_is_named_and_its_lead_weighed() 
     assert worse_than_the_multiplier(Scores(0, {PREDICTORS[1]: empty, PREDICTORS[3]: empty})) == []
 
 
+def test_the_candidates_table_marks_what_is_written() -> None:
+    from skidsteer_sim.calibration.workflow import Check, Tried  # noqa: PLC0415
+    from skidsteer_sim.cli.calibrate import candidate_lines  # noqa: PLC0415
+
+    geometry = ("wheel_radius", "track_width")
+    tried = (Tried(geometry, "friction_circle", 120.0), Tried(geometry, "sliding_speed", 90.0))
+    better = candidate_lines(Check(100.0, 90.0, geometry, tried), "friction_circle",
+                             "sliding_speed")  # fmt: skip
+    assert better[1].split() == ["friction_circle", "the", "start", "values", "100"]
+    assert better[3].split()[-1] == "kept" and better[3].split()[0] == "sliding_speed"
+    assert sum(line.endswith("kept") for line in better) == 1
+    # No candidate beats the start values held out: the start values are what is written.
+    worse = (Tried(geometry, "friction_circle", 120.0), Tried(geometry, "sliding_speed", 110.0))
+    lost = candidate_lines(Check(100.0, 110.0, geometry, worse), "friction_circle",
+                           "friction_circle")  # fmt: skip
+    assert lost[1].endswith("kept") and sum(line.endswith("kept") for line in lost) == 1
+    assert candidate_lines(Check(100.0, 90.0, geometry, tried[:1]), "friction_circle",
+                           "friction_circle") == []  # fmt: skip
+
+
 def test_values_the_table_refuses_together_are_penalised_not_fatal() -> None:
     from skidsteer_sim.calibration.fitting import (  # noqa: PLC0415
         PENALTY,

@@ -32,7 +32,7 @@ from skidsteer_sim.calibration import (
     resample,
 )
 from skidsteer_sim.calibration.fitting import bound_of
-from skidsteer_sim.calibration.workflow import kinematic_twist
+from skidsteer_sim.calibration.workflow import Check, kinematic_twist
 from skidsteer_sim.cli.figures import require_matplotlib
 from skidsteer_sim.cli.params_file import ros_parameters_of, tables_from_params_file
 from skidsteer_sim.errors import InputError
@@ -188,7 +188,8 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
                      "windows better")  # fmt: skip
     for name, why in outcome.kept.items():
         lines.append(f"{name:<24} {getattr(outcome.start, name):>10.4g} {'(kept)':>10}  {why}")
-    lines += _candidate_lines(outcome)
+    lines += candidate_lines(outcome.check, outcome.start.tyre_force_law,
+                             outcome.fitted.tyre_force_law)  # fmt: skip
     evaluations = sum(fit.evaluations for fit in (outcome.ground, outcome.powertrain) if fit)
     lines += [
         f"({evaluations} model evaluations in the written fit, {elapsed:.1f} s in all)",
@@ -207,16 +208,21 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
     return "\n".join(lines)
 
 
-def _candidate_lines(outcome: Calibration) -> list[str]:
-    """The default fit's candidates: each one's held-out cost, and the one kept."""
-    tried = outcome.check.tried
-    if len(tried) < 2:
+def candidate_lines(check: Check, start_law: str, written_law: str) -> list[str]:
+    """The default fit's candidates, the start values first: each one's held-out cost.
+
+    The one written is marked ``kept``: the best candidate, or the start values when no
+    candidate predicts the held-out windows better than they do.
+    """
+    if len(check.tried) < 2:
         return []
-    lines = ["candidates (held-out cost, lower is better):"]
-    kept = (outcome.check.names, outcome.fitted.tyre_force_law)
-    for entry in tried:
+    chosen = (check.names, written_law) if check.better else None
+    lines = ["candidates (held-out cost, lower is better):",
+             f"  {start_law:<16} {'the start values':<28} {check.start_cost:.5g}"
+             f"{'' if check.better else '  kept'}"]  # fmt: skip
+    for entry in check.tried:
         what = ", ".join(entry.names) if len(entry.names) <= 2 else f"{len(entry.names)} parameters"
-        mark = "  kept" if (entry.names, entry.tyre_force_law) == kept else ""
+        mark = "  kept" if (entry.names, entry.tyre_force_law) == chosen else ""
         lines.append(f"  {entry.tyre_force_law:<16} {what:<28} {entry.cost:.5g}{mark}")
     return lines
 
