@@ -1,0 +1,75 @@
+"""tools/real_run_floor.py: the predictors from the wheel speeds, and the windows that decide."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+import pytest
+
+REPOSITORY = Path(__file__).resolve().parent.parent
+GRASS = Path(__file__).parent / "resources" / "drive_warthog" / "grass.csv.gz"
+
+
+@pytest.fixture(scope="module")
+def floor() -> ModuleType:
+    path = REPOSITORY / "tools" / "real_run_floor.py"
+    spec = importlib.util.spec_from_file_location("real_run_floor", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["real_run_floor"] = module  # dataclasses resolve their module by name
+    spec.loader.exec_module(module)
+    return module
+
+
+def _windows(floor: ModuleType, wheels: list[tuple[float, float]],
+             reference: list[tuple[float, float, float]]) -> object:  # fmt: skip
+    count = len(wheels)
+    return floor.Windows(np.arange(count), np.ones(count, dtype=bool),
+                         np.array(wheels, dtype=float),
+                         np.array(reference, dtype=float))  # fmt: skip
+
+
+def test_the_multiplier_of_diff_drive_data_predicts_it_exactly(floor: ModuleType) -> None:
+    radius, track, multiplier = 0.3, 1.08, 1.6
+    wheels = [(1.0, 2.0), (-1.0, 1.5), (2.0, -0.5), (0.5, 0.5)]
+    reference = [(radius * (left + right) / 2, 0.0,
+                  radius * (right - left) / (multiplier * track)) for left, right in wheels]
+    windows = _windows(floor, wheels, reference)
+    assert np.abs(floor.multiplier_gaps(windows, windows, radius, track)).max() < 1e-12
+
+
+def test_windows_faster_than_their_rims_and_against_their_wheels_are_found(
+    floor: ModuleType,
+) -> None:
+    wheels = [(2.0, 2.0), (2.0, 2.0), (2.0, 4.0), (2.0, 4.0), (2.0, 2.5)]
+    reference = [(0.6, 0.0, 0.0),  # the rims' speed
+                 (0.8, 0.0, 0.0),  # a third faster than the rims
+                 (0.9, 0.0, 0.3),  # turning as the wheels ask
+                 (0.9, 0.0, -0.3),  # against a 2 rad/s difference
+                 (0.7, 0.0, -0.1)]  # against 0.5 rad/s only: not clear  # fmt: skip
+    windows = _windows(floor, wheels, reference)
+    assert floor.faster_than_rims(windows, 0.3).tolist() == [False, True, False, False, False]
+    assert floor.carried_rotation(windows).tolist() == [False, False, False, True, False]
+
+
+def test_the_tool_reports_a_real_run_and_refuses_what_is_not_one(
+    floor: ModuleType, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    assert floor.main([str(GRASS)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("grass.csv.gz: ") and "held-out steady windows" in lines[0]
+    rows = {line[:30].strip(): line[30:].split() for line in lines[1:6]}
+    assert set(rows) == {"multiplier (nominal radius)", *floor.FAMILIES}
+    assert all(np.isfinite([float(value) for value in row]).all() for row in rows.values())
+    assert lines[-1].startswith("faster than their rims by 25% or more: ")
+    not_a_run = tmp_path / "other.csv"
+    not_a_run.write_text("a,b\n1,2\n")
+    assert floor.main([str(not_a_run)]) == 2
+    assert floor.main([str(tmp_path / "missing.csv")]) == 2
+    assert floor.main([str(GRASS), "--kept", str(tmp_path)]) == 2  # no run_measured bag in it
+    error = capsys.readouterr().err
+    assert "is not a DRIVE-format run" in error and "does not exist" in error

@@ -1,0 +1,229 @@
+"""How far a predictor from the wheel speeds can get on a DRIVE run, and what decides the rest.
+
+The figures behind docs/calibration.md's "Where the rest of the error is". For a DRIVE-format
+run (../shared/data/drive_warthog/*.csv.gz: one row per sample, the ICP reference a window
+mean), with the even steps for training and the odd ones held out as real_run_check.py splits
+them, it prints:
+
+- the held-out RMSE of vx and yaw rate of predictors fitted by least squares on the training
+  steps' steady windows: the multiplier (the nominal radius, one yaw slope), one slope per
+  side, per side and direction, and polynomials in the two wheel speeds;
+- the held-out windows that turn against their wheels (rotation carried in from the step
+  before), and their share of the multiplier's squared yaw error;
+- with ``--kept DIR`` (real_run_check.py's ``--keep`` folder): the same for the simulator's
+  windows from the node's odom in DIR/run_measured, and how often the simulator wins when the
+  held-out windows are redrawn (the calibration report's resampling).
+
+Usage: ``.venv/bin/python tools/real_run_floor.py ../shared/data/drive_warthog/asphalt.csv.gz
+[--kept DIR]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import gzip
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from skidsteer_sim.bag.reader import BagReadError, read_run
+from skidsteer_sim.calibration.workflow import RESAMPLES, share_of_draws_won
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+SAMPLE_PERIOD = 0.05  # s: DRIVE's 20 Hz
+WINDOW_SAMPLES = 40  # DRIVE's 2 s windows
+CARRIED_DIFFERENCE = 1.5  # rad/s of wheel speed difference: a turn the wheels clearly ask for
+FASTER_THAN_RIMS = 1.25  # |vx| over the mean rim speed no driven wheel gives on level ground
+RIM_SPEED_FLOOR = 0.02  # m/s added to the rims' speed: slow windows are not judged on ratios
+
+
+@dataclass(frozen=True)
+class Windows:
+    """DRIVE windows in recorded order: step, steady, mean wheel speeds (N, 2), ICP (N, 3)."""
+
+    step: npt.NDArray[np.int64]
+    usable: BoolArray  # steady, wheels held still, ICP plausible (real_run_check.py's test)
+    wheels: FloatArray
+    reference: FloatArray
+
+    def part(self, mask: BoolArray) -> Windows:
+        """The windows where ``mask`` holds."""
+        return Windows(self.step[mask], self.usable[mask], self.wheels[mask],
+                       self.reference[mask])  # fmt: skip
+
+
+def load_windows(path: Path) -> Windows:
+    """The run's windows from its CSV (gzip or plain)."""
+    opener = gzip.open if path.suffix == ".gz" else open
+    with opener(path, "rt") as stream:
+        rows = list(csv.DictReader(stream))
+    if not rows:
+        raise ValueError(f"{path}: no rows")
+    windows: dict[int, list[dict[str, str]]] = {}
+    for row in rows:
+        windows.setdefault(int(float(row["window"])), []).append(row)
+    step, usable, wheels, reference = [], [], [], []
+    for samples in windows.values():
+        left = np.array([float(row["wheel_left"]) for row in samples])
+        right = np.array([float(row["wheel_right"]) for row in samples])
+        icp = [float(samples[0][name]) for name in ("icp_vx", "icp_vy", "icp_yaw_rate")]
+        steady = bool(int(float(samples[0]["steady"])))
+        step.append(int(float(samples[0]["step"])))
+        usable.append(steady and left.std() < 0.5 and right.std() < 0.5
+                      and abs(icp[0]) <= 5.0 and abs(icp[2]) <= 3.5)  # fmt: skip
+        wheels.append((left.mean(), right.mean()))
+        reference.append(icp)
+    return Windows(np.array(step), np.array(usable), np.array(wheels, dtype=float),
+                   np.array(reference, dtype=float))  # fmt: skip
+
+
+Features = Callable[[FloatArray], FloatArray]
+
+
+def _per_side_and_direction(wheels: FloatArray) -> FloatArray:
+    return np.column_stack([np.maximum(wheels, 0.0), np.minimum(wheels, 0.0)])
+
+
+def _polynomial(degree: int) -> Features:
+    def features(wheels: FloatArray) -> FloatArray:
+        left, right = wheels[:, 0], wheels[:, 1]
+        return np.column_stack([left**i * right**j for i in range(degree + 1)
+                                for j in range(degree + 1 - i) if i + j])  # fmt: skip
+
+    return features
+
+
+# Predictors of (vx, yaw rate) from the window's mean wheel speeds, each fitted per axis.
+FAMILIES: dict[str, tuple[Features, Features]] = {
+    "one slope per side": (lambda w: w, lambda w: w),
+    "per side and direction": (_per_side_and_direction, _per_side_and_direction),
+    "quadratic": (_polynomial(2), _polynomial(2)),
+    "cubic": (_polynomial(3), _polynomial(3)),
+}
+
+
+def multiplier_gaps(train: Windows, test: Windows, radius: float, track: float) -> FloatArray:
+    """(N, 3) held-out gaps of diff-drive with the nominal radius and a fitted multiplier."""
+    difference = radius * (train.wheels[:, 1] - train.wheels[:, 0]) / track
+    slope = float(difference @ train.reference[:, 2] / (difference @ difference))
+    left, right = test.wheels[:, 0], test.wheels[:, 1]
+    predicted = np.column_stack([radius * (left + right) / 2.0, np.zeros(len(test.step)),
+                                 slope * radius * (right - left) / track])  # fmt: skip
+    return np.asarray(predicted - test.reference, dtype=float)
+
+
+def family_rmse(train: Windows, test: Windows, features: tuple[Features, Features]) -> FloatArray:
+    """Held-out RMSE of vx and yaw rate of one family fitted on the training windows."""
+    result = []
+    for axis, feature in zip((0, 2), features, strict=True):
+        coefficients, *_ = np.linalg.lstsq(feature(train.wheels), train.reference[:, axis],
+                                           rcond=None)  # fmt: skip
+        gap = feature(test.wheels) @ coefficients - test.reference[:, axis]
+        result.append(float(np.sqrt(np.mean(gap * gap))))
+    return np.array(result)
+
+
+def carried_rotation(windows: Windows) -> BoolArray:
+    """Windows turning against a clear wheel speed difference: rotation from before."""
+    difference = windows.wheels[:, 1] - windows.wheels[:, 0]
+    opposite = np.sign(windows.reference[:, 2]) != np.sign(difference)
+    return np.asarray(opposite & (np.abs(difference) > CARRIED_DIFFERENCE))
+
+
+def faster_than_rims(windows: Windows, radius: float) -> BoolArray:
+    """Windows whose reference vx exceeds the mean rim speed by FASTER_THAN_RIMS or more.
+
+    On level ground every wheel would have to be braking for that: a reference artefact (or
+    a slope), which the held-out RMSE then mostly measures.
+    """
+    rims = np.abs(radius * windows.wheels.mean(axis=1))
+    return np.asarray(np.abs(windows.reference[:, 0]) > FASTER_THAN_RIMS * rims + RIM_SPEED_FLOOR)
+
+
+def simulated_windows(bag: Path, count: int) -> FloatArray:
+    """(count, 3) mean odom twist of consecutive 2 s windows, from the bag's first odom."""
+    series = read_run(bag).series
+    elapsed = series["time"]
+    values = np.column_stack([series["vx"], series["vy"], series["yaw_rate"]])
+    width = WINDOW_SAMPLES * SAMPLE_PERIOD
+    means = []
+    for k in range(count):
+        inside = (elapsed >= k * width) & (elapsed < (k + 1) * width)
+        means.append(values[inside].mean(axis=0) if inside.sum() >= 10 else (np.nan,) * 3)
+    return np.array(means)
+
+
+def rmse(gap: FloatArray) -> FloatArray:
+    """Per axis, the root mean square of (N, 3) gaps."""
+    return np.asarray(np.sqrt(np.mean(gap * gap, axis=0)), dtype=float)
+
+
+def report(path: Path, kept: Path | None, radius: float, track: float) -> list[str]:
+    """The lines this tool prints."""
+    windows = load_windows(path)
+    train = windows.part((windows.step % 2 == 0) & windows.usable)
+    held = windows.step % 2 == 1
+    test = windows.part(held & windows.usable)
+    multiplier = multiplier_gaps(train, test, radius, track)
+    lines = [f"{path.name}: {len(train.step)} training and {len(test.step)} held-out steady "
+             "windows; held-out RMSE vx m/s, yaw rate rad/s",
+             f"  {'multiplier (nominal radius)':<28} {rmse(multiplier)[0]:.4f} "
+             f"{rmse(multiplier)[2]:.4f}"]  # fmt: skip
+    for name, features in FAMILIES.items():
+        vx, yaw = family_rmse(train, test, features)
+        lines.append(f"  {name:<28} {vx:.4f} {yaw:.4f}")
+    carried = carried_rotation(test)
+    square = multiplier[:, 2] ** 2
+    lines.append(f"turning against their wheels: {int(carried.sum())} of {len(carried)} held-out "
+                 f"windows, {square[carried].sum() / square.sum():.0%} of the multiplier's "
+                 "squared yaw error")  # fmt: skip
+    simulator = None
+    if kept is not None:
+        every = simulated_windows(kept / "run_measured", int(held.sum()))
+        simulator = every[windows.usable[held]] - test.reference
+        won = 1.0 - share_of_draws_won(simulator, multiplier)
+        vx, _vy, yaw = rmse(simulator)
+        lines.append(f"  {'simulator (--kept)':<28} {vx:.4f} {yaw:.4f}; no worse than the "
+                     f"multiplier in {won[0]:.0%} (vx) and {won[2]:.0%} (yaw) of {RESAMPLES} "
+                     "redraws")  # fmt: skip
+    fast = faster_than_rims(test, radius)
+    clean = "multiplier {0:.4f} {2:.4f}".format(*rmse(multiplier[~fast]))
+    if simulator is not None:
+        clean += ", simulator {0:.4f} {2:.4f}".format(*rmse(simulator[~fast]))
+    lines.append(f"faster than their rims by {FASTER_THAN_RIMS - 1:.0%} or more: {int(fast.sum())} "
+                 f"of {len(fast)} held-out windows; without them: {clean}")  # fmt: skip
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, help="a DRIVE-format CSV (.csv or .csv.gz)")
+    parser.add_argument("--kept", type=Path, help="real_run_check.py's --keep folder")
+    parser.add_argument("--radius", type=float, default=0.3, help="nominal wheel radius, m")
+    parser.add_argument("--track", type=float, default=1.08, help="nominal track, m")
+    arguments = parser.parse_args(argv)
+    for given in (arguments.run, arguments.kept):
+        if given is not None and not given.exists():
+            print(f"real_run_floor: {given} does not exist", file=sys.stderr)
+            return 2
+    try:
+        lines = report(arguments.run, arguments.kept, arguments.radius, arguments.track)
+    except BagReadError as error:
+        print(f"real_run_floor: {error}", file=sys.stderr)
+        return 2
+    except (KeyError, ValueError) as error:
+        print(f"real_run_floor: {arguments.run} is not a DRIVE-format run ({error!s} missing or "
+              "invalid: see ../shared/data/drive_warthog/README.md)", file=sys.stderr)
+        return 2
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
