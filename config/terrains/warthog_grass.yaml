@@ -9,9 +9,9 @@
 /**:
   ros__parameters:
     tyre_force_law: "sliding_speed"  # chosen held out: the robot keeps its mean rim speed in turns
-    friction_stiffness: 4.615       # [1] +/- 15 (poorly identified: the contacts slide, only the turning resistance counts)
-    peak_slip: 0.6375               # [1] +/- 7.1: a peak at 0.64 m/s of sliding (poorly identified)
-    sliding_ratio: 0.979            # [1] +/- 10 (poorly identified)
-    lateral_stiffness_ratio: 0.8585 # [1] +/- 2.8 (correlated with track_width: their multiplier 1 + k L^2/W^2 is what is known)
-    wheel_radius: 0.3139            # [m] +/- 0.008: the effective rolling radius
-    track_width: 1.187              # [m] +/- 4.2 (correlated with lateral_stiffness_ratio)
+    friction_stiffness: 4.572       # [1] +/- 14 (poorly identified: the contacts slide, only the turning resistance counts)
+    peak_slip: 0.6338               # [1] +/- 7.3: a peak at 0.63 m/s of sliding (poorly identified)
+    sliding_ratio: 0.9828           # [1] +/- 12 (poorly identified)
+    lateral_stiffness_ratio: 0.8633 # [1] +/- 2.6 (correlated with track_width: their multiplier 1 + k L^2/W^2 is what is known)
+    wheel_radius: 0.314             # [m] +/- 0.0079: the effective rolling radius
+    track_width: 1.18               # [m] +/- 3.9 (correlated with lateral_stiffness_ratio)

@@ -517,8 +517,8 @@ def fit(
 
     ``evaluations``: the most residual evaluations (Jacobians not counted); ``known``: the
     residuals and Jacobian at ``start`` if already computed.  The tolerances stop where a
-    step changes the cost or the values by less than a millionth: far below what a
-    recording's noise resolves.
+    step changes the cost or the values by less than a hundred-thousandth: far below what a
+    recording's noise resolves (the uncertainties are a per cent and more).
     """
     from scipy.optimize import least_squares  # noqa: PLC0415  (slow to import; tools only)
 
@@ -551,7 +551,7 @@ def fit(
         return _jacobian(problem, values, base, steady)
 
     solution = least_squares(residuals, initial, jac=jacobian, bounds=(lower, upper),
-                             x_scale="jac", xtol=1e-6, ftol=1e-6, max_nfev=budget)  # fmt: skip
+                             x_scale="jac", xtol=1e-5, ftol=1e-5, max_nfev=budget)  # fmt: skip
     matrix = np.asarray(solution.jac, dtype=float)
     count, size = matrix.shape
     variance = 2.0 * float(solution.cost) / max(count - size, 1)
