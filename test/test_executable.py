@@ -63,7 +63,8 @@ def drive_and_collect(
 
         node.create_timer(0.05, command)
         controller.executor.spin_until_future_complete(done, timeout_sec=seconds + 20.0)
-    assert done.done(), f"odom stopped after {len(odometry)} messages:\n{simulator.output()}"
+    assert done.done(), (f"odom stopped after {len(odometry)} messages of motion (none: the "
+                         f"commands never moved it):\n{simulator.output()}")  # fmt: skip
     return odometry
 
 

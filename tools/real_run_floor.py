@@ -58,8 +58,8 @@ class Windows:
                        self.reference[mask])  # fmt: skip
 
 
-def load_windows(path: Path) -> Windows:
-    """The run's windows from its CSV (gzip or plain)."""
+def load_windows(path: Path, max_speed: float = 5.0) -> Windows:
+    """The run's windows from its CSV (gzip or plain); ICP beyond ``max_speed`` m/s unusable."""
     opener = gzip.open if path.suffix == ".gz" else open
     with opener(path, "rt") as stream:
         rows = list(csv.DictReader(stream))
@@ -76,7 +76,7 @@ def load_windows(path: Path) -> Windows:
         steady = bool(int(float(samples[0]["steady"])))
         step.append(int(float(samples[0]["step"])))
         usable.append(steady and left.std() < 0.5 and right.std() < 0.5
-                      and abs(icp[0]) <= 5.0 and abs(icp[2]) <= 3.5)  # fmt: skip
+                      and abs(icp[0]) <= max_speed and abs(icp[2]) <= 3.5)  # fmt: skip
         wheels.append((left.mean(), right.mean()))
         reference.append(icp)
     return Windows(np.array(step), np.array(usable), np.array(wheels, dtype=float),
@@ -164,9 +164,11 @@ def rmse(gap: FloatArray) -> FloatArray:
     return np.asarray(np.sqrt(np.mean(gap * gap, axis=0)), dtype=float)
 
 
-def report(path: Path, kept: Path | None, radius: float, track: float) -> list[str]:
+def report(
+    path: Path, kept: Path | None, radius: float, track: float, max_speed: float = 5.0
+) -> list[str]:
     """The lines this tool prints."""
-    windows = load_windows(path)
+    windows = load_windows(path, max_speed)
     train = windows.part((windows.step % 2 == 0) & windows.usable)
     held = windows.step % 2 == 1
     test = windows.part(held & windows.usable)
@@ -207,13 +209,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--kept", type=Path, help="real_run_check.py's --keep folder")
     parser.add_argument("--radius", type=float, default=0.3, help="nominal wheel radius, m")
     parser.add_argument("--track", type=float, default=1.08, help="nominal track, m")
+    parser.add_argument("--max-speed", type=float, default=5.0,
+                        help="ICP speeds beyond this are unusable, m/s (the checker's: 5 for "
+                             "the Warthog, 2.5 for the Husky)")  # fmt: skip
     arguments = parser.parse_args(argv)
     for given in (arguments.run, arguments.kept):
         if given is not None and not given.exists():
             print(f"real_run_floor: {given} does not exist", file=sys.stderr)
             return 2
     try:
-        lines = report(arguments.run, arguments.kept, arguments.radius, arguments.track)
+        lines = report(arguments.run, arguments.kept, arguments.radius, arguments.track,
+                       arguments.max_speed)  # fmt: skip
     except BagReadError as error:
         print(f"real_run_floor: {error}", file=sys.stderr)
         return 2
