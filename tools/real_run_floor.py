@@ -33,6 +33,7 @@ import numpy.typing as npt
 
 from skidsteer_sim.bag.reader import BagReadError, read_run
 from skidsteer_sim.calibration.workflow import RESAMPLES, share_of_draws_won
+from skidsteer_sim.model import fit_track_multiplier, model_parameters, twist_for_wheel_speeds
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -110,11 +111,13 @@ FAMILIES: dict[str, tuple[Features, Features]] = {
 
 def multiplier_gaps(train: Windows, test: Windows, radius: float, track: float) -> FloatArray:
     """(N, 3) held-out gaps of diff-drive with the nominal radius and a fitted multiplier."""
-    difference = radius * (train.wheels[:, 1] - train.wheels[:, 0]) / track
-    slope = float(difference @ train.reference[:, 2] / (difference @ difference))
+    nominal = model_parameters(wheel_radius=radius, track_width=track)
+    multiplier = fit_track_multiplier(train.wheels[:, 0], train.wheels[:, 1],
+                                      train.reference[:, 2], nominal)  # fmt: skip
     left, right = test.wheels[:, 0], test.wheels[:, 1]
-    predicted = np.column_stack([radius * (left + right) / 2.0, np.zeros(len(test.step)),
-                                 slope * radius * (right - left) / track])  # fmt: skip
+    linear, angular = twist_for_wheel_speeds(left, right, wheel_radius=radius,
+                                             track=track * multiplier)  # fmt: skip
+    predicted = np.column_stack([linear, np.zeros(len(test.step)), angular])
     return np.asarray(predicted - test.reference, dtype=float)
 
 

@@ -778,16 +778,17 @@ def worse_than_the_multiplier(scores: Scores) -> list[str]:
     The user then knows which predictor to trust on that axis of the run, and, from the
     resampled windows, whether the multiplier's lead is clear or within the windows' spread.
     """
-    if not scores.count:
-        return []
     model, multiplier = scores.rmse[PREDICTORS[3]], scores.rmse[PREDICTORS[1]]
+    worse = [ours > theirs for ours, theirs in zip(model, multiplier, strict=True)]
+    if not scores.count or not any(worse):
+        return []  # nothing to weigh: the redraws are not needed
     won = share_of_draws_won(scores.gaps[PREDICTORS[3]], scores.gaps[PREDICTORS[1]])
     return [f"on the held-out steady windows the fitted model predicts {axis} worse than "
             f"diff-drive with the fitted multiplier ({ours:.3g} against {theirs:.3g} {unit}; "
             f"the multiplier is better in {share:.0%} of {RESAMPLES} resamplings of the "
             f"{scores.count} windows: {'a clear' if share >= CLEAR else 'not a clear'} lead)"
-            for (axis, unit), ours, theirs, share in zip(AXES, model, multiplier, won, strict=True)
-            if ours > theirs]  # fmt: skip
+            for (axis, unit), ours, theirs, share, is_worse
+            in zip(AXES, model, multiplier, won, worse, strict=True) if is_worse]  # fmt: skip
 
 
 @dataclass
