@@ -4,6 +4,7 @@
   ros__parameters:
     # Model parameters
     wheel_radius: 0.08  # [m] 0 < value <= 2
+    wheel_diameter_ratio: 1.0  # [1] 0.8 <= value <= 1.25
     track_width: 0.43  # [m] 0 < value <= 10
     wheelbase: 0.28  # [m] 0 < value <= 10
     axle_count: 2  # [1] 2 <= value <= 32

@@ -39,7 +39,8 @@ from skidsteer_sim.model.vectorised import (
 
 ROBOTS = Path(__file__).resolve().parents[1] / "config" / "robots"
 RNG_SEED = 20261212
-ROUGH = ModelParameters(rolling_resistance=0.03, com_offset_x=0.04, lateral_stiffness_ratio=1.4)
+ROUGH = ModelParameters(rolling_resistance=0.03, com_offset_x=0.04, lateral_stiffness_ratio=1.4,
+                        wheel_diameter_ratio=1.06)
 
 
 def _laws() -> list[TyreForceLaw]:
@@ -280,7 +281,7 @@ def test_segments_are_integrated_as_the_integrator_ticks() -> None:
 
 def test_motor_wheels_follow_the_exponential_within_the_torque_and_its_limit_beyond() -> None:
     motor = MotorPowertrain(time_constant=0.1, max_torque=5.0, max_speed=8.0, inertia=0.2,
-                            wheel_radius=0.1)  # fmt: skip
+                            side_radii=(0.1, 0.1))  # fmt: skip
     commands = np.array([[2.0, 20.0]])  # the right side asks beyond the top speed
     omegas = np.array([[1.9, 7.9]])
     free = motor.advance_wheels_of(commands, omegas, np.zeros((1, 2)), 0.01)

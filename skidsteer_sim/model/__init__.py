@@ -50,6 +50,7 @@ from skidsteer_sim.model.vehicle import (
     PlanarRigidBody,
     VehicleModel,
     WheelForces,
+    rim_speeds,
     vehicle_model,
 )
 from skidsteer_sim.model.wheel_odometry import (
@@ -95,6 +96,7 @@ __all__ = [
     "model_parameters",
     "motion_outputs",
     "observe",
+    "rim_speeds",
     "rpm",
     "simulate",
     "simulate_batch",

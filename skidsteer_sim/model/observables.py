@@ -8,7 +8,7 @@ from typing import NamedTuple
 
 from skidsteer_sim.model.friction import longitudinal_slip
 from skidsteer_sim.model.parameters import ModelParameters
-from skidsteer_sim.model.vehicle import VehicleModel, contact_speeds_x
+from skidsteer_sim.model.vehicle import VehicleModel, contact_speeds_x, rim_speeds
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,8 +47,7 @@ def observe(
 ) -> Observables:
     """Slips per side (eq. 2, clamped), S (eq. 3) and the ICR y-coordinates (eq. 5)."""
     u_left, u_right = contact_speeds_x(vx, yaw_rate, params)
-    rim_left = params.wheel_radius * omega_left
-    rim_right = params.wheel_radius * omega_right
+    rim_left, rim_right = rim_speeds(omega_left, omega_right, params)
     divisor = regularised_yaw_rate(yaw_rate, params)
     floor = params.slip_speed_floor
     return Observables(
@@ -86,10 +85,11 @@ def motion_outputs(
     params = model.parameters
     seen = observe(vx, vy, yaw_rate, omega_left, omega_right, params)
     forces = model.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right).longitudinal
-    radius = params.wheel_radius
+    radii = params.side_radii
     return MotionOutputs(
         (seen.slip_left, seen.slip_right),
         seen.skid,
         (seen.icr_left_y, seen.icr_right_y, seen.icr_body_y),
-        tuple(force * radius for force in forces),  # F_i r
+        tuple(force * radii[side] for force, side in zip(forces, params.wheel_sides,
+                                                         strict=True)),  # F_i r, its side's r
     )

@@ -46,6 +46,19 @@ class ModelParameters:
             **_length(0.0, 2.0),
         ),
     )
+    wheel_diameter_ratio: float = declare(
+        1.0,
+        ParameterSpec(
+            "1",
+            "Right over left effective wheel diameter, E_d of Borenstein & Feng's UMBmark "
+            "(their type A odometry error): the right side rolls r*2E/(1+E) per radian and the "
+            "left r*2/(1+E), so wheel_radius stays their mean. 1 = equal sides; above 1 the "
+            "robot drifts left under equal wheel speeds. The wheel speeds the robot reports "
+            "(joint_states, wheel odometry) stay those of the motors.",
+            minimum=0.8,
+            maximum=1.25,
+        ),
+    )
     track_width: float = declare(
         0.43,
         ParameterSpec(
@@ -384,6 +397,12 @@ class ModelParameters:
             return self.wheel_mass
         fitting = 0.5 * self.yaw_inertia / self._wheels_yaw_inertia_per_kg()
         return min(0.01 * self.mass, fitting)
+
+    @property
+    def side_radii(self) -> tuple[float, float]:
+        """(left, right) effective rolling radii: their mean is wheel_radius, their ratio E_d."""
+        left = 2.0 * self.wheel_radius / (1.0 + self.wheel_diameter_ratio)
+        return left, left * self.wheel_diameter_ratio
 
     @property
     def wheel_count(self) -> int:

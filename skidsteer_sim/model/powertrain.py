@@ -123,23 +123,23 @@ class MotorPowertrain(Powertrain, name="motor"):
         max_torque: float,
         max_speed: float,
         inertia: float,
-        wheel_radius: float,
+        side_radii: tuple[float, float],
     ) -> None:
         self.time_constant = time_constant
         self.max_torque = max_torque
         self.max_speed = max_speed
         self.inertia = inertia
-        self.wheel_radius = wheel_radius
+        self.side_radii = side_radii  # (left, right): a side's ground load acts at its radius
 
     @classmethod
     def from_parameters(cls, params: ModelParameters) -> Powertrain:
-        """The motor parameters and the wheel radius of ``params``."""
+        """The motor parameters and the sides' rolling radii of ``params``."""
         return cls(
             time_constant=params.motor_time_constant,
             max_torque=params.motor_max_torque,
             max_speed=params.motor_max_speed,
             inertia=params.drive_inertia,
-            wheel_radius=params.wheel_radius,
+            side_radii=params.side_radii,
         )
 
     def wheel_speeds(self, state: State, commands: WheelPair) -> WheelPair:
@@ -154,10 +154,12 @@ class MotorPowertrain(Powertrain, name="motor"):
         """The speed the loop tracks: the command within the top speed."""
         return max(-self.max_speed, min(self.max_speed, command))
 
-    def torque(self, command: float, omega: float, side_force: float) -> tuple[float, bool]:
-        """The torque the drive delivers, and whether it is at its limit."""
+    def torque(
+        self, side: int, command: float, omega: float, side_force: float
+    ) -> tuple[float, bool]:
+        """The torque side 0 (left) or 1 (right) delivers, and whether it is at its limit."""
         wanted = self.inertia * (self.reference(command) - omega) / self.time_constant
-        wanted += self.wheel_radius * side_force
+        wanted += self.side_radii[side] * side_force
         limited = max(-self.max_torque, min(self.max_torque, wanted))
         return limited, limited != wanted
 
@@ -165,9 +167,9 @@ class MotorPowertrain(Powertrain, name="motor"):
         self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
     ) -> WheelPair:
         """(T - r F)/J for each side (:meth:`torque`, written out: it runs twice a substep)."""
-        radius, gain = self.wheel_radius, self.inertia / self.time_constant
+        (radius_left, radius_right), gain = self.side_radii, self.inertia / self.time_constant
         top, limit = self.max_speed, self.max_torque
-        load_left, load_right = radius * side_forces[0], radius * side_forces[1]
+        load_left, load_right = radius_left * side_forces[0], radius_right * side_forces[1]
         left = gain * (max(-top, min(top, commands[0])) - omegas[0]) + load_left
         right = gain * (max(-top, min(top, commands[1])) - omegas[1]) + load_right
         return (
@@ -185,7 +187,7 @@ class MotorPowertrain(Powertrain, name="motor"):
         (T_max - r F)/J, not beyond that solution.  Meant for durations well below tau.
         """
         reference = np.clip(commands, -self.max_speed, self.max_speed)
-        load = self.wheel_radius * side_forces
+        load = np.asarray(self.side_radii) * side_forces
         wanted = self.inertia * (reference - omegas) / self.time_constant + load
         limited = np.clip(wanted, -self.max_torque, self.max_torque)
         free = reference + (omegas - reference) * math.exp(-duration / self.time_constant)
@@ -207,8 +209,8 @@ class MotorPowertrain(Powertrain, name="motor"):
 
     def any_saturated(self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair) -> bool:
         """Whether either drive is at its torque limit."""
-        return (self.torque(commands[0], omegas[0], side_forces[0])[1]
-                or self.torque(commands[1], omegas[1], side_forces[1])[1])  # fmt: skip
+        return (self.torque(0, commands[0], omegas[0], side_forces[0])[1]
+                or self.torque(1, commands[1], omegas[1], side_forces[1])[1])  # fmt: skip
 
     def wheel_rate_jacobian(
         self, commands: WheelPair, omegas: WheelPair, drive: DriveLinearisation
@@ -225,9 +227,9 @@ class MotorPowertrain(Powertrain, name="motor"):
     def _side_jacobian(
         self, command: float, omega: float, drive: DriveLinearisation, side: int
     ) -> tuple[Vector3, float]:
-        if not self.torque(command, omega, drive.side_forces[side])[1]:
+        if not self.torque(side, command, omega, drive.side_forces[side])[1]:
             return _NO_COUPLING, -1.0 / self.time_constant
-        gain = -self.wheel_radius / self.inertia
+        gain = -self.side_radii[side] / self.inertia
         by_velocity = drive.side_by_velocity[side]
         row = (gain * by_velocity[0], gain * by_velocity[1], gain * by_velocity[2])
         return row, gain * drive.side_by_omega[side]

@@ -22,7 +22,7 @@ from skidsteer_sim.model.parameters import ModelParameters
 from skidsteer_sim.model.state import State
 from skidsteer_sim.model.trajectory import simulate
 from skidsteer_sim.model.vectorised import VelocityField, advance
-from skidsteer_sim.model.vehicle import VehicleModel, vehicle_model
+from skidsteer_sim.model.vehicle import VehicleModel, rim_speeds, vehicle_model
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -79,7 +79,7 @@ def kinematic_guess(
     omega_left: float, omega_right: float, params: ModelParameters
 ) -> tuple[float, float]:
     """(vx, yaw_rate) of the linear-friction quasi-static solution with track (W^2+L^2)/W."""
-    rim_left, rim_right = params.wheel_radius * omega_left, params.wheel_radius * omega_right
+    rim_left, rim_right = rim_speeds(omega_left, omega_right, params)
     effective_track = (params.track_width**2 + params.wheelbase**2) / params.track_width
     return 0.5 * (rim_left + rim_right), (rim_right - rim_left) / effective_track
 
@@ -141,7 +141,7 @@ def stable_equilibria(
     commands = (omega_left, omega_right)
     reached = solve_steady_state(omega_left, omega_right, vehicle)
     params = vehicle.parameters
-    rim_left, rim_right = params.wheel_radius * omega_left, params.wheel_radius * omega_right
+    rim_left, rim_right = rim_speeds(omega_left, omega_right, params)
     no_slip_rate = (rim_right - rim_left) / params.track_width
     found: list[SteadyState] = [reached]
     for fraction in (0.02, 0.2, 0.4, 0.6, 0.8, 1.0):

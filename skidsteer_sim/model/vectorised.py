@@ -55,6 +55,7 @@ class VelocityField:
         self.x_wheel, self.y_wheel = positions[:, 0], positions[:, 1]
         self.loads = np.array(contacts.loads)
         self.sides = np.array(contacts.sides)  # each wheel's side: 0 left, 1 right
+        self.radii = np.array(contacts.side_radii)[self.sides]  # each wheel's rolling radius
 
     def evaluate(
         self,
@@ -159,7 +160,7 @@ class VelocityField:
         """
         vx, vy, yaw_rate = self.arithmetic.constrained(velocity[:, 0], velocity[:, 1],
                                                        velocity[:, 2])  # fmt: skip
-        rims = self.contacts.wheel_radius * omegas[:, self.sides]
+        rims = self.radii * omegas[:, self.sides]
         sliding_x = vx[:, None] - yaw_rate[:, None] * self.y_wheel - rims
         sliding_y = vy[:, None] + yaw_rate[:, None] * self.x_wheel
         return (vx, vy, yaw_rate), rims, sliding_x, sliding_y

@@ -52,6 +52,12 @@ def contact_speeds_x(vx: float, yaw_rate: float, params: ModelParameters) -> tup
     return vx - half_track * yaw_rate, vx + half_track * yaw_rate
 
 
+def rim_speeds(omega_left: Any, omega_right: Any, params: ModelParameters) -> tuple[Any, Any]:
+    """Rim speeds (r_wl omega_l, r_wr omega_r) of each side's radius, m/s; floats or arrays."""
+    radius_left, radius_right = params.side_radii
+    return radius_left * omega_left, radius_right * omega_right
+
+
 def _signed(terms: Sequence[tuple[float, str]], scale: str) -> str:
     """``c0 v0 + c1 v1 + ...`` as source: +/-1 as a sign, other factors by name."""
     parts = []
@@ -88,7 +94,7 @@ def _written_out(contacts: SkidSteerContacts) -> dict[str, Any]:
     rolled = ", ".join(f"f{i} + rolling[{side}] * load_{i}" for i, side in enumerate(sides))
     source = f"""
 def tyre_forces(vx, vy, yaw_rate, omega_left, omega_right):
-    rim_left, rim_right = wheel_radius * omega_left, wheel_radius * omega_right
+    rim_left, rim_right = radius_left * omega_left, radius_right * omega_right
     slide_left = vx - half_track * yaw_rate - rim_left
     slide_right = vx + half_track * yaw_rate - rim_right
 {calls}
@@ -111,7 +117,8 @@ def with_rolling(longitudinal, rolling):
 """
     names: dict[str, Any] = {
         "WheelForces": WheelForces, "force": contacts.tyre_law.force,
-        "wheel_radius": contacts.wheel_radius, "half_track": contacts.half_track,
+        "radius_left": contacts.side_radii[0], "radius_right": contacts.side_radii[1],
+        "half_track": contacts.half_track,
         "half_base": contacts.half_base, "com_offset": contacts.com_offset,
     }  # fmt: skip
     for i, ((x_wheel, _y), load) in enumerate(zip(contacts.positions, contacts.loads,
@@ -148,7 +155,7 @@ class SkidSteerContacts:
         self.loads = params.wheel_loads
         self.sides = params.wheel_sides
         self.stations = (*params.axle_stations, *params.axle_stations)
-        self.wheel_radius = params.wheel_radius
+        self.side_radii = params.side_radii
         self.half_track = 0.5 * params.track_width
         self.positions = wheel_positions(params)
         self.half_base = 0.5 * params.wheelbase
@@ -233,12 +240,12 @@ class SkidSteerContacts:
         Per side (from index 1): d(Fx, Fy, Mz)/d(omega), d(traction)/d(vx, vy, yaw_rate),
         d(traction)/d(omega).
         """
-        radius, law = self.wheel_radius, self.tyre_law
-        side_rims = (radius * omega_left, radius * omega_right)
+        radii, law = self.side_radii, self.tyre_law
+        side_rims = (radii[0] * omega_left, radii[1] * omega_right)
         a11 = a12 = a13 = a21 = a22 = a23 = a31 = a32 = a33 = 0.0
         for side, (x_wheel, y_wheel), load in zip(self.sides, self.positions, self.loads,
                                                   strict=True):  # fmt: skip
-            rim_speed = side_rims[side]
+            rim_speed, radius = side_rims[side], radii[side]
             sliding_x = vx - yaw_rate * y_wheel - rim_speed
             sliding_y = vy + yaw_rate * x_wheel
             g11, g12, g21, g22 = law.gradient(rim_speed, sliding_x, sliding_y, load)

@@ -87,7 +87,7 @@ def guard_bound(speed: float) -> float:
 
 def speed_limit(model_params: ModelParameters, max_wheel_speed: float) -> float:
     """Physical bound on any contact-point speed, m/s: :func:`guard_bound` of the top rim speed."""
-    return guard_bound(model_params.wheel_radius * max_wheel_speed)
+    return guard_bound(max(model_params.side_radii) * max_wheel_speed)
 
 
 def contact_speed(state: State, model_params: ModelParameters) -> float:
@@ -111,7 +111,7 @@ def bound_after_change(
 
 def state_speed(state: State, model_params: ModelParameters) -> float:
     """The fastest contact point or wheel rim of ``state``, m/s."""
-    rim = model_params.wheel_radius * max(abs(state.omega_left), abs(state.omega_right))
+    rim = max(model_params.side_radii) * max(abs(state.omega_left), abs(state.omega_right))
     return max(contact_speed(state, model_params), rim)
 
 
