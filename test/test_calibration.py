@@ -199,7 +199,7 @@ def test_round_trip_recovers_the_ground_and_beats_the_multiplier_on_pivots(
     start_model = _table_value(output, "(c) model, start parameters")
     assert fitted[2] < multiplier[2] and fitted[5] < multiplier[5], output  # yaw rate RMSE
     assert fitted[5] < start_model[5], output
-    assert re.search(r"friction_circle +6 parameters +[0-9.e+]+ +kept", output), output
+    assert re.search(r"friction_circle +geometry and tyre law +[0-9.e+]+ +kept", output), output
     assert figure.stat().st_size > 10_000
     text = output_file.read_text()
     assert text.startswith("# Fitted by skidsteer_sim_calibrate") and "/**:" in text
@@ -233,6 +233,26 @@ def test_non_finite_samples_are_skipped_and_counted(
     output = capsys.readouterr().out
     assert "7 non-finite samples skipped" in output
     assert _fitted(output, "wheel_radius") == pytest.approx(TRUE.wheel_radius, rel=0.01), output
+
+
+@pytest.mark.heavy
+def test_unequal_wheel_diameters_are_recovered_with_the_radius_and_track(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # UMBmark's two errors at once: right wheels 3 % larger, a radius and a track that are off.
+    truth = dataclasses.replace(TRUE, wheel_diameter_ratio=1.03)
+    bag = write_robot_bag(tmp_path / "unequal", _grid(), truth, noise=0.005, seed=3)
+    start = _params_file(tmp_path / "robot.yaml", friction_stiffness=4.0, peak_slip=0.2,
+                         sliding_ratio=0.6, wheel_radius=0.95 * TRUE.wheel_radius,
+                         track_width=1.05 * TRUE.track_width)  # fmt: skip
+    assert calibrate_main([str(bag), "--params-file", str(start),
+                           "--fit", "wheel_radius,wheel_diameter_ratio,track_width"]) == 0
+    output = capsys.readouterr().out
+    # The ratio comes back within a tenth of its 3 %; the mean radius and the track within 3 %,
+    # as in the round trip above (they trade off with the tyre law's turning resistance).
+    assert _fitted(output, "wheel_diameter_ratio") == pytest.approx(1.03, abs=0.003), output
+    assert _fitted(output, "wheel_radius") == pytest.approx(TRUE.wheel_radius, rel=0.03), output
+    assert _fitted(output, "track_width") == pytest.approx(TRUE.track_width, rel=0.03), output
 
 
 def _refusal(arguments: list[str], capsys: pytest.CaptureFixture[str]) -> str:
@@ -369,7 +389,7 @@ def test_a_ground_of_the_other_tyre_law_is_recognised_held_out(
     output = capsys.readouterr().out
     assert code == 0, output
     assert re.search(r"tyre_force_law +friction_circle +sliding_speed +chosen", output), output
-    assert re.search(r"sliding_speed +6 parameters +[0-9.e+]+ +kept", output), output
+    assert re.search(r"sliding_speed +geometry and tyre law +[0-9.e+]+ +kept", output), output
     from skidsteer_sim.cli.params_file import model_from_params_file  # noqa: PLC0415
 
     assert model_from_params_file(output_file).tyre_force_law == "sliding_speed"

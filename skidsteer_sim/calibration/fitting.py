@@ -3,7 +3,7 @@
 Two least-squares problems, solved one after the other with ``scipy.optimize.least_squares``
 inside the parameter table's bounds:
 
-- **ground** (the tyre law, the effective rolling radius and track, and whatever else of
+- **ground** (the tyre law, the effective rolling radii and track, and whatever else of
   :data:`GROUND_PARAMETERS` is asked for): the measured wheel speeds are the input.  The run
   is simulated through, transients and all, in chunks (all at once, each from the steady
   state at its first wheel speeds and given a burn-in before its first window); the
@@ -17,9 +17,10 @@ inside the parameter table's bounds:
   measured rim speeds minus the simulated ones.
 
 The Jacobian is taken by finite differences, the steady states of the perturbed parameters
-continued from those of the current ones (so a perturbation never jumps to another branch);
-each evaluation at a new point solves from rest.  Uncertainties are one standard deviation from
-the Jacobian at the solution, s^2 (J^T J)^-1.
+(the steady windows' and each chunk's start) continued from those of the current ones (so a
+perturbation never jumps to another branch, and costs a few Newton steps instead of a settling
+from rest); each evaluation at a new point solves from rest.  Uncertainties are one standard
+deviation from the Jacobian at the solution, s^2 (J^T J)^-1.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ from skidsteer_sim.model import (
     ModelParameters,
     MotorPowertrain,
     VehicleModel,
+    rim_speeds,
     solve_steady_states,
     twist_for_wheel_speeds,
     vehicle_model,
@@ -50,11 +52,14 @@ from skidsteer_sim.parameter_spec import ParameterError, spec_of
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+# What odometry calibrations fit (UMBmark's two errors): the mean rolling radius, the sides'
+# ratio of diameters and the effective track.
+ODOMETRY = ("wheel_radius", "wheel_diameter_ratio", "track_width")
 GROUND_PARAMETERS = ("friction_stiffness", "peak_slip", "sliding_ratio",
-                     "lateral_stiffness_ratio", "wheel_radius", "track_width",
-                     "rolling_resistance", "yaw_inertia")  # fmt: skip
+                     "lateral_stiffness_ratio", *ODOMETRY, "rolling_resistance",
+                     "yaw_inertia")  # fmt: skip
 POWERTRAIN_PARAMETERS = ("motor_time_constant", "motor_max_torque", "motor_max_speed")
-DEFAULT_GROUND = GROUND_PARAMETERS[:6]
+DEFAULT_GROUND = GROUND_PARAMETERS[:7]
 
 
 @dataclass(frozen=True)
@@ -75,16 +80,18 @@ class Candidate:
 
 
 # The default fit tries these, in order, and keeps the one that predicts the held-out windows
-# best: the effective rolling radius and track alone (odometry's own calibration, the tyre law
+# best: the effective rolling radii and track alone (odometry's own calibration, the tyre law
 # as it is), then the tyre law and its lateral stiffness too, then the same under the sliding
 # speed law (the ground may behave as a Coulomb contact rather than by slip ratio: it keeps
 # the mean rim speed in turns).
 CANDIDATES = (
-    Candidate(("wheel_radius", "track_width")),
+    Candidate(ODOMETRY),
     Candidate(DEFAULT_GROUND),
-    Candidate(("wheel_radius", "track_width"), "sliding_speed"),
+    Candidate(ODOMETRY, "sliding_speed"),
     Candidate(DEFAULT_GROUND, "sliding_speed"),
 )
+# How the report names the default sets (any other: its names, or how many).
+SET_LABELS = {ODOMETRY: "the geometry", DEFAULT_GROUND: "geometry and tyre law"}
 # Substeps per calibration sample: a schedule fixed by the input alone (so the residuals are
 # smooth in the parameters), fine where the wheel speeds change fast, SUBSTEPS elsewhere.
 SUBSTEPS = 3  # the fewest
@@ -118,6 +125,7 @@ EXCITATION_HINTS = {
     "sliding_ratio": "record pivots and spins, where the wheels slide",
     "lateral_stiffness_ratio": "record turns of several radii",
     "wheel_radius": "record straight runs",
+    "wheel_diameter_ratio": "record straight runs and turns both ways",
     "track_width": "record turns and pivots",
     "rolling_resistance": "record straight runs at several speeds",
     "yaw_inertia": "record turns that start and stop",
@@ -242,17 +250,32 @@ class WindowBatch:
         return len(self.first)
 
 
-def simulate_chunks(params: ModelParameters, batch: WindowBatch) -> FloatArray:
-    """(C, T, 3) twists of every chunk at its samples, from the steady state at its start."""
-    model = ground_model(params)
+def chunk_starts(
+    params: ModelParameters, batch: WindowBatch, continued: FloatArray | None = None
+) -> FloatArray:
+    """(C, 3) the steady motion at each chunk's first wheel speeds.
+
+    Where none is found, the rims' diff-drive twist.  ``continued``: the starts of nearby
+    parameters to solve from (their branch kept), as the finite differences do; without, each
+    is solved from rest.
+    """
     start = batch.wheels[:, 0]
-    solved = solve_steady_states(start[:, 0], start[:, 1], model)
+    solved = solve_steady_states(start[:, 0], start[:, 1], ground_model(params), start=continued)
     velocity = np.column_stack([solved.vx, solved.vy, solved.yaw_rate])
+    rim_left, rim_right = rim_speeds(start[:, 0], start[:, 1], params)
     kinematic = np.zeros_like(velocity)
-    kinematic[:, 0], kinematic[:, 2] = twist_for_wheel_speeds(
-        start[:, 0], start[:, 1], wheel_radius=params.wheel_radius, track=params.track_width
+    kinematic[:, 0], kinematic[:, 2] = twist_for_wheel_speeds(  # rims: a unit radius
+        rim_left, rim_right, wheel_radius=1.0, track=params.track_width
     )
-    velocity = np.where(np.isfinite(velocity), velocity, kinematic)
+    return np.where(np.isfinite(velocity), velocity, kinematic)
+
+
+def simulate_chunks(
+    params: ModelParameters, batch: WindowBatch, starts: FloatArray | None = None
+) -> FloatArray:
+    """(C, T, 3) twists of every chunk at its samples, from ``starts`` (default chunk_starts)."""
+    model = ground_model(params)
+    velocity = chunk_starts(params, batch) if starts is None else starts
     field = VelocityField(model)
     out = np.empty((*batch.wheels.shape[:2], 3))
     out[:, 0] = velocity
@@ -264,9 +287,11 @@ def simulate_chunks(params: ModelParameters, batch: WindowBatch) -> FloatArray:
     return out
 
 
-def window_means(params: ModelParameters, batch: WindowBatch) -> FloatArray:
-    """(N, 3) simulated mean twist over each window."""
-    simulated = simulate_chunks(params, batch)
+def window_means(
+    params: ModelParameters, batch: WindowBatch, starts: FloatArray | None = None
+) -> FloatArray:
+    """(N, 3) simulated mean twist over each window (chunks from ``starts``, see above)."""
+    simulated = simulate_chunks(params, batch, starts)
     total = np.concatenate([np.zeros((len(simulated), 1, 3)), np.cumsum(simulated, axis=1)],
                            axis=1)  # fmt: skip
     sums = total[batch.chunk, batch.last] - total[batch.chunk, batch.first]
@@ -312,6 +337,17 @@ def steady_prediction(
     solved = solve_steady_states(data.wheels[:, 0], data.wheels[:, 1], ground_model(params),
                                  start=start)  # fmt: skip
     return np.column_stack([solved.vx, solved.vy, solved.yaw_rate])
+
+
+@dataclass(frozen=True)
+class Branches:
+    """The steady motions an evaluation found, for nearby parameters to continue from.
+
+    ``steady``: of the steady-window table (W, 3); ``chunks``: at the chunks' starts (C, 3).
+    """
+
+    steady: FloatArray | None
+    chunks: FloatArray | None
 
 
 def _twist_residual(predicted: FloatArray, measured: FloatArray, scale: AxisScale) -> FloatArray:
@@ -398,11 +434,13 @@ class GroundProblem(_Problem):
         self.weights = np.sqrt(steady.samples)[:, None] if steady is not None else None
 
     def residuals(
-        self, values: FloatArray, start: FloatArray | None = None
-    ) -> tuple[FloatArray, FloatArray | None]:
-        """Residuals (m/s) and the steady twists found (to continue from).
+        self, values: FloatArray, near: Branches | None = None
+    ) -> tuple[FloatArray, Branches | None]:
+        """Residuals (m/s) and the steady motions found (to continue from).
 
-        Values the table refuses get PENALTY everywhere: the search backs off from them.
+        ``near``: those of nearby values, solved from instead of from rest (the finite
+        differences: a perturbation keeps its branch, and costs a few Newton steps).  Values
+        the table refuses get PENALTY everywhere: the search backs off from them.
         """
         try:
             params = self.parameters(values)
@@ -410,17 +448,19 @@ class GroundProblem(_Problem):
             size = 3 * (len(self.steady or ()) + len(self.batch or ()))
             return np.full(size, PENALTY), None
         parts: list[FloatArray] = []
-        steady_twist = None
+        steady_twist = starts = None
         if self.steady is not None and len(self.steady):
-            steady_twist = steady_prediction(params, self.steady, start)
+            steady_twist = steady_prediction(params, self.steady, near.steady if near else None)
             gap = _twist_residual(steady_twist.copy(), self.steady.twist, self.scale)
             assert self.weights is not None
             parts.append((gap * self.weights).ravel())
         if self.batch is not None and len(self.batch):
-            gap = _twist_residual(window_means(params, self.batch), self.batch.reference,
-                                  self.scale)  # fmt: skip
+            starts = chunk_starts(params, self.batch, near.chunks if near else None)
+            gap = _twist_residual(window_means(params, self.batch, starts),
+                                  self.batch.reference, self.scale)  # fmt: skip
             parts.append((gap * np.sqrt(self.batch.samples)[:, None]).ravel())
-        return np.concatenate(parts) if parts else np.zeros(0), steady_twist
+        residual = np.concatenate(parts) if parts else np.zeros(0)
+        return residual, Branches(steady_twist, starts)
 
 
 class PowertrainProblem(_Problem):
@@ -457,12 +497,12 @@ class PowertrainProblem(_Problem):
         return out
 
     def residuals(
-        self, values: FloatArray, start: FloatArray | None = None
-    ) -> tuple[FloatArray, FloatArray | None]:
-        """Rim-speed residuals, m/s (``start`` unused: the drive has no branches)."""
-        del start
+        self, values: FloatArray, near: Branches | None = None
+    ) -> tuple[FloatArray, Branches | None]:
+        """Rim-speed residuals, m/s (``near`` unused: the drive has no branches)."""
+        del near
         params = self.parameters(values)
-        gap = (self.simulate(params) - self.batch.wheels) * params.wheel_radius
+        gap = (self.simulate(params) - self.batch.wheels) * np.asarray(params.side_radii)
         return gap[self.batch.predicted].ravel(), None
 
 
@@ -482,15 +522,15 @@ def sensitivities(
     problem: GroundProblem | PowertrainProblem, values: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """Residuals at ``values`` and their Jacobian by forward differences (continued branches)."""
-    base, steady = problem.residuals(values, None)
-    return base, _jacobian(problem, values, base, steady)
+    base, near = problem.residuals(values, None)
+    return base, _jacobian(problem, values, base, near)
 
 
 def _jacobian(
     problem: GroundProblem | PowertrainProblem,
     values: FloatArray,
     base: FloatArray,
-    steady: FloatArray | None,
+    near: Branches | None,
 ) -> FloatArray:
     bounds = [bound_of(name) for name in problem.names]
     columns = []
@@ -501,7 +541,7 @@ def _jacobian(
         if values[index] + step > bound.upper or not problem.accepts(moved):
             step = -step
             moved[index] = values[index] + step
-        shifted, _ = problem.residuals(moved, steady)
+        shifted, _ = problem.residuals(moved, near)
         columns.append((shifted - base) / step)
     return np.column_stack(columns)
 
@@ -525,7 +565,7 @@ def fit(
     bounds = [bound_of(name) for name in problem.names]
     lower = np.array([bound.lower for bound in bounds])
     upper = np.array([bound.upper for bound in bounds])
-    cache: dict[bytes, tuple[FloatArray, FloatArray | None]] = {}
+    cache: dict[bytes, tuple[FloatArray, Branches | None]] = {}
     budget, evaluations = evaluations, 0
     initial = np.clip(np.asarray(start, dtype=float), lower, upper)
     known_jacobian: dict[bytes, FloatArray] = {}
@@ -546,9 +586,9 @@ def fit(
         key = values.tobytes()
         if key in known_jacobian:
             return known_jacobian.pop(key)
-        base, steady = cache.get(key) or problem.residuals(values, None)
+        base, near = cache.get(key) or problem.residuals(values, None)
         evaluations += len(values)
-        return _jacobian(problem, values, base, steady)
+        return _jacobian(problem, values, base, near)
 
     solution = least_squares(residuals, initial, jac=jacobian, bounds=(lower, upper),
                              x_scale="jac", xtol=1e-5, ftol=1e-5, max_nfev=budget)  # fmt: skip

@@ -31,7 +31,7 @@ from skidsteer_sim.calibration import (
     calibrate,
     resample,
 )
-from skidsteer_sim.calibration.fitting import bound_of
+from skidsteer_sim.calibration.fitting import SET_LABELS, bound_of
 from skidsteer_sim.calibration.workflow import Check, kinematic_twist
 from skidsteer_sim.cli.figures import require_matplotlib
 from skidsteer_sim.cli.params_file import ros_parameters_of, tables_from_params_file
@@ -56,10 +56,11 @@ def parser() -> argparse.ArgumentParser:
                          help="PREFIX/left and PREFIX/right (Float64), or a Twist topic; "
                          "fits the powertrain too")  # fmt: skip
     command.add_argument("--fit", metavar="NAMES",
-                         help="comma-separated parameters to fit (default: the radius and "
-                         "track, then the tyre law and its lateral stiffness too, under the "
-                         "start's tyre law and under sliding_speed, the one that predicts the "
-                         "held-out windows best; with --commands the drive too); any of: "
+                         help="comma-separated parameters to fit (default: the radius, the "
+                         "sides' diameter ratio and the track, then the tyre law and its "
+                         "lateral stiffness too, under the start's tyre law and under "
+                         "sliding_speed, the one that predicts the held-out windows best; "
+                         "with --commands the drive too); any of: "
                          f"{', '.join(FITTABLE)}")  # fmt: skip
     command.add_argument("--holdout", type=float, default=0.5,
                          help="share of whole segments held out (default 0.5)")  # fmt: skip
@@ -221,7 +222,8 @@ def candidate_lines(check: Check, start_law: str, written_law: str) -> list[str]
              f"  {start_law:<16} {'the start values':<28} {check.start_cost:.5g}"
              f"{'' if check.better else '  kept'}"]  # fmt: skip
     for entry in check.tried:
-        what = ", ".join(entry.names) if len(entry.names) <= 2 else f"{len(entry.names)} parameters"
+        what = SET_LABELS.get(entry.names) or (", ".join(entry.names) if len(entry.names) <= 2
+                                               else f"{len(entry.names)} parameters")  # fmt: skip
         mark = "  kept" if (entry.names, entry.tyre_force_law) == chosen else ""
         lines.append(f"  {entry.tyre_force_law:<16} {what:<28} {entry.cost:.5g}{mark}")
     return lines
