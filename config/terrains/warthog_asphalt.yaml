@@ -9,5 +9,6 @@
 /**:
   ros__parameters:
     tyre_force_law: "sliding_speed"  # chosen held out: the robot keeps its mean rim speed in turns
-    wheel_radius: 0.3218      # [m] +/- 0.0036: the effective rolling radius
-    track_width: 1.258        # [m] +/- 0.079: the effective track (the curve kept: fitting it did not predict the held-out steps better)
+    wheel_radius: 0.3217         # [m] +/- 0.0036: the effective mean rolling radius
+    wheel_diameter_ratio: 1.014  # [1] +/- 0.018: right over left, within its uncertainty of equal
+    track_width: 1.262           # [m] +/- 0.079: the effective track (the curve kept: fitting it did not predict the held-out steps better)

@@ -4,13 +4,14 @@
 #   skidsteer_sim_node --ros-args --params-file config/robots/warthog.yaml \
 #     --params-file config/terrains/warthog_gravel.yaml
 # Held out (the odd steps, real_run_check.py, RMSE vx / vy / yaw rate):
-#   simulator 0.750 / 0.582 / 0.543, fitted multiplier (2.186) 1.319 / 0.592 / 0.588
+#   simulator 0.750 / 0.593 / 0.545, fitted multiplier (2.186) 1.319 / 0.592 / 0.588
 # One standard deviation in the comments; docs/calibration.md, "Real robot runs".
 /**:
   ros__parameters:
-    friction_stiffness: 0.5096      # [1] +/- 0.075: loose gravel, the wheels spin (mu_p = 0.50)
-    peak_slip: 0.9879               # [1] +/- 2.9: near its bound 1 (the friction still rises at full slip)
-    sliding_ratio: 0.928            # [1] +/- 2.7 (poorly identified; correlated with peak_slip)
-    lateral_stiffness_ratio: 0.3948 # [1] +/- 0.086
-    wheel_radius: 0.2334            # [m] +/- 0.017: far below 0.3 m, the wheels slip in straight runs
-    track_width: 1.132              # [m] +/- 0.1
+    friction_stiffness: 0.5075      # [1] +/- 0.07: loose gravel, the wheels spin (mu_p = 0.49)
+    peak_slip: 0.964                # [1] +/- 1.5: near its bound 1 (the friction still rises at full slip)
+    sliding_ratio: 0.9652           # [1] +/- 1.6 (poorly identified; correlated with peak_slip)
+    lateral_stiffness_ratio: 0.381  # [1] +/- 0.082
+    wheel_radius: 0.2344            # [m] +/- 0.017: far below 0.3 m, the wheels slip in straight runs
+    wheel_diameter_ratio: 0.9799    # [1] +/- 0.019: within its uncertainty of equal
+    track_width: 1.157              # [m] +/- 0.096
