@@ -66,8 +66,7 @@ class SkidSteerSimNode(Node):
         self._clock_notice = ClockWaitNotice(self)
         self._recorder: RunRecorder | None = None  # opened once the topics are known
         self._inputs = CommandInputs(self, self._loop.arbiter, self._record, self._now_ns,
-                                     stamped=node_params.cmd_vel_stamped,
-                                     subscribe=scenario is None)  # fmt: skip
+                                     stamped=node_params.cmd_vel_stamped)  # fmt: skip
         self._name_watch = DuplicateNameWatch(self)
         tf_type, tf_off = tf_message_type()
         if tf_off and (node_params.publish_tf or node_params.publish_wheel_tf):
@@ -90,6 +89,8 @@ class SkidSteerSimNode(Node):
         self.create_service(Trigger, "~/reset", self._reset)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+        if scenario is None:  # last: the commands a publisher sends from now on are recorded
+            self._inputs.subscribe(self)
 
     @property
     def simulator(self) -> Simulator:

@@ -241,8 +241,8 @@ class ClockWaitNotice:
 class CommandInputs:
     """wheel_speed_cmd/left|right and cmd_vel: handed to the arbiter, recorded as received.
 
-    Without ``subscribe`` (a scenario drives the robot) only the topic names are resolved:
-    the scenario's commands are recorded under them.
+    Until :meth:`subscribe` (never, when a scenario drives the robot) only the topic names are
+    resolved: the scenario's commands are recorded under them.
     """
 
     def __init__(
@@ -253,21 +253,26 @@ class CommandInputs:
         now_ns: Callable[[], int],
         *,
         stamped: bool,
-        subscribe: bool,
     ) -> None:
         self._arbiter, self._record, self._now_ns = arbiter, record, now_ns
         self._log = node.get_logger()
         self.wheel_topics = [node.resolve_topic_name(f"wheel_speed_cmd/{s}") for s in SIDES]
         self.cmd_vel_topic = node.resolve_topic_name("cmd_vel")
         self.cmd_vel_type = TwistStamped if stamped else Twist
-        if not subscribe:
-            return
+
+    def subscribe(self, node: Node) -> None:
+        """Listen to the command topics.
+
+        The node calls this last, once its bag is open: a publisher that waits for a
+        subscriber (skidsteer_sim_play) then knows its first command is followed and recorded.
+        """
         for side, topic in zip(SIDES, self.wheel_topics, strict=True):
             node.create_subscription(Float64, f"wheel_speed_cmd/{side}",
                                      self._wheel_callback(side, topic), 10)  # fmt: skip
         node.create_subscription(self.cmd_vel_type, "cmd_vel", self._on_cmd_vel, 10)
+        stamped = str(self.cmd_vel_type is TwistStamped).lower()
         self.type_watch = CmdVelTypeWatch(node, self.cmd_vel_topic, type_name(self.cmd_vel_type),
-                                          f"cmd_vel_stamped: {str(stamped).lower()}")  # fmt: skip
+                                          f"cmd_vel_stamped: {stamped}")  # fmt: skip
 
     def topic_types(self) -> dict[str, str]:
         """The command topics, for the bag."""
