@@ -101,12 +101,33 @@ def test_sighup_closes_the_bag_like_sigterm(
     assert len(read_run(bag).series["time"]) > 0
 
 
-# From 0.1 s on: before that the interpreter itself is starting (and the ROS wheels re-exec
-# it), before any line of skidsteer_sim can catch a signal.
-@pytest.mark.parametrize("delay", [0.1, 0.2, 0.4])
+def wait_for_stop_handlers(pid: int, timeout: float = 30.0) -> None:
+    """Until process ``pid`` catches SIGTERM and SIGHUP (its SigCgt mask in /proc).
+
+    Python catches SIGINT from its start, our entry point adds SIGTERM and SIGHUP as its first
+    act: from then on a Ctrl-C is ours to handle.  Before that the interpreter is starting
+    (and the ROS wheels re-exec it), before any line of skidsteer_sim can catch a signal; a
+    fixed delay from the spawn may fall either side of it on a loaded machine.
+    """
+    wanted = (1 << (signal.SIGTERM - 1)) | (1 << (signal.SIGHUP - 1))
+    status = Path(f"/proc/{pid}/status")
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        caught = next(line.split()[1] for line in status.read_text().splitlines()
+                      if line.startswith("SigCgt:"))  # fmt: skip
+        if int(caught, 16) & wanted == wanted:
+            return
+        time.sleep(0.001)
+    raise AssertionError(f"process {pid} did not catch SIGTERM and SIGHUP in {timeout} s")
+
+
+# Right after the handlers are set up, then during the imports of rclpy, numpy and scipy.
+@pytest.mark.skipif(not Path("/proc/self/status").is_file(), reason="needs Linux's /proc")
+@pytest.mark.parametrize("delay", [0.0, 0.1, 0.3])
 def test_ctrl_c_during_start_is_quiet(ros_domain_id: int, delay: float) -> None:
     process = subprocess.Popen([executable_path()], stderr=subprocess.PIPE, text=True,
                                env=ros_environment(ros_domain_id))  # fmt: skip
+    wait_for_stop_handlers(process.pid)
     time.sleep(delay)
     process.send_signal(signal.SIGINT)
     _, errors = process.communicate(timeout=30)
