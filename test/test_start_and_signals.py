@@ -139,6 +139,7 @@ def test_the_process_group_signal_of_a_closed_terminal_is_handled(ros_domain_id:
     process = subprocess.Popen([executable_path()], stderr=subprocess.PIPE, text=True,
                                env=ros_environment(ros_domain_id),
                                start_new_session=True)  # fmt: skip
+    wait_for_stop_handlers(process.pid)  # before them a SIGHUP kills the interpreter outright
     time.sleep(1.5)
     os.killpg(process.pid, signal.SIGHUP)
     _, errors = process.communicate(timeout=30)
