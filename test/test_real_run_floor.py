@@ -56,6 +56,15 @@ def test_windows_faster_than_their_rims_and_against_their_wheels_are_found(
     assert floor.carried_rotation(windows).tolist() == [False, False, False, True, False]
 
 
+def test_without_scores_each_predictor_outside_the_mask(floor: ModuleType) -> None:
+    multiplier = np.array([[3.0, 0.0, 4.0], [1.0, 2.0, 1.0], [-1.0, -2.0, 1.0]])
+    simulator = np.array([[9.0, 9.0, 9.0], [0.5, 0.0, 2.0], [0.5, 0.0, -2.0]])
+    mask = np.array([True, False, False])
+    assert floor.without(mask, multiplier, None) == "multiplier 1.0000 2.0000 1.0000"
+    assert floor.without(mask, multiplier, simulator) == (
+        "multiplier 1.0000 2.0000 1.0000, simulator 0.5000 0.0000 2.0000")
+
+
 def test_the_tool_reports_a_real_run_and_refuses_what_is_not_one(
     floor: ModuleType, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:

@@ -9,7 +9,7 @@ them, it prints:
   steps' steady windows: the multiplier (the nominal radius, one yaw slope), one slope per
   side, per side and direction, and polynomials in the two wheel speeds;
 - the held-out windows that turn against their wheels (rotation carried in from the step
-  before), and their share of the multiplier's squared yaw error;
+  before), their share of the multiplier's squared yaw error, and the RMSEs without them;
 - with ``--kept DIR`` (real_run_check.py's ``--keep`` folder): the same for the simulator's
   windows from the node's odom in DIR/run_measured, and how often the simulator wins when the
   held-out windows are redrawn (the calibration report's resampling).
@@ -167,6 +167,14 @@ def rmse(gap: FloatArray) -> FloatArray:
     return np.asarray(np.sqrt(np.mean(gap * gap, axis=0)), dtype=float)
 
 
+def without(mask: BoolArray, multiplier: FloatArray, simulator: FloatArray | None) -> str:
+    """RMSE vx, vy, yaw rate of each predictor's gaps on the windows outside ``mask``."""
+    text = "multiplier {:.4f} {:.4f} {:.4f}".format(*rmse(multiplier[~mask]))
+    if simulator is not None:
+        text += ", simulator {:.4f} {:.4f} {:.4f}".format(*rmse(simulator[~mask]))
+    return text
+
+
 def report(
     path: Path, kept: Path | None, radius: float, track: float, max_speed: float = 5.0
 ) -> list[str]:
@@ -183,11 +191,6 @@ def report(
     for name, features in FAMILIES.items():
         vx, yaw = family_rmse(train, test, features)
         lines.append(f"  {name:<28} {vx:.4f} {yaw:.4f}")
-    carried = carried_rotation(test)
-    square = multiplier[:, 2] ** 2
-    lines.append(f"turning against their wheels: {int(carried.sum())} of {len(carried)} held-out "
-                 f"windows, {square[carried].sum() / square.sum():.0%} of the multiplier's "
-                 "squared yaw error")  # fmt: skip
     simulator = None
     if kept is not None:
         every = simulated_windows(kept / "run_measured", int(held.sum()))
@@ -197,12 +200,18 @@ def report(
         lines.append(f"  {'simulator (--kept)':<28} {vx:.4f} {yaw:.4f}; no worse than the "
                      f"multiplier in {won[0]:.0%} (vx) and {won[2]:.0%} (yaw) of {RESAMPLES} "
                      "redraws")  # fmt: skip
+    carried = carried_rotation(test)
+    square = multiplier[:, 2] ** 2
+    line = (f"turning against their wheels: {int(carried.sum())} of {len(carried)} held-out "
+            f"windows, {square[carried].sum() / square.sum():.0%} of the multiplier's squared "
+            "yaw error")  # fmt: skip
+    if carried.any():
+        line += f"; without them (vx, vy, yaw): {without(carried, multiplier, simulator)}"
+    lines.append(line)
     fast = faster_than_rims(test, radius)
-    clean = "multiplier {0:.4f} {2:.4f}".format(*rmse(multiplier[~fast]))
-    if simulator is not None:
-        clean += ", simulator {0:.4f} {2:.4f}".format(*rmse(simulator[~fast]))
     lines.append(f"faster than their rims by {FASTER_THAN_RIMS - 1:.0%} or more: {int(fast.sum())} "
-                 f"of {len(fast)} held-out windows; without them: {clean}")  # fmt: skip
+                 f"of {len(fast)} held-out windows; without them (vx, vy, yaw): "
+                 f"{without(fast, multiplier, simulator)}")  # fmt: skip
     return lines
 
 
