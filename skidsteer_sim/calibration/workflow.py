@@ -663,14 +663,14 @@ def _torque_limit_in_reach(problem: PowertrainProblem) -> PowertrainProblem:
 
     A start far above what the drive ever delivered never saturates, so the recording would
     look as if it did not depend on the limit.  The largest torque seen is that of the
-    measured wheels' acceleration and the ground's load, J dω/dt + r F.
+    measured wheels' acceleration and the ground's load, J dω/dt + r F (each side's r).
     """
     start = problem.start
     if "motor_max_torque" not in problem.names:
         return problem
     batch = problem.batch
     rates = np.diff(batch.wheels, axis=1) / batch.period
-    torque = np.abs(start.drive_inertia * rates + start.wheel_radius * problem.loads)
+    torque = np.abs(start.drive_inertia * rates + np.asarray(start.side_radii) * problem.loads)
     mask = batch.predicted[:, 1:]
     seen = float(torque[mask].max(initial=0.0))
     if not 0.0 < 1.5 * seen < start.motor_max_torque:
