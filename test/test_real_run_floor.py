@@ -56,6 +56,15 @@ def test_windows_faster_than_their_rims_and_against_their_wheels_are_found(
     assert floor.carried_rotation(windows).tolist() == [False, False, False, True, False]
 
 
+def test_steps_whose_first_window_is_steady_are_found(floor: ModuleType) -> None:
+    # steps 0 (0, 1, 1), 1 (1, 1, 0), 2 (1, 1): step 1's transitory window is in step 0
+    step = np.array([0, 0, 0, 1, 1, 1, 2, 2])
+    steady = np.array([False, True, True, True, True, False, True, True])
+    windows = floor.Windows(step, steady, np.zeros((8, 2)), np.zeros((8, 3)))
+    assert floor.steady_from_the_start(windows).tolist() == [
+        False, False, False, True, False, False, True, False]
+
+
 def test_without_scores_each_predictor_outside_the_mask(floor: ModuleType) -> None:
     multiplier = np.array([[3.0, 0.0, 4.0], [1.0, 2.0, 1.0], [-1.0, -2.0, 1.0]])
     simulator = np.array([[9.0, 9.0, 9.0], [0.5, 0.0, 2.0], [0.5, 0.0, -2.0]])
@@ -74,6 +83,7 @@ def test_the_tool_reports_a_real_run_and_refuses_what_is_not_one(
     rows = {line[:30].strip(): line[30:].split() for line in lines[1:6]}
     assert set(rows) == {"multiplier (nominal radius)", *floor.FAMILIES}
     assert all(np.isfinite([float(value) for value in row]).all() for row in rows.values())
+    assert lines[-3].startswith("steady from their step's first window: ")
     assert lines[-1].startswith("faster than their rims by 25% or more: ")
     not_a_run = tmp_path / "other.csv"
     not_a_run.write_text("a,b\n1,2\n")

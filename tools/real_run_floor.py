@@ -10,6 +10,8 @@ them, it prints:
   side, per side and direction, and polynomials in the two wheel speeds;
 - the held-out windows that turn against their wheels (rotation carried in from the step
   before), their share of the multiplier's squared yaw error, and the RMSEs without them;
+- the held-out windows the checker's playback enters from another step's motion (a step
+  whose first window is already steady), and the RMSEs without them;
 - with ``--kept DIR`` (real_run_check.py's ``--keep`` folder): the same for the simulator's
   windows from the node's odom in DIR/run_measured, and how often the simulator wins when the
   held-out windows are redrawn (the calibration report's resampling).
@@ -149,6 +151,19 @@ def faster_than_rims(windows: Windows, radius: float) -> BoolArray:
     return np.asarray(np.abs(windows.reference[:, 0]) > FASTER_THAN_RIMS * rims + RIM_SPEED_FLOOR)
 
 
+def steady_from_the_start(windows: Windows) -> BoolArray:
+    """Usable windows that open their step: the step's transitory window is in the step before.
+
+    DRIVE labels the window in which the command changes with the step before about half the
+    time. A checker that plays one parity of steps back to back then reaches such a step's
+    first, steady window straight from the last window it played, whose command was the
+    skipped step's: the model is in a transient there that the robot had already finished.
+    ``windows`` in recorded order, all of the run.
+    """
+    opens = np.r_[True, windows.step[1:] != windows.step[:-1]]
+    return np.asarray(opens & windows.usable)
+
+
 def simulated_windows(bag: Path, count: int) -> FloatArray:
     """(count, 3) mean odom twist of consecutive 2 s windows, from the bag's first odom."""
     series = read_run(bag).series
@@ -200,6 +215,11 @@ def report(
         lines.append(f"  {'simulator (--kept)':<28} {vx:.4f} {yaw:.4f}; no worse than the "
                      f"multiplier in {won[0]:.0%} (vx) and {won[2]:.0%} (yaw) of {RESAMPLES} "
                      "redraws")  # fmt: skip
+    opening = steady_from_the_start(windows)[held & windows.usable]
+    lines.append(f"steady from their step's first window: {int(opening.sum())} of "
+                 f"{len(opening)} held-out windows (the playback enters them from another "
+                 f"step's motion); without them (vx, vy, yaw): "
+                 f"{without(opening, multiplier, simulator)}")  # fmt: skip
     carried = carried_rotation(test)
     square = multiplier[:, 2] ** 2
     line = (f"turning against their wheels: {int(carried.sum())} of {len(carried)} held-out "
