@@ -66,7 +66,6 @@ FloatArray = npt.NDArray[np.float64]
 FITTABLE = (*GROUND_PARAMETERS, *POWERTRAIN_PARAMETERS)
 PREDICTORS = ("ideal diff-drive", "diff-drive, fitted multiplier", "model, start parameters",
               "model, fitted parameters")  # fmt: skip
-EARNED = 0.1  # share of the held-out cost a larger candidate set must remove to be kept
 CORRELATED = 0.95  # |correlation| beyond which two fitted values are named as inseparable
 AT_BOUND = 1e-3  # a fitted value this close to a bound (relative) is said to end there
 REFIT_EVALUATIONS = 20  # the refit on every window starts at the checked values
@@ -314,11 +313,10 @@ class Fitted:
 def fit_ground(request: Request, data: Evidence) -> tuple[Fitted, Check]:
     """The ground's fit on the training windows, and its held-out check.
 
-    With the default names, each of CANDIDATES is fitted in turn; one with more parameters
-    than the best so far is kept only if it lowers the held-out cost by EARNED at least (more
-    parameters fit the noise of a short run too: they must earn their place on data they did
-    not see), one of as many (another tyre law) if it lowers it at all.  A fit that is not
-    better than the start values there is given up for them by the caller.
+    With the default names, each of CANDIDATES is fitted and the one with the lowest cost on
+    the held-out windows is kept: more parameters fit the noise of the training windows too,
+    and the windows they did not see are what says whether they earned their place.  A fit
+    that is not better than the start values there is given up for them by the caller.
     """
     start_cost = held_out_cost(request.start, data)
     candidates = _candidates(request)
@@ -329,7 +327,7 @@ def fit_ground(request: Request, data: Evidence) -> tuple[Fitted, Check]:
         law = candidate.tyre_force_law or request.start.tyre_force_law
         cost = start_cost if held is None else held
         tried.append(Tried(candidate.names, law, cost))
-        if best is None or cost < _cost_to_beat(best, len(candidate.names)):
+        if best is None or cost < best[1]:
             best = (fitted, cost)
     if best is None:
         return Fitted(request.start, None, {}, []), Check(start_cost, start_cost, (), ())
@@ -393,13 +391,6 @@ def fit_candidate(
     if fitted.outcome is None:
         return dataclasses.replace(fitted, params=request.start), None
     return fitted, held_out_cost(fitted.params, data)
-
-
-def _cost_to_beat(best: tuple[Fitted, float], size: int) -> float:
-    """The held-out cost a candidate fitting ``size`` names must go below to replace ``best``."""
-    fitted, cost = best
-    fewer = len(fitted.outcome.names) if fitted.outcome else 0
-    return (1.0 - EARNED) * cost if size > fewer else cost
 
 
 def _fit(problem: GroundProblem | PowertrainProblem, request: Request) -> Fitted:
