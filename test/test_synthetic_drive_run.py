@@ -84,10 +84,14 @@ def test_bad_settings_are_refused_in_one_line(
     assert synthetic.main([str(HUSKY), output, "--set", "bogus=1"]) == 2
     assert synthetic.main([str(HUSKY), output, "--set", "track_width=-1"]) == 2
     assert synthetic.main([str(HUSKY), output, "--steps", "1"]) == 2
+    assert synthetic.main([str(HUSKY), output, "--top-speed", "0"]) == 2
     assert synthetic.main([str(tmp_path / "missing.yaml"), output]) == 2
+    assert synthetic.main([str(HUSKY), str(tmp_path / "no" / "run.csv"), "--steps", "2"]) == 2
     error = capsys.readouterr().err.splitlines()
-    assert len(error) == 4 and all(line.startswith("synthetic_drive_run: ") for line in error)
+    assert len(error) == 6 and all(line.startswith("synthetic_drive_run: ") for line in error)
     assert "'bogus=1'" in error[0] and "track_width" in error[1] and "-1" in error[1]
+    assert "--top-speed 0.0" in error[3] and "missing.yaml" in error[4]
+    assert "cannot write" in error[5] and "no/run.csv" in error[5]
     assert not Path(output).exists()
 
 

@@ -21,6 +21,7 @@ import argparse
 import csv
 import dataclasses
 import gzip
+import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -64,7 +65,7 @@ class Noise:
 
 @dataclass(frozen=True)
 class Window:
-    """One DRIVE window: its label, its samples' rows (first, last + 1), its reference."""
+    """One DRIVE window: its label, its first sample's index, its reference."""
 
     step: int
     steady: bool
@@ -156,9 +157,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--top-speed", type=float,
                         help="largest wheel speed command, rad/s (default: motor_max_speed)")
     arguments = parser.parse_args(argv)
-    if arguments.steps < 2 or not 0.0 <= arguments.shifted <= 1.0:
-        print(f"synthetic_drive_run: --steps {arguments.steps} and --shifted "
-              f"{arguments.shifted}: allowed are >= 2 and 0..1", file=sys.stderr)
+    top_speed = arguments.top_speed
+    if (arguments.steps < 2 or not 0.0 <= arguments.shifted <= 1.0
+            or (top_speed is not None and not (math.isfinite(top_speed) and top_speed > 0.0))):
+        print(f"synthetic_drive_run: --steps {arguments.steps}, --shifted {arguments.shifted}, "
+              f"--top-speed {top_speed}: allowed are >= 2, 0..1 and > 0 rad/s",
+              file=sys.stderr)  # fmt: skip
         return 2
     try:
         truth = parameters(arguments.preset, arguments.set)
@@ -166,11 +170,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"synthetic_drive_run: {error}", file=sys.stderr)
         return 2
     rng = np.random.default_rng(arguments.seed)
-    top_speed = arguments.top_speed or truth.motor_max_speed
-    run = drive(truth, random_commands(rng, arguments.steps, top_speed))
+    run = drive(truth, random_commands(rng, arguments.steps, top_speed or truth.motor_max_speed))
     noise = Noise()
     windows = windows_of(run, arguments.steps, rng, noise, arguments.shifted)
-    write_run(arguments.output, run, windows, rng, noise)
+    try:
+        write_run(arguments.output, run, windows, rng, noise)
+    except OSError as error:
+        print(f"synthetic_drive_run: cannot write {arguments.output}: {error.strerror or error}",
+              file=sys.stderr)  # fmt: skip
+        return 2
     print(f"{arguments.output}: {arguments.steps} steps, {len(windows)} windows of "
           f"{arguments.preset} with {', '.join(arguments.set) or 'nothing else'}")
     return 0
