@@ -2,27 +2,19 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
+from tool_module import load_tool
 
-REPOSITORY = Path(__file__).resolve().parent.parent
 GRASS = Path(__file__).parent / "resources" / "drive_warthog" / "grass.csv.gz"
 
 
 @pytest.fixture(scope="module")
 def floor() -> ModuleType:
-    path = REPOSITORY / "tools" / "real_run_floor.py"
-    spec = importlib.util.spec_from_file_location("real_run_floor", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["real_run_floor"] = module  # dataclasses resolve their module by name
-    spec.loader.exec_module(module)
-    return module
+    return load_tool("real_run_floor")
 
 
 def _windows(floor: ModuleType, wheels: list[tuple[float, float]],

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import re
-import sys
 from pathlib import Path
 from types import ModuleType
 
@@ -14,6 +12,7 @@ import pytest
 import yaml
 from calibration_helpers import JOINTS
 from real_run import drive_windows, write_drive_bag
+from tool_module import load_tool
 
 from skidsteer_sim.cli.calibrate import main as calibrate_main
 from skidsteer_sim.cli.params_file import model_from_params_file
@@ -28,13 +27,7 @@ TRUTH = ("wheel_radius=0.172", "track_width=0.62", "friction_stiffness=4.0",
 
 @pytest.fixture(scope="module")
 def synthetic() -> ModuleType:
-    path = REPOSITORY / "tools" / "synthetic_drive_run.py"
-    spec = importlib.util.spec_from_file_location("synthetic_drive_run", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["synthetic_drive_run"] = module  # dataclasses resolve their module by name
-    spec.loader.exec_module(module)
-    return module
+    return load_tool("synthetic_drive_run")
 
 
 def test_labels_move_the_transitory_window_to_the_step_before_as_asked(
