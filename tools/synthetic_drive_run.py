@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import gzip
 import math
 import sys
@@ -37,11 +36,10 @@ from skidsteer_sim.model import (
     ModelParameters,
     Segment,
     Trajectory,
-    model_parameters,
     simulate,
     vehicle_model,
 )
-from skidsteer_sim.parameter_spec import ParameterError
+from skidsteer_sim.parameter_spec import ParameterError, declared_parameters, from_mapping
 
 FloatArray = npt.NDArray[np.float64]
 STEP_DURATION = 6.0  # s: DRIVE's command steps
@@ -134,14 +132,15 @@ def write_run(path: Path, run: Trajectory, windows: list[Window], rng: np.random
 
 def parameters(preset: Path, settings: list[str]) -> ModelParameters:
     """The preset's model parameters with ``name=value`` settings, validated by the table."""
-    values = dataclasses.asdict(model_from_params_file(preset))
+    known = {declared.name for declared in declared_parameters(ModelParameters)}
+    values: dict[str, object] = {}
     for setting in settings:
         name, equals, text = setting.partition("=")
-        if not equals or name not in values:
+        if not equals or name not in known:
             raise ParameterError(f"--set {setting!r}: expected name=value with a model "
                                  "parameter's name (the README's parameter table)")  # fmt: skip
         values[name] = yaml.safe_load(text)
-    return model_parameters(**values)
+    return from_mapping(ModelParameters, values, base=model_from_params_file(preset))
 
 
 def main(argv: list[str] | None = None) -> int:
