@@ -57,6 +57,27 @@ def test_steps_whose_first_window_is_steady_are_found(floor: ModuleType) -> None
         False, False, False, True, False, False, True, False]
 
 
+def test_the_scatter_of_one_window_comes_from_pairs_at_the_same_wheel_speeds(
+    floor: ModuleType,
+) -> None:
+    # step 0: two windows at the same wheels; step 1: its wheels change between its windows;
+    # step 2: one usable window only; step 3: two windows at the same wheels again
+    step = np.array([0, 0, 1, 1, 2, 2, 3, 3])
+    usable = np.array([True, True, True, True, True, False, True, True])
+    wheels = np.array([[2.0, 2.0], [2.02, 2.0], [1.0, 1.0], [1.5, 1.0], [3.0, 3.0],
+                       [3.0, 3.0], [-1.0, 1.0], [-1.0, 1.0]])  # fmt: skip
+    reference = np.array([[0.6, 0.0, 0.0], [0.7, 0.0, 0.0], [0.3, 0.0, 0.0], [0.9, 0.0, 0.5],
+                          [0.9, 0.0, 0.0], [5.0, 5.0, 5.0], [0.0, 0.1, 0.6],
+                          [0.0, -0.1, 0.4]])  # fmt: skip
+    windows = floor.Windows(step, usable, wheels, reference)
+    assert floor.same_step_pairs(windows).tolist() == [
+        False, True, False, False, False, False, False, True]
+    pairs, scatter = floor.within_step_scatter(windows)
+    differences = np.array([[0.1, 0.0, 0.0], [0.0, -0.2, -0.2]])
+    assert pairs == 2
+    assert np.allclose(scatter, np.sqrt(np.mean(differences**2, axis=0) / 2.0))
+
+
 def test_without_scores_each_predictor_outside_the_mask(floor: ModuleType) -> None:
     multiplier = np.array([[3.0, 0.0, 4.0], [1.0, 2.0, 1.0], [-1.0, -2.0, 1.0]])
     simulator = np.array([[9.0, 9.0, 9.0], [0.5, 0.0, 2.0], [0.5, 0.0, -2.0]])
@@ -75,7 +96,8 @@ def test_the_tool_reports_a_real_run_and_refuses_what_is_not_one(
     rows = {line[:30].strip(): line[30:].split() for line in lines[1:6]}
     assert set(rows) == {"multiplier (nominal radius)", *floor.FAMILIES}
     assert all(np.isfinite([float(value) for value in row]).all() for row in rows.values())
-    assert lines[-3].startswith("steady from their step's first window: ")
+    assert lines[-4].startswith("steady from their step's first window: ")
+    assert lines[-3].startswith("two steady windows of one step at the same wheel speeds: ")
     assert lines[-1].startswith("faster than their rims by 25% or more: ")
     not_a_run = tmp_path / "other.csv"
     not_a_run.write_text("a,b\n1,2\n")

@@ -12,6 +12,8 @@ them, it prints:
   before), their share of the multiplier's squared yaw error, and the RMSEs without them;
 - the held-out windows the checker's playback enters from another step's motion (a step
   whose first window is already steady), and the RMSEs without them;
+- how much the two steady windows of one step differ at the same wheel speeds: the scatter of
+  the reference that no function of the wheel speeds follows;
 - with ``--kept DIR`` (real_run_check.py's ``--keep`` folder): the same for the simulator's
   windows from the node's odom in DIR/run_measured, and how often the simulator wins when the
   held-out windows are redrawn (the calibration report's resampling).
@@ -44,6 +46,8 @@ WINDOW_SAMPLES = 40  # DRIVE's 2 s windows
 CARRIED_DIFFERENCE = 1.5  # rad/s of wheel speed difference: a turn the wheels clearly ask for
 FASTER_THAN_RIMS = 1.25  # |vx| over the mean rim speed no driven wheel gives on level ground
 RIM_SPEED_FLOOR = 0.02  # m/s added to the rims' speed: slow windows are not judged on ratios
+SAME_WHEELS = 0.02  # two windows' mean wheel speeds this share apart (plus the floor) are alike
+SAME_WHEELS_FLOOR = 0.05  # rad/s
 
 
 @dataclass(frozen=True)
@@ -164,6 +168,31 @@ def steady_from_the_start(windows: Windows) -> BoolArray:
     return np.asarray(opens & windows.usable)
 
 
+def same_step_pairs(windows: Windows) -> BoolArray:
+    """Usable windows that follow a usable window of their step at about the same wheel speeds.
+
+    ``windows`` in recorded order. Each side's mean wheel speed is within SAME_WHEELS of the
+    faster side's speed (plus SAME_WHEELS_FLOOR) of the window before.
+    """
+    alike = np.abs(np.diff(windows.wheels, axis=0)).max(axis=1) <= (
+        SAME_WHEELS * np.abs(windows.wheels[1:]).max(axis=1) + SAME_WHEELS_FLOOR)
+    pairs = (windows.step[1:] == windows.step[:-1]) & windows.usable[1:] & windows.usable[:-1]
+    return np.asarray(np.r_[False, pairs & alike])
+
+
+def within_step_scatter(windows: Windows) -> tuple[int, FloatArray]:
+    """The pairs of :func:`same_step_pairs`, and the RMS of their references' difference / sqrt 2.
+
+    With each window's reference scattered independently about its step's motion, that is
+    the scatter of one window: what no function of the wheel speeds can follow.
+    """
+    second = same_step_pairs(windows)
+    first = np.r_[second[1:], False]
+    difference = windows.reference[second] - windows.reference[first]
+    scatter = rmse(difference) / np.sqrt(2.0) if second.any() else np.full(3, np.nan)
+    return int(second.sum()), scatter
+
+
 def simulated_windows(bag: Path, count: int) -> FloatArray:
     """(count, 3) mean odom twist of consecutive 2 s windows, from the bag's first odom."""
     series = read_run(bag).series
@@ -220,6 +249,10 @@ def report(
                  f"{len(opening)} held-out windows (the playback enters them from another "
                  f"step's motion); without them (vx, vy, yaw): "
                  f"{without(opening, multiplier, simulator)}")  # fmt: skip
+    pairs, scatter = within_step_scatter(windows)
+    lines.append(f"two steady windows of one step at the same wheel speeds: {pairs} pairs in the "
+                 "run; one window's scatter about its step (vx, vy, yaw): "
+                 "{:.4f} {:.4f} {:.4f}".format(*scatter))  # fmt: skip
     carried = carried_rotation(test)
     square = multiplier[:, 2] ** 2
     line = (f"turning against their wheels: {int(carried.sum())} of {len(carried)} held-out "
