@@ -12,8 +12,8 @@ them, it prints:
   before), their share of the multiplier's squared yaw error, and the RMSEs without them;
 - the held-out windows the checker's playback enters from another step's motion (a step
   whose first window is already steady), and the RMSEs without them;
-- how much the two steady windows of one step differ at the same wheel speeds: the scatter of
-  the reference that no function of the wheel speeds follows;
+- over the whole run, how much the two steady windows of one step differ at the same wheel
+  speeds: the scatter of the reference that no function of the wheel speeds follows;
 - with ``--kept DIR`` (real_run_check.py's ``--keep`` folder): the same for the simulator's
   windows from the node's odom in DIR/run_measured, and how often the simulator wins when the
   held-out windows are redrawn (the calibration report's resampling).
@@ -171,8 +171,8 @@ def steady_from_the_start(windows: Windows) -> BoolArray:
 def same_step_pairs(windows: Windows) -> BoolArray:
     """Usable windows that follow a usable window of their step at about the same wheel speeds.
 
-    ``windows`` in recorded order. Each side's mean wheel speed is within SAME_WHEELS of the
-    faster side's speed (plus SAME_WHEELS_FLOOR) of the window before.
+    ``windows`` in recorded order. Alike: each side's mean wheel speed differs from the window
+    before's by at most SAME_WHEELS of the faster side's speed, plus SAME_WHEELS_FLOOR.
     """
     alike = np.abs(np.diff(windows.wheels, axis=0)).max(axis=1) <= (
         SAME_WHEELS * np.abs(windows.wheels[1:]).max(axis=1) + SAME_WHEELS_FLOOR)
