@@ -175,7 +175,7 @@ def same_step_pairs(windows: Windows) -> BoolArray:
     before's by at most SAME_WHEELS of the faster side's speed, plus SAME_WHEELS_FLOOR.
     """
     alike = np.abs(np.diff(windows.wheels, axis=0)).max(axis=1) <= (
-        SAME_WHEELS * np.abs(windows.wheels[1:]).max(axis=1) + SAME_WHEELS_FLOOR)
+        SAME_WHEELS * np.abs(windows.wheels[1:]).max(axis=1) + SAME_WHEELS_FLOOR)  # fmt: skip
     pairs = (windows.step[1:] == windows.step[:-1]) & windows.usable[1:] & windows.usable[:-1]
     return np.asarray(np.r_[False, pairs & alike])
 
