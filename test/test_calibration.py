@@ -200,6 +200,9 @@ def test_round_trip_recovers_the_ground_and_beats_the_multiplier_on_pivots(
     assert fitted[2] < multiplier[2] and fitted[5] < multiplier[5], output  # yaw rate RMSE
     assert fitted[5] < start_model[5], output
     assert re.search(r"friction_circle +geometry and tyre law +[0-9.e+]+ +kept", output), output
+    # On a clean bag of the model, the held-out windows leave no doubt about the law and set.
+    assert re.search(r"the kept one costs less than the next \(.+\) in \d+% of 2000 "
+                     r"resamplings of the held-out windows: a clear choice", output), output
     assert figure.stat().st_size > 10_000
     text = output_file.read_text()
     assert text.startswith("# Fitted by skidsteer_sim_calibrate") and "/**:" in text
@@ -426,6 +429,8 @@ def test_an_axis_the_multiplier_predicts_better_is_named_and_its_lead_weighed() 
                                                     PREDICTORS[3]: one_window}))  # fmt: skip
     assert len(lead) == 1 and "yaw rate" in lead[0] and lead[0].endswith("not a clear lead)")
     assert (share_of_draws_won(one_window, multiplier) == share).all()  # a fixed seed
+    # Any number of columns: one column (a window's whole cost) weighs the same way.
+    assert share_of_draws_won(one_window[:, 2:], multiplier[:, 2:]).tolist() == [share[2]]
     empty = np.zeros((0, 3))
     assert worse_than_the_multiplier(Scores(0, {PREDICTORS[1]: empty, PREDICTORS[3]: empty})) == []
 
@@ -448,6 +453,19 @@ def test_the_candidates_table_marks_what_is_written() -> None:
     assert lost[1].endswith("kept") and sum(line.endswith("kept") for line in lost) == 1
     assert candidate_lines(Check(100.0, 90.0, geometry, tried[:1]), "friction_circle",
                            "friction_circle") == []  # fmt: skip
+    # How clearly the held-out windows prefer the kept candidate to the next one.
+    weighed = candidate_lines(Check(100.0, 90.0, geometry, tried, tried[0], 0.62),
+                              "friction_circle", "sliding_speed")  # fmt: skip
+    assert weighed[:-1] == better
+    assert weighed[-1] == (
+        "  the kept one costs less than the next (friction_circle, wheel_radius, track_width) "
+        "in 62% of 2000 resamplings of the held-out windows: not a clear choice")
+    clear = candidate_lines(Check(100.0, 90.0, geometry, tried, tried[0], 0.97),
+                            "friction_circle", "sliding_speed")  # fmt: skip
+    assert clear[-1].endswith("in 97% of 2000 resamplings of the held-out windows: a clear choice")
+    # The start values written: no candidate was kept, so there is no choice to weigh.
+    assert candidate_lines(Check(100.0, 110.0, geometry, worse, worse[0], 0.62),
+                           "friction_circle", "friction_circle") == lost  # fmt: skip
 
 
 def test_values_the_table_refuses_together_are_penalised_not_fatal() -> None:

@@ -66,6 +66,10 @@ def test_the_real_run_is_used_whole_and_the_fit_is_checked_held_out(
     # Item 3: the fit is written only if it predicts the held-out windows better, as here.
     assert "the start values are kept" not in output, output
     assert re.search(r"\(cost ([\d.e+]+) against ([\d.e+]+)\)", output) is None, output
+    # ... and how clearly its held-out windows prefer the kept candidate to the next is said.
+    assert re.search(r"the kept one costs less than the next \((friction_circle|sliding_speed), "
+                     r".+\) in \d+% of 2000 resamplings of the held-out windows: (a|not a) "
+                     r"clear choice\n", output), output
     # Item 2: the effective radius is fitted (the preset's 0.3 m is a few per cent off).
     start, _node = tables_from_params_file(preset)
     written = model_from_params_file(fitted_file)

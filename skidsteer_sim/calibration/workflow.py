@@ -316,24 +316,39 @@ def fit_ground(request: Request, data: Evidence) -> tuple[Fitted, Check]:
     With the default names, each of CANDIDATES is fitted and the one with the lowest cost on
     the held-out windows is kept: more parameters fit the noise of the training windows too,
     and the windows they did not see are what says whether they earned their place.  A fit
-    that is not better than the start values there is given up for them by the caller.
+    that is not better than the start values there is given up for them by the caller.  The
+    check also weighs the kept candidate against the next best one (:func:`lead_over`).
     """
     start_cost = held_out_cost(request.start, data)
     candidates = _candidates(request)
-    best: tuple[Fitted, float] | None = None
-    tried: list[Tried] = []
+    results: list[tuple[Tried, Fitted]] = []
     for candidate, (fitted, held) in zip(candidates, fit_all(candidates, request, data),
                                          strict=True):  # fmt: skip
         law = candidate.tyre_force_law or request.start.tyre_force_law
-        cost = start_cost if held is None else held
-        tried.append(Tried(candidate.names, law, cost))
-        if best is None or cost < best[1]:
-            best = (fitted, cost)
-    if best is None:
+        results.append((Tried(candidate.names, law, start_cost if held is None else held), fitted))
+    if not results:
         return Fitted(request.start, None, {}, []), Check(start_cost, start_cost, (), ())
-    fitted, cost = best
+    ranked = sorted(results, key=lambda result: result[0].cost)  # stable: first tried on a tie
+    best, fitted = ranked[0]
     names = fitted.outcome.names if fitted.outcome else ()
-    return fitted, Check(start_cost, cost, names, tuple(tried))
+    check = Check(start_cost, best.cost, names, tuple(entry for entry, _fitted in results))
+    rivals = [(entry, rival) for entry, rival in ranked[1:] if rival.outcome is not None]
+    if fitted.outcome is not None and rivals:
+        entry, rival = rivals[0]
+        check = dataclasses.replace(check, runner_up=entry,
+                                    lead=lead_over(fitted.params, rival.params, data))
+    return fitted, check
+
+
+def lead_over(kept: ModelParameters, other: ModelParameters, data: Evidence) -> float:
+    """The share of resamplings of the held-out windows in which ``kept`` costs less.
+
+    The candidates' costs are sums over a few dozen windows, some of which neither model
+    explains: this says whether the kept one's lower cost outlasts another draw of them.
+    """
+    ours, theirs = window_costs(kept, data), window_costs(other, data)
+    won = share_of_draws_won(np.sqrt(theirs)[:, None], np.sqrt(ours)[:, None])
+    return float(won[0])
 
 
 @dataclass(frozen=True)
@@ -496,6 +511,8 @@ class Check:
     fitted_cost: float
     names: tuple[str, ...]  # of the fit checked
     tried: tuple[Tried, ...]  # the candidates, in order
+    runner_up: Tried | None = None  # the next best candidate the data moved
+    lead: float | None = None  # share of held-out resamplings the kept one costs less in
 
     @property
     def better(self) -> bool:
@@ -503,11 +520,16 @@ class Check:
         return self.fitted_cost < self.start_cost
 
 
-def held_out_cost(params: ModelParameters, data: Evidence) -> float:
-    """The held-out windows' cost of ``params``."""
+def window_costs(params: ModelParameters, data: Evidence) -> FloatArray:
+    """(N,) each held-out window's cost of ``params``: its squared scaled residuals, summed."""
     problem = GroundProblem(params, (), None, data.test, data.scale)
     gap, _ = problem.residuals(np.zeros(0))
-    return float(gap @ gap)
+    return np.asarray(np.sum(gap.reshape(-1, 3) ** 2, axis=1), dtype=float)
+
+
+def held_out_cost(params: ModelParameters, data: Evidence) -> float:
+    """The held-out windows' cost of ``params``."""
+    return float(window_costs(params, data).sum())
 
 
 def refit_on_everything(ground: Fitted, data: Evidence, request: Request) -> Fitted:
@@ -724,16 +746,16 @@ def _rmse(gap: FloatArray) -> tuple[float, float, float]:
 
 
 def share_of_draws_won(ours: FloatArray, theirs: FloatArray, *, seed: int = 0) -> FloatArray:
-    """Per axis, the share of bootstrap draws of the windows where ``theirs`` has the lower RMSE.
+    """Per column, the share of bootstrap draws of the windows where ``theirs`` is the lower RMS.
 
-    ``ours``, ``theirs``: two predictors' gaps on the same windows, (count, 3).  RESAMPLES
+    ``ours``, ``theirs``: two predictors' gaps on the same windows, (count, axes).  RESAMPLES
     draws of ``count`` windows with replacement, from a fixed seed (the same run, the same
     share): a few windows that neither predictor explains can decide a small lead, and this
     says whether the lead outlasts a different draw of windows.
     """
     picks = np.random.default_rng(seed).integers(0, len(ours), (RESAMPLES, len(ours)))
     ours_square, theirs_square = ours * ours, theirs * theirs
-    won = np.zeros(3)
+    won = np.zeros(ours.shape[1])
     for draw in picks:  # one draw at a time: memory stays one window set, not RESAMPLES
         won += theirs_square[draw].mean(axis=0) < ours_square[draw].mean(axis=0)
     return won / RESAMPLES

@@ -32,7 +32,7 @@ from skidsteer_sim.calibration import (
     resample,
 )
 from skidsteer_sim.calibration.fitting import SET_LABELS, bound_of
-from skidsteer_sim.calibration.workflow import Check, kinematic_twist
+from skidsteer_sim.calibration.workflow import CLEAR, RESAMPLES, Check, Tried, kinematic_twist
 from skidsteer_sim.cli.figures import require_matplotlib
 from skidsteer_sim.cli.params_file import ros_parameters_of, tables_from_params_file
 from skidsteer_sim.errors import InputError
@@ -222,11 +222,20 @@ def candidate_lines(check: Check, start_law: str, written_law: str) -> list[str]
              f"  {start_law:<16} {'the start values':<28} {check.start_cost:.5g}"
              f"{'' if check.better else '  kept'}"]  # fmt: skip
     for entry in check.tried:
-        what = SET_LABELS.get(entry.names) or (", ".join(entry.names) if len(entry.names) <= 2
-                                               else f"{len(entry.names)} parameters")  # fmt: skip
         mark = "  kept" if (entry.names, entry.tyre_force_law) == chosen else ""
-        lines.append(f"  {entry.tyre_force_law:<16} {what:<28} {entry.cost:.5g}{mark}")
+        lines.append(f"  {entry.tyre_force_law:<16} {_set_label(entry):<28} {entry.cost:.5g}{mark}")
+    if check.better and check.runner_up is not None and check.lead is not None:
+        lines.append(f"  the kept one costs less than the next ({check.runner_up.tyre_force_law}, "
+                     f"{_set_label(check.runner_up)}) in {check.lead:.0%} of {RESAMPLES} "
+                     f"resamplings of the held-out windows: "
+                     f"{'a clear' if check.lead >= CLEAR else 'not a clear'} choice")  # fmt: skip
     return lines
+
+
+def _set_label(entry: Tried) -> str:
+    """How the report names a candidate's set: its label, its names, or how many."""
+    return SET_LABELS.get(entry.names) or (", ".join(entry.names) if len(entry.names) <= 2
+                                           else f"{len(entry.names)} parameters")  # fmt: skip
 
 
 def _score_table(outcome: Calibration) -> str:
