@@ -347,8 +347,7 @@ def lead_over(kept: ModelParameters, other: ModelParameters, data: Evidence) -> 
     explains: this says whether the kept one's lower cost outlasts another draw of them.
     """
     ours, theirs = window_costs(kept, data), window_costs(other, data)
-    won = share_of_draws_won(np.sqrt(theirs)[:, None], np.sqrt(ours)[:, None])
-    return float(won[0])
+    return float(share_of_draws_lower(theirs, ours))
 
 
 @dataclass(frozen=True)
@@ -748,17 +747,25 @@ def _rmse(gap: FloatArray) -> tuple[float, float, float]:
 def share_of_draws_won(ours: FloatArray, theirs: FloatArray, *, seed: int = 0) -> FloatArray:
     """Per column, the share of bootstrap draws of the windows where ``theirs`` is the lower RMS.
 
-    ``ours``, ``theirs``: two predictors' gaps on the same windows, (count, axes).  RESAMPLES
-    draws of ``count`` windows with replacement, from a fixed seed (the same run, the same
-    share): a few windows that neither predictor explains can decide a small lead, and this
-    says whether the lead outlasts a different draw of windows.
+    ``ours``, ``theirs``: two predictors' gaps on the same windows, (count, axes).  A few
+    windows that neither predictor explains can decide a small lead, and this says whether
+    the lead outlasts a different draw of windows (:func:`share_of_draws_lower`).
+    """
+    return share_of_draws_lower(ours * ours, theirs * theirs, seed=seed)
+
+
+def share_of_draws_lower(ours: FloatArray, theirs: FloatArray, *, seed: int = 0) -> FloatArray:
+    """The share of bootstrap draws of the windows where ``theirs`` has the lower mean.
+
+    ``ours``, ``theirs``: per-window squared errors or costs on the same windows, (count,)
+    or (count, columns), compared per column (a 0-d share for the first).  RESAMPLES draws
+    of ``count`` windows with replacement, from a fixed seed (the same run, the same share).
     """
     picks = np.random.default_rng(seed).integers(0, len(ours), (RESAMPLES, len(ours)))
-    ours_square, theirs_square = ours * ours, theirs * theirs
-    won = np.zeros(ours.shape[1])
+    won = np.zeros(ours.shape[1:])
     for draw in picks:  # one draw at a time: memory stays one window set, not RESAMPLES
-        won += theirs_square[draw].mean(axis=0) < ours_square[draw].mean(axis=0)
-    return won / RESAMPLES
+        won += theirs[draw].mean(axis=0) < ours[draw].mean(axis=0)
+    return np.asarray(won / RESAMPLES, dtype=float)
 
 
 def held_out_scores(
