@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from types import ModuleType
 
@@ -9,7 +10,10 @@ import numpy as np
 import pytest
 from tool_module import load_tool
 
+from skidsteer_sim.cli.params_file import model_from_params_file
+
 GRASS = Path(__file__).parent / "resources" / "drive_warthog" / "grass.csv.gz"
+PRESETS = Path(__file__).resolve().parent.parent / "config" / "robots"
 
 
 @pytest.fixture(scope="module")
@@ -46,6 +50,36 @@ def test_windows_faster_than_their_rims_and_against_their_wheels_are_found(
     windows = _windows(floor, wheels, reference)
     assert floor.faster_than_rims(windows, 0.3).tolist() == [False, True, False, False, False]
     assert floor.carried_rotation(windows).tolist() == [False, False, False, True, False]
+
+
+def test_a_carried_turn_is_against_the_wheels_the_way_the_window_before_turned(
+    floor: ModuleType,
+) -> None:
+    wheels = [(2.0, 4.0), (4.0, 2.0), (4.0, 2.0), (2.0, 4.0), (4.0, 2.0)]
+    reference = [(0.9, 0.0, 0.5),  # the wheels' way
+                 (0.9, 0.0, 0.3),  # against them, as the window before turned: carried
+                 (0.9, 0.0, 0.1),  # still carried
+                 (0.9, 0.0, -0.2),  # against them, but the window before turned the other way
+                 (0.9, 0.0, -0.4)]  # the wheels' way  # fmt: skip
+    windows = _windows(floor, wheels, reference)
+    assert floor.carried_turns(windows).tolist() == [False, True, True, False, False]
+    unusable = floor.Windows(windows.step, np.array([True, False, True, True, True]),
+                             windows.wheels, windows.reference)  # fmt: skip
+    assert floor.carried_turns(unusable).tolist() == [False, False, True, False, False]
+
+
+def test_the_model_stops_a_carried_turn_later_the_more_yaw_inertia_it_has(
+    floor: ModuleType,
+) -> None:
+    # the Warthog turning left at 1 rad/s, then its wheels turning it right
+    windows = _windows(floor, [(1.0, 5.0), (5.0, 1.0)], [(0.9, 0.0, 1.0), (0.9, 0.0, 0.6)])
+    preset = model_from_params_file(PRESETS / "warthog.yaml")
+    first = floor.stopping_times(windows, preset)
+    heavier = floor.stopping_times(windows, dataclasses.replace(
+        preset, yaw_inertia=2.0 * preset.yaw_inertia))  # fmt: skip
+    assert first.shape == (1,) and 0.0 < first[0] < heavier[0] < 2.0
+    stuck = _windows(floor, [(1.0, 5.0), (1.0, 5.0)], [(0.9, 0.0, 1.0), (0.9, 0.0, 0.6)])
+    assert floor.stopping_times(stuck, preset).shape == (0,)  # turning the wheels' way
 
 
 def test_steps_whose_first_window_is_steady_are_found(floor: ModuleType) -> None:

@@ -16,7 +16,9 @@ them, it prints:
   speeds: the scatter of the reference that no function of the wheel speeds follows;
 - with ``--kept DIR`` (real_run_check.py's ``--keep`` folder): the same for the simulator's
   windows from the node's odom in DIR/run_measured, and how often the simulator wins when the
-  held-out windows are redrawn (the calibration report's resampling).
+  held-out windows are redrawn (the calibration report's resampling); and, with the fitted
+  model of DIR/fitted.yaml, how fast its ground stops a turn that the reference carries on
+  against the wheels.
 
 Usage: ``.venv/bin/python tools/real_run_floor.py ../shared/data/drive_warthog/asphalt.csv.gz
 [--kept DIR]``.
@@ -26,7 +28,9 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import gzip
+import math
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -37,7 +41,18 @@ import numpy.typing as npt
 
 from skidsteer_sim.bag.reader import BagReadError, read_run
 from skidsteer_sim.calibration.workflow import RESAMPLES, share_of_draws_won
-from skidsteer_sim.model import fit_track_multiplier, model_parameters, twist_for_wheel_speeds
+from skidsteer_sim.cli.params_file import model_from_params_file
+from skidsteer_sim.model import (
+    CommandProfile,
+    ModelParameters,
+    Segment,
+    State,
+    fit_track_multiplier,
+    model_parameters,
+    simulate,
+    twist_for_wheel_speeds,
+    vehicle_model,
+)
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -48,6 +63,7 @@ FASTER_THAN_RIMS = 1.25  # |vx| over the mean rim speed no driven wheel gives on
 RIM_SPEED_FLOOR = 0.02  # m/s added to the rims' speed: slow windows are not judged on ratios
 SAME_WHEELS = 0.02  # two windows' mean wheel speeds this share apart (plus the floor) are alike
 SAME_WHEELS_FLOOR = 0.05  # rad/s
+STOP_TICK = 0.01  # s: the node's default update period
 
 
 @dataclass(frozen=True)
@@ -143,6 +159,38 @@ def carried_rotation(windows: Windows) -> BoolArray:
     difference = windows.wheels[:, 1] - windows.wheels[:, 0]
     opposite = np.sign(windows.reference[:, 2]) != np.sign(difference)
     return np.asarray(opposite & (np.abs(difference) > CARRIED_DIFFERENCE))
+
+
+def carried_turns(windows: Windows) -> BoolArray:
+    """Usable windows turning against their wheels the way the window before them turned.
+
+    ``windows`` in recorded order, all of the run.
+    """
+    yaw = windows.reference[:, 2]
+    same_way = np.r_[False, np.sign(yaw[1:]) == np.sign(yaw[:-1])]
+    return np.asarray(carried_rotation(windows) & windows.usable & same_way)
+
+
+def stopping_times(windows: Windows, params: ModelParameters) -> FloatArray:
+    """For each of :func:`carried_turns`, the time the model takes to stop turning that way.
+
+    Each is simulated from the window before's reference motion, at the window's mean wheel
+    speeds held (the ideal powertrain: the wheels as measured, as the checker plays them);
+    ``inf`` where the model still turns that way at the window's end. The reference's mean
+    over the window turns that way: the robot kept turning for much of it.
+    """
+    model = vehicle_model(dataclasses.replace(params, powertrain="ideal"))
+    duration = WINDOW_SAMPLES * SAMPLE_PERIOD
+    times = []
+    for index in np.flatnonzero(carried_turns(windows)):
+        vx, vy, yaw_rate = (float(value) for value in windows.reference[index - 1])
+        left, right = (float(value) for value in windows.wheels[index])
+        start = State(vx=vx, vy=vy, yaw_rate=yaw_rate, omega_left=left, omega_right=right)
+        run = simulate(CommandProfile((Segment(duration, left, right),)), model,
+                       tick=STOP_TICK, initial_state=start)  # fmt: skip
+        turned = np.flatnonzero(np.sign(run.yaw_rate) != np.sign(yaw_rate))
+        times.append(float(run.time[turned[0]]) if len(turned) else math.inf)
+    return np.array(times)
 
 
 def faster_than_rims(windows: Windows, radius: float) -> BoolArray:
@@ -265,7 +313,24 @@ def report(
     lines.append(f"faster than their rims by {FASTER_THAN_RIMS - 1:.0%} or more: {int(fast.sum())} "
                  f"of {len(fast)} held-out windows; without them (vx, vy, yaw): "
                  f"{without(fast, multiplier, simulator)}")  # fmt: skip
+    if kept is not None and (kept / "fitted.yaml").exists():
+        lines.append(stopping_line(windows, kept / "fitted.yaml"))
     return lines
+
+
+def stopping_line(windows: Windows, fitted: Path) -> str:
+    """How fast the fitted ground stops the turns the reference carries on (all of the run)."""
+    times = stopping_times(windows, model_from_params_file(fitted))
+    line = (f"turning against their wheels the way the window before turned: {len(times)} "
+            "usable windows in the run")  # fmt: skip
+    finite = times[np.isfinite(times)]
+    if len(finite):
+        line += (f"; from the window before's motion at the window's wheel speeds, the fitted "
+                 f"ground ({fitted}) stops such a turn in a median {np.median(finite):.2f} s "
+                 f"({finite.min():.2f}-{finite.max():.2f} s), {len(times) - len(finite)} not "
+                 f"within the window; the reference's mean over the window still turns that "
+                 "way")  # fmt: skip
+    return line
 
 
 def main(argv: list[str] | None = None) -> int:
