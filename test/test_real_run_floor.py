@@ -11,6 +11,7 @@ import pytest
 from tool_module import load_tool
 
 from skidsteer_sim.cli.params_file import model_from_params_file
+from skidsteer_sim.model import solve_steady_state, vehicle_model
 
 GRASS = Path(__file__).parent / "resources" / "drive_warthog" / "grass.csv.gz"
 PRESETS = Path(__file__).resolve().parent.parent / "config" / "robots"
@@ -63,8 +64,8 @@ def test_a_carried_turn_is_against_the_wheels_the_way_the_window_before_turned(
                  (0.9, 0.0, -0.4)]  # the wheels' way  # fmt: skip
     windows = _windows(floor, wheels, reference)
     assert floor.carried_turns(windows).tolist() == [False, True, True, False, False]
-    unusable = floor.Windows(windows.step, np.array([True, False, True, True, True]),
-                             windows.wheels, windows.reference)  # fmt: skip
+    unusable = floor.Windows(np.arange(5), np.array([True, False, True, True, True]),
+                             np.array(wheels), np.array(reference))  # fmt: skip
     assert floor.carried_turns(unusable).tolist() == [False, False, True, False, False]
 
 
@@ -80,6 +81,24 @@ def test_the_model_stops_a_carried_turn_later_the_more_yaw_inertia_it_has(
     assert first.shape == (1,) and 0.0 < first[0] < heavier[0] < 2.0
     stuck = _windows(floor, [(1.0, 5.0), (1.0, 5.0)], [(0.9, 0.0, 1.0), (0.9, 0.0, 0.6)])
     assert floor.stopping_times(stuck, preset).shape == (0,)  # turning the wheels' way
+
+
+def test_the_windows_played_are_the_run_of_their_wheel_speeds_back_to_back(
+    floor: ModuleType,
+) -> None:
+    samples = [np.full((40, 2), speeds) for speeds in ((2.0, 2.0), (-1.0, 1.0), (2.0, 2.0))]
+    windows = floor.Windows(np.arange(3), np.ones(3, dtype=bool), np.array([s[0] for s in samples]),
+                            np.zeros((3, 3)), samples)  # fmt: skip
+    preset = model_from_params_file(PRESETS / "warthog.yaml")
+    skipping = floor.played(windows, preset, np.array([True, False, True]))
+    together = floor.played(windows.part(np.array([True, False, True])), preset,
+                            np.ones(2, dtype=bool))  # fmt: skip
+    assert np.array_equal(skipping, together) and skipping.shape == (2, 3)
+    # the second window at the first one's wheel speeds: settled, the steady state's twist
+    steady = solve_steady_state(2.0, 2.0, vehicle_model(
+        dataclasses.replace(preset, powertrain="ideal")))  # fmt: skip
+    assert skipping[1] == pytest.approx([steady.vx, steady.vy, steady.yaw_rate], abs=1e-3)
+    assert 0.0 < skipping[0][0] < steady.vx  # from rest, the first window's mean lags
 
 
 def test_steps_whose_first_window_is_steady_are_found(floor: ModuleType) -> None:

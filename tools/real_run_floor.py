@@ -27,17 +27,16 @@ Usage: ``.venv/bin/python tools/real_run_floor.py ../shared/data/drive_warthog/a
 from __future__ import annotations
 
 import argparse
-import csv
 import dataclasses
-import gzip
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
+from drive_run_bag import read_drive_run
 
 from skidsteer_sim.bag.reader import BagReadError, read_run
 from skidsteer_sim.calibration.workflow import RESAMPLES, share_of_draws_won
@@ -68,42 +67,38 @@ STOP_TICK = 0.01  # s: the node's default update period
 
 @dataclass(frozen=True)
 class Windows:
-    """DRIVE windows in recorded order: step, steady, mean wheel speeds (N, 2), ICP (N, 3)."""
+    """DRIVE windows in recorded order: step, steady, mean wheel speeds (N, 2), ICP (N, 3).
+
+    ``samples``: each window's measured wheel speeds, (samples, 2) each (none: not loaded).
+    """
 
     step: npt.NDArray[np.int64]
     usable: BoolArray  # steady, wheels held still, ICP plausible (real_run_check.py's test)
     wheels: FloatArray
     reference: FloatArray
+    samples: list[FloatArray] = dataclasses.field(default_factory=list)
 
     def part(self, mask: BoolArray) -> Windows:
         """The windows where ``mask`` holds."""
+        kept = [series for series, keep in zip(self.samples, mask, strict=False) if keep]
         return Windows(self.step[mask], self.usable[mask], self.wheels[mask],
-                       self.reference[mask])  # fmt: skip
+                       self.reference[mask], kept)  # fmt: skip
 
 
 def load_windows(path: Path, max_speed: float = 5.0) -> Windows:
     """The run's windows from its CSV (gzip or plain); ICP beyond ``max_speed`` m/s unusable."""
-    opener = gzip.open if path.suffix == ".gz" else open
-    with opener(path, "rt") as stream:
-        rows = list(csv.DictReader(stream))
-    if not rows:
-        raise ValueError(f"{path}: no rows")
-    windows: dict[int, list[dict[str, str]]] = {}
-    for row in rows:
-        windows.setdefault(int(float(row["window"])), []).append(row)
-    step, usable, wheels, reference = [], [], [], []
-    for samples in windows.values():
-        left = np.array([float(row["wheel_left"]) for row in samples])
-        right = np.array([float(row["wheel_right"]) for row in samples])
-        icp = [float(samples[0][name]) for name in ("icp_vx", "icp_vy", "icp_yaw_rate")]
-        steady = bool(int(float(samples[0]["steady"])))
-        step.append(int(float(samples[0]["step"])))
-        usable.append(steady and left.std() < 0.5 and right.std() < 0.5
-                      and abs(icp[0]) <= max_speed and abs(icp[2]) <= 3.5)  # fmt: skip
+    step, usable, wheels, reference, samples = [], [], [], [], []
+    for window in read_drive_run(path):
+        left, right = window.wheels[:, 0], window.wheels[:, 1]
+        vx, _vy, yaw_rate = window.twist
+        step.append(window.step)
+        usable.append(window.steady and left.std() < 0.5 and right.std() < 0.5
+                      and abs(vx) <= max_speed and abs(yaw_rate) <= 3.5)  # fmt: skip
         wheels.append((left.mean(), right.mean()))
-        reference.append(icp)
+        reference.append(window.twist)
+        samples.append(window.wheels)
     return Windows(np.array(step), np.array(usable), np.array(wheels, dtype=float),
-                   np.array(reference, dtype=float))  # fmt: skip
+                   np.array(reference, dtype=float), samples)  # fmt: skip
 
 
 Features = Callable[[FloatArray], FloatArray]
@@ -268,7 +263,12 @@ def without(mask: BoolArray, multiplier: FloatArray, simulator: FloatArray | Non
 
 
 def report(
-    path: Path, kept: Path | None, radius: float, track: float, max_speed: float = 5.0
+    path: Path,
+    kept: Path | None,
+    radius: float,
+    track: float,
+    max_speed: float = 5.0,
+    plays: Sequence[Path] = (),
 ) -> list[str]:
     """The lines this tool prints."""
     windows = load_windows(path, max_speed)
@@ -315,7 +315,42 @@ def report(
                  f"{without(fast, multiplier, simulator)}")  # fmt: skip
     if kept is not None and (kept / "fitted.yaml").exists():
         lines.append(stopping_line(windows, kept / "fitted.yaml"))
+    lines.extend(playback_line(windows, fitted, multiplier) for fitted in plays)
     return lines
+
+
+def played(windows: Windows, params: ModelParameters, which: BoolArray) -> FloatArray:
+    """(N, 3) mean simulated twist of each window of ``which``, its windows played back to back.
+
+    As real_run_check.py plays them through the node: from rest, each sample's measured wheel
+    speeds held for its 50 ms as the ideal powertrain's commands, at the node's 100 Hz
+    (:func:`simulate` is the node's run, bit for bit), each window's mean over its 2 s.
+    """
+    chosen = [series for series, keep in zip(windows.samples, which, strict=True) if keep]
+    profile = CommandProfile(tuple(Segment(SAMPLE_PERIOD, float(left), float(right))
+                                   for series in chosen for left, right in series))  # fmt: skip
+    run = simulate(profile, vehicle_model(dataclasses.replace(params, powertrain="ideal")),
+                   tick=STOP_TICK)  # fmt: skip
+    twist = np.column_stack([run.vx, run.vy, run.yaw_rate])
+    ends = np.cumsum([len(series) * SAMPLE_PERIOD for series in chosen])
+    starts = np.r_[0.0, ends[:-1]]
+    half_tick = STOP_TICK / 2  # a tick on a window's boundary belongs to the window after it
+    return np.array([twist[(run.time >= start - half_tick) & (run.time < end - half_tick)]
+                     .mean(axis=0) for start, end in zip(starts, ends, strict=True)])  # fmt: skip
+
+
+def playback_line(windows: Windows, fitted: Path, multiplier: FloatArray) -> str:
+    """The held-out RMSE of a params file played as the checker plays it, and played through."""
+    params = model_from_params_file(fitted)
+    held = windows.step % 2 == 1
+    scored = windows.usable[held]
+    spliced = played(windows, params, held)[scored] - windows.reference[held & windows.usable]
+    through = played(windows, params, np.ones(len(held), dtype=bool))[held & windows.usable]
+    through = through - windows.reference[held & windows.usable]
+    return (f"{fitted}, held-out RMSE (vx, vy, yaw): played as the checker plays it (the odd "
+            "steps back to back) {:.4f} {:.4f} {:.4f}; played through the run (every step, the "
+            "odd ones scored) {:.4f} {:.4f} {:.4f}; the multiplier {:.4f} {:.4f} "
+            "{:.4f}").format(*rmse(spliced), *rmse(through), *rmse(multiplier))
 
 
 def stopping_line(windows: Windows, fitted: Path) -> str:
@@ -337,19 +372,22 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path, help="a DRIVE-format CSV (.csv or .csv.gz)")
     parser.add_argument("--kept", type=Path, help="real_run_check.py's --keep folder")
+    parser.add_argument("--play", type=Path, nargs="+", default=[], metavar="PARAMS.yaml",
+                        help="params files to score on the held-out steps, played as the "
+                             "checker plays them and played through the run")  # fmt: skip
     parser.add_argument("--radius", type=float, default=0.3, help="nominal wheel radius, m")
     parser.add_argument("--track", type=float, default=1.08, help="nominal track, m")
     parser.add_argument("--max-speed", type=float, default=5.0,
                         help="ICP speeds beyond this are unusable, m/s (the checker's: 5 for "
                              "the Warthog, 2.5 for the Husky)")  # fmt: skip
     arguments = parser.parse_args(argv)
-    for given in (arguments.run, arguments.kept):
+    for given in (arguments.run, arguments.kept, *arguments.play):
         if given is not None and not given.exists():
             print(f"real_run_floor: {given} does not exist", file=sys.stderr)
             return 2
     try:
         lines = report(arguments.run, arguments.kept, arguments.radius, arguments.track,
-                       arguments.max_speed)  # fmt: skip
+                       arguments.max_speed, arguments.play)  # fmt: skip
     except BagReadError as error:
         print(f"real_run_floor: {error}", file=sys.stderr)
         return 2
