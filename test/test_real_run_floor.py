@@ -81,6 +81,11 @@ def test_the_model_stops_a_carried_turn_later_the_more_yaw_inertia_it_has(
     assert first.shape == (1,) and 0.0 < first[0] < heavier[0] < 2.0
     stuck = _windows(floor, [(1.0, 5.0), (1.0, 5.0)], [(0.9, 0.0, 1.0), (0.9, 0.0, 0.6)])
     assert floor.stopping_times(stuck, preset).shape == (0,)  # turning the wheels' way
+    line = floor.stopping_line(windows, PRESETS / "warthog.yaml")
+    assert f"stops 1 of them within the window (in a median {first[0]:.2f} s" in line
+    assert "at the window's end in 0;" in line
+    assert floor.stopping_line(stuck, PRESETS / "warthog.yaml").endswith(
+        ": 0 usable windows in the run")  # fmt: skip
 
 
 def test_the_windows_played_are_the_run_of_their_wheel_speeds_back_to_back(

@@ -358,13 +358,15 @@ def stopping_line(windows: Windows, fitted: Path) -> str:
     times = stopping_times(windows, model_from_params_file(fitted))
     line = (f"turning against their wheels the way the window before turned: {len(times)} "
             "usable windows in the run")  # fmt: skip
-    finite = times[np.isfinite(times)]
-    if len(finite):
+    if len(times):
+        finite = times[np.isfinite(times)]
         line += (f"; from the window before's motion at the window's wheel speeds, the fitted "
-                 f"ground ({fitted}) stops such a turn in a median {np.median(finite):.2f} s "
-                 f"({finite.min():.2f}-{finite.max():.2f} s), {len(times) - len(finite)} not "
-                 f"within the window; the reference's mean over the window still turns that "
-                 "way")  # fmt: skip
+                 f"ground ({fitted}) stops {len(finite)} of them within the window")  # fmt: skip
+        if len(finite):
+            line += (f" (in a median {np.median(finite):.2f} s, {finite.min():.2f}-"
+                     f"{finite.max():.2f} s)")  # fmt: skip
+        line += (f" and still turns that way at the window's end in {len(times) - len(finite)}; "
+                 "the reference's mean over the window turns that way in all")  # fmt: skip
     return line
 
 
