@@ -18,10 +18,13 @@ them, it prints:
   windows from the node's odom in DIR/run_measured, and how often the simulator wins when the
   held-out windows are redrawn (the calibration report's resampling); and, with the fitted
   model of DIR/fitted.yaml, how fast its ground stops a turn that the reference carries on
-  against the wheels.
+  against the wheels;
+- with ``--play PARAMS.yaml ...``: each params file's held-out RMSE played as the checker
+  plays it (the odd steps back to back) and played through the whole run (the odd steps
+  scored), beside the multiplier; tools/drive_run_bag.py writes the bags to calibrate on.
 
 Usage: ``.venv/bin/python tools/real_run_floor.py ../shared/data/drive_warthog/asphalt.csv.gz
-[--kept DIR]``.
+[--kept DIR] [--play PARAMS.yaml ...]``.
 """
 
 from __future__ import annotations

@@ -5,6 +5,10 @@
 #     --params-file config/terrains/warthog_gravel.yaml
 # Held out (the odd steps, real_run_check.py, RMSE vx / vy / yaw rate):
 #   simulator 0.750 / 0.593 / 0.545, fitted multiplier (2.186) 1.319 / 0.592 / 0.588
+# Calibrated from the whole run instead (tools/drive_run_bag.py --layout whole: the same references,
+# every step's wheel speeds), the ground is far softer and predicts the odd steps played through the
+# run at 0.324 / 0.272 / 0.262 (this file: 0.781 / 0.608 / 0.568): docs/calibration.md, "What the
+# checker's bag hides".
 # One standard deviation in the comments; docs/calibration.md, "Real robot runs".
 /**:
   ros__parameters:
