@@ -162,5 +162,11 @@ def test_the_tool_reports_a_real_run_and_refuses_what_is_not_one(
     assert floor.main([str(not_a_run)]) == 2
     assert floor.main([str(tmp_path / "missing.csv")]) == 2
     assert floor.main([str(GRASS), "--kept", str(tmp_path)]) == 2  # no run_measured bag in it
-    error = capsys.readouterr().err
-    assert "is not a DRIVE-format run" in error and "does not exist" in error
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("/**:\n  ros__parameters:\n    mass: -1.0\n")
+    assert floor.main([str(GRASS), "--play", str(bad)]) == 2
+    error = capsys.readouterr().err.splitlines()
+    assert len(error) == 4 and all(line.startswith("real_run_floor: ") for line in error)
+    assert "is not a DRIVE-format run" in error[0] and "does not exist" in error[1]
+    assert "run_measured' does not exist" in error[2]
+    assert error[3].startswith(f"real_run_floor: {bad}: parameter 'mass' = -1.0")

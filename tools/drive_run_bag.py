@@ -102,6 +102,12 @@ def read_drive_run(path: Path) -> list[DriveWindow]:
     return windows
 
 
+def not_a_run(path: Path, error: Exception) -> str:
+    """The one line for a file that is not a DRIVE-format run (a column missing or invalid)."""
+    return (f"{path} is not a DRIVE-format run ({error!s} missing or invalid: see "
+            "../shared/data/drive_warthog/README.md)")  # fmt: skip
+
+
 def laid_out(windows: Sequence[DriveWindow], layout: str) -> list[Placed]:
     """The windows a bag of ``layout`` holds (see the module docstring), in time order."""
     if layout not in LAYOUTS:
@@ -171,8 +177,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"drive_run_bag: {error}", file=sys.stderr)
         return 2
     except (KeyError, ValueError) as error:
-        print(f"drive_run_bag: {arguments.run} is not a DRIVE-format run ({error!s} missing or "
-              "invalid: see ../shared/data/drive_warthog/README.md)", file=sys.stderr)
+        print(f"drive_run_bag: {not_a_run(arguments.run, error)}", file=sys.stderr)
         return 2
     referenced = sum(item.referenced for item in placed)
     print(f"wrote {arguments.output}: {len(placed)} windows ({arguments.layout}), "

@@ -39,11 +39,12 @@ from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
-from drive_run_bag import read_drive_run
+from drive_run_bag import not_a_run, read_drive_run
 
-from skidsteer_sim.bag.reader import BagReadError, read_run
+from skidsteer_sim.bag.reader import read_run
 from skidsteer_sim.calibration.workflow import RESAMPLES, share_of_draws_won
 from skidsteer_sim.cli.params_file import model_from_params_file
+from skidsteer_sim.errors import InputError
 from skidsteer_sim.model import (
     CommandProfile,
     ModelParameters,
@@ -65,7 +66,7 @@ FASTER_THAN_RIMS = 1.25  # |vx| over the mean rim speed no driven wheel gives on
 RIM_SPEED_FLOOR = 0.02  # m/s added to the rims' speed: slow windows are not judged on ratios
 SAME_WHEELS = 0.02  # two windows' mean wheel speeds this share apart (plus the floor) are alike
 SAME_WHEELS_FLOOR = 0.05  # rad/s
-STOP_TICK = 0.01  # s: the node's default update period
+NODE_TICK = 0.01  # s: the node's update period as the checker runs it (100 Hz)
 
 
 @dataclass(frozen=True)
@@ -83,7 +84,8 @@ class Windows:
 
     def part(self, mask: BoolArray) -> Windows:
         """The windows where ``mask`` holds."""
-        kept = [series for series, keep in zip(self.samples, mask, strict=False) if keep]
+        kept = ([series for series, keep in zip(self.samples, mask, strict=True) if keep]
+                if self.samples else [])  # fmt: skip
         return Windows(self.step[mask], self.usable[mask], self.wheels[mask],
                        self.reference[mask], kept)  # fmt: skip
 
@@ -185,7 +187,7 @@ def stopping_times(windows: Windows, params: ModelParameters) -> FloatArray:
         left, right = (float(value) for value in windows.wheels[index])
         start = State(vx=vx, vy=vy, yaw_rate=yaw_rate, omega_left=left, omega_right=right)
         run = simulate(CommandProfile((Segment(duration, left, right),)), model,
-                       tick=STOP_TICK, initial_state=start)  # fmt: skip
+                       tick=NODE_TICK, initial_state=start)  # fmt: skip
         turned = np.flatnonzero(np.sign(run.yaw_rate) != np.sign(yaw_rate))
         times.append(float(run.time[turned[0]]) if len(turned) else math.inf)
     return np.array(times)
@@ -322,6 +324,14 @@ def report(
     return lines
 
 
+def fitted_model(path: Path) -> ModelParameters:
+    """The model of a params file; a value the table refuses is an error naming the file."""
+    try:
+        return model_from_params_file(path)
+    except InputError as error:
+        raise InputError(f"{path}: {error}") from error
+
+
 def played(windows: Windows, params: ModelParameters, which: BoolArray) -> FloatArray:
     """(N, 3) mean simulated twist of each window of ``which``, its windows played back to back.
 
@@ -333,23 +343,23 @@ def played(windows: Windows, params: ModelParameters, which: BoolArray) -> Float
     profile = CommandProfile(tuple(Segment(SAMPLE_PERIOD, float(left), float(right))
                                    for series in chosen for left, right in series))  # fmt: skip
     run = simulate(profile, vehicle_model(dataclasses.replace(params, powertrain="ideal")),
-                   tick=STOP_TICK)  # fmt: skip
+                   tick=NODE_TICK)  # fmt: skip
     twist = np.column_stack([run.vx, run.vy, run.yaw_rate])
     ends = np.cumsum([len(series) * SAMPLE_PERIOD for series in chosen])
     starts = np.r_[0.0, ends[:-1]]
-    half_tick = STOP_TICK / 2  # a tick on a window's boundary belongs to the window after it
+    half_tick = NODE_TICK / 2  # a tick on a window's boundary belongs to the window after it
     return np.array([twist[(run.time >= start - half_tick) & (run.time < end - half_tick)]
                      .mean(axis=0) for start, end in zip(starts, ends, strict=True)])  # fmt: skip
 
 
 def playback_line(windows: Windows, fitted: Path, multiplier: FloatArray) -> str:
     """The held-out RMSE of a params file played as the checker plays it, and played through."""
-    params = model_from_params_file(fitted)
+    params = fitted_model(fitted)
     held = windows.step % 2 == 1
-    scored = windows.usable[held]
-    spliced = played(windows, params, held)[scored] - windows.reference[held & windows.usable]
-    through = played(windows, params, np.ones(len(held), dtype=bool))[held & windows.usable]
-    through = through - windows.reference[held & windows.usable]
+    scored = held & windows.usable
+    spliced = played(windows, params, held)[windows.usable[held]] - windows.reference[scored]
+    through = played(windows, params, np.ones(len(held), dtype=bool))[scored]
+    through = through - windows.reference[scored]
     return (f"{fitted}, held-out RMSE (vx, vy, yaw): played as the checker plays it (the odd "
             "steps back to back) {:.4f} {:.4f} {:.4f}; played through the run (every step, the "
             "odd ones scored) {:.4f} {:.4f} {:.4f}; the multiplier {:.4f} {:.4f} "
@@ -358,7 +368,7 @@ def playback_line(windows: Windows, fitted: Path, multiplier: FloatArray) -> str
 
 def stopping_line(windows: Windows, fitted: Path) -> str:
     """How fast the fitted ground stops the turns the reference carries on (all of the run)."""
-    times = stopping_times(windows, model_from_params_file(fitted))
+    times = stopping_times(windows, fitted_model(fitted))
     line = (f"turning against their wheels the way the window before turned: {len(times)} "
             "usable windows in the run")  # fmt: skip
     if len(times):
@@ -393,12 +403,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         lines = report(arguments.run, arguments.kept, arguments.radius, arguments.track,
                        arguments.max_speed, arguments.play)  # fmt: skip
-    except BagReadError as error:
+    except InputError as error:  # a bag or a params file that cannot be used
         print(f"real_run_floor: {error}", file=sys.stderr)
         return 2
     except (KeyError, ValueError) as error:
-        print(f"real_run_floor: {arguments.run} is not a DRIVE-format run ({error!s} missing or "
-              "invalid: see ../shared/data/drive_warthog/README.md)", file=sys.stderr)
+        print(f"real_run_floor: {not_a_run(arguments.run, error)}", file=sys.stderr)
         return 2
     print("\n".join(lines))
     return 0
