@@ -379,6 +379,25 @@ def test_a_value_at_a_bound_and_an_inseparable_pair_are_named() -> None:
     assert len(notes) == 2  # wheel_radius: neither at a bound nor correlated
 
 
+def test_a_value_the_search_stopped_short_of_a_rule_between_parameters_is_named() -> None:
+    from skidsteer_sim.calibration.workflow import _at_a_rule  # noqa: PLC0415
+
+    # 60 kg of wheels put a floor under yaw_inertia: their own share about the mass centre
+    robot = ModelParameters(mass=260.0, wheel_mass=15.0, yaw_inertia=100.0)
+    floor = robot.wheels_yaw_inertia
+    names = ("yaw_inertia", "wheel_radius")
+
+    def notes_at(inertia: float) -> list[str]:
+        outcome = FitOutcome(names, np.array([inertia, robot.wheel_radius]), np.full(2, 0.01),
+                             0.1, 10)  # fmt: skip
+        return _at_a_rule(outcome, dataclasses.replace(robot, yaw_inertia=inertia))
+
+    assert notes_at(2.0 * floor) == []
+    (note,) = notes_at(1.003 * floor)  # 0.3 % above it, where a fit stopped on the DRIVE gravel
+    assert note.startswith("yaw_inertia ended next to values the table refuses with the others ")
+    assert "parameter 'wheel_mass'" in note and "the fitted values are refused" not in note
+
+
 @pytest.mark.heavy
 def test_a_ground_of_the_other_tyre_law_is_recognised_held_out(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]

@@ -45,6 +45,7 @@ from skidsteer_sim.calibration.fitting import (
     substep_schedule,
     unexcited,
     window_means,
+    with_values,
 )
 from skidsteer_sim.calibration.recording import (
     AT_REST,
@@ -68,6 +69,7 @@ PREDICTORS = ("ideal diff-drive", "diff-drive, fitted multiplier", "model, start
               "model, fitted parameters")  # fmt: skip
 CORRELATED = 0.95  # |correlation| beyond which two fitted values are named as inseparable
 AT_BOUND = 1e-3  # a fitted value this close to a bound (relative) is said to end there
+AT_RULE = 1e-2  # a fitted value this close (relative) to one refused with the others ends there
 REFIT_EVALUATIONS = 20  # the refit on every window starts at the checked values
 # The drive: a segment's settled half is inconsistent with a speed loop when a wheel turns
 # faster than its command by this share (plus the floor), or against a command.
@@ -431,8 +433,9 @@ def _fit(problem: GroundProblem | PowertrainProblem, request: Request) -> Fitted
         problem = problem.narrowed(rest)
         outcome = fit(problem, np.array([outcome.values[outcome.names.index(name)]
                                          for name in rest]))  # fmt: skip
-    return Fitted(problem.parameters(outcome.values), outcome, kept,
-                  _poorly_identified(outcome, request) + _remarks(outcome))  # fmt: skip
+    fitted = problem.parameters(outcome.values)
+    return Fitted(fitted, outcome, kept, _poorly_identified(outcome, request)
+                  + _remarks(outcome) + _at_a_rule(outcome, fitted))  # fmt: skip
 
 
 def _values(params: ModelParameters, names: list[str] | tuple[str, ...]) -> FloatArray:
@@ -499,6 +502,30 @@ def _remarks(outcome: FitOutcome) -> list[str]:
     return notes
 
 
+def _at_a_rule(outcome: FitOutcome, fitted: ModelParameters) -> list[str]:
+    """Values that the table would refuse with the others, moved by AT_RULE of themselves.
+
+    A rule between parameters (the wheels' share of yaw_inertia, which wheel_mass and the
+    track set, below the whole robot's) is no range bound: the search backs off from values
+    it refuses, so a fit the data push against it stops a little short of it, where
+    AT_BOUND's test does not see it.
+    """
+    notes = []
+    for index, name in enumerate(outcome.names):
+        value, bound = float(outcome.values[index]), bound_of(name)
+        for moved in (value - AT_RULE * abs(value), value + AT_RULE * abs(value)):
+            if not bound.lower <= moved <= bound.upper:
+                continue
+            try:
+                with_values(fitted, (name,), [moved])
+            except CalibrationError as error:
+                notes.append(f"{name} ended next to values the table refuses with the others "
+                             f"({error.__cause__ or error}): the data push it against that "
+                             "rule (another effect may be at work)")  # fmt: skip
+                break
+    return notes
+
+
 # --- 4. the held-out check and the refit -----------------------------------------------------
 
 
@@ -538,8 +565,9 @@ def refit_on_everything(ground: Fitted, data: Evidence, request: Request) -> Fit
     names = ground.outcome.names  # under the checked fit's tyre law
     problem = GroundProblem(ground.params, names, None, data.everything, data.scale)
     outcome = fit(problem, ground.outcome.values, evaluations=REFIT_EVALUATIONS)
-    return Fitted(problem.parameters(outcome.values), outcome, ground.kept,
-                  _poorly_identified(outcome, request) + _remarks(outcome))  # fmt: skip
+    fitted = problem.parameters(outcome.values)
+    return Fitted(fitted, outcome, ground.kept, _poorly_identified(outcome, request)
+                  + _remarks(outcome) + _at_a_rule(outcome, fitted))  # fmt: skip
 
 
 # --- 5. the drive ----------------------------------------------------------------------------
