@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import math
 import sys
 from collections.abc import Callable, Sequence
@@ -344,12 +345,11 @@ def played(windows: Windows, params: ModelParameters, which: BoolArray) -> Float
                                    for series in chosen for left, right in series))  # fmt: skip
     run = simulate(profile, vehicle_model(dataclasses.replace(params, powertrain="ideal")),
                    tick=NODE_TICK)  # fmt: skip
-    twist = np.column_stack([run.vx, run.vy, run.yaw_rate])
-    ends = np.cumsum([len(series) * SAMPLE_PERIOD for series in chosen])
-    starts = np.r_[0.0, ends[:-1]]
-    half_tick = NODE_TICK / 2  # a tick on a window's boundary belongs to the window after it
-    return np.array([twist[(run.time >= start - half_tick) & (run.time < end - half_tick)]
-                     .mean(axis=0) for start, end in zip(starts, ends, strict=True)])  # fmt: skip
+    twist = np.column_stack([run.vx, run.vy, run.yaw_rate])  # one row per tick, from 0
+    ticks_per_sample = round(SAMPLE_PERIOD / NODE_TICK)
+    rows = np.cumsum([0] + [len(series) * ticks_per_sample for series in chosen])
+    return np.array([twist[first:last].mean(axis=0)
+                     for first, last in itertools.pairwise(rows)])  # fmt: skip
 
 
 def playback_line(windows: Windows, fitted: Path, multiplier: FloatArray) -> str:

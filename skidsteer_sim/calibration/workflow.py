@@ -434,8 +434,7 @@ def _fit(problem: GroundProblem | PowertrainProblem, request: Request) -> Fitted
         outcome = fit(problem, np.array([outcome.values[outcome.names.index(name)]
                                          for name in rest]))  # fmt: skip
     fitted = problem.parameters(outcome.values)
-    return Fitted(fitted, outcome, kept, _poorly_identified(outcome, request)
-                  + _remarks(outcome) + _at_a_rule(outcome, fitted))  # fmt: skip
+    return Fitted(fitted, outcome, kept, _notes(outcome, fitted, request))
 
 
 def _values(params: ModelParameters, names: list[str] | tuple[str, ...]) -> FloatArray:
@@ -460,6 +459,11 @@ def _excited(
     for name in weak:
         kept[name] = f"not excited, kept at the start value ({EXCITATION_HINTS[name]})"
     return [name for name in names if name not in weak]
+
+
+def _notes(outcome: FitOutcome, fitted: ModelParameters, request: Request) -> list[str]:
+    """What the report says of a fit's values: poorly identified, at a bound or a rule, paired."""
+    return _poorly_identified(outcome, request) + _remarks(outcome) + _at_a_rule(outcome, fitted)
 
 
 def _poorly_identified(outcome: FitOutcome, request: Request) -> list[str]:
@@ -566,8 +570,7 @@ def refit_on_everything(ground: Fitted, data: Evidence, request: Request) -> Fit
     problem = GroundProblem(ground.params, names, None, data.everything, data.scale)
     outcome = fit(problem, ground.outcome.values, evaluations=REFIT_EVALUATIONS)
     fitted = problem.parameters(outcome.values)
-    return Fitted(fitted, outcome, ground.kept, _poorly_identified(outcome, request)
-                  + _remarks(outcome) + _at_a_rule(outcome, fitted))  # fmt: skip
+    return Fitted(fitted, outcome, ground.kept, _notes(outcome, fitted, request))
 
 
 # --- 5. the drive ----------------------------------------------------------------------------
