@@ -43,6 +43,7 @@ import numpy.typing as npt
 from drive_run_bag import not_a_run, read_drive_run
 
 from skidsteer_sim.bag.reader import read_run
+from skidsteer_sim.calibration.fitting import ground_model
 from skidsteer_sim.calibration.workflow import RESAMPLES, share_of_draws_won
 from skidsteer_sim.cli.params_file import model_from_params_file
 from skidsteer_sim.errors import InputError
@@ -55,7 +56,6 @@ from skidsteer_sim.model import (
     model_parameters,
     simulate,
     twist_for_wheel_speeds,
-    vehicle_model,
 )
 
 FloatArray = npt.NDArray[np.float64]
@@ -180,7 +180,7 @@ def stopping_times(windows: Windows, params: ModelParameters) -> FloatArray:
     ``inf`` where the model still turns that way at the window's end. The reference's mean
     over the window turns that way: the robot kept turning for much of it.
     """
-    model = vehicle_model(dataclasses.replace(params, powertrain="ideal"))
+    model = ground_model(params)
     duration = WINDOW_SAMPLES * SAMPLE_PERIOD
     times = []
     for index in np.flatnonzero(carried_turns(windows)):
@@ -343,8 +343,7 @@ def played(windows: Windows, params: ModelParameters, which: BoolArray) -> Float
     chosen = [series for series, keep in zip(windows.samples, which, strict=True) if keep]
     profile = CommandProfile(tuple(Segment(SAMPLE_PERIOD, float(left), float(right))
                                    for series in chosen for left, right in series))  # fmt: skip
-    run = simulate(profile, vehicle_model(dataclasses.replace(params, powertrain="ideal")),
-                   tick=NODE_TICK)  # fmt: skip
+    run = simulate(profile, ground_model(params), tick=NODE_TICK)
     twist = np.column_stack([run.vx, run.vy, run.yaw_rate])  # one row per tick, from 0
     ticks_per_sample = round(SAMPLE_PERIOD / NODE_TICK)
     rows = np.cumsum([0] + [len(series) * ticks_per_sample for series in chosen])

@@ -333,13 +333,14 @@ def fit_ground(request: Request, data: Evidence) -> tuple[Fitted, Check]:
     ranked = sorted(results, key=lambda result: result[0].cost)  # stable: first tried on a tie
     best, fitted = ranked[0]
     names = fitted.outcome.names if fitted.outcome else ()
-    check = Check(start_cost, best.cost, names, tuple(entry for entry, _fitted in results))
-    rivals = [(entry, rival) for entry, rival in ranked[1:] if rival.outcome is not None]
-    if fitted.outcome is not None and rivals:
-        entry, rival = rivals[0]
-        check = dataclasses.replace(check, runner_up=entry,
-                                    lead=lead_over(fitted.params, rival.params, data))
-    return fitted, check
+    tried = tuple(entry for entry, _fitted in results)
+    runner_up = next(((entry, rival) for entry, rival in ranked[1:] if rival.outcome is not None),
+                     None)  # fmt: skip
+    if fitted.outcome is None or runner_up is None:
+        return fitted, Check(start_cost, best.cost, names, tried)
+    entry, rival = runner_up
+    return fitted, Check(start_cost, best.cost, names, tried, entry,
+                         lead_over(fitted.params, rival.params, data))  # fmt: skip
 
 
 def lead_over(kept: ModelParameters, other: ModelParameters, data: Evidence) -> float:
