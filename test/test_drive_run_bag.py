@@ -12,6 +12,7 @@ from real_run import GRASS
 from rosbags.highlevel import AnyReader
 
 from skidsteer_sim.errors import InputError
+from skidsteer_sim.runtime import NodeParameters
 
 WARTHOG = Path(__file__).resolve().parent.parent / "config" / "robots" / "warthog.yaml"
 
@@ -81,14 +82,26 @@ def test_the_tool_refuses_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixt
     existing.mkdir()
     not_a_run = tmp_path / "other.csv"
     not_a_run.write_text("a,b\n1,2\n")
-    no_joints = tmp_path / "robot.yaml"
-    no_joints.write_text("/**:\n  ros__parameters:\n    mass: 10.0\n")
+    misspelt = tmp_path / "robot.yaml"
+    misspelt.write_text("/**:\n  ros__parameters:\n    wheel_joint_name: [a, b, c, d]\n")
     assert main([str(GRASS), str(existing)]) == 2
     assert main([str(tmp_path / "missing.csv"), str(tmp_path / "a")]) == 2
     assert main([str(not_a_run), str(tmp_path / "b"), "--params-file", str(WARTHOG)]) == 2
-    assert main([str(GRASS), str(tmp_path / "c"), "--params-file", str(no_joints)]) == 2
+    assert main([str(GRASS), str(tmp_path / "c"), "--params-file", str(misspelt)]) == 2
     error = capsys.readouterr().err.splitlines()
     assert len(error) == 4 and all(line.startswith("drive_run_bag: ") for line in error)
     assert "exists already" in error[0] and "does not exist" in error[1]
-    assert "is not a DRIVE-format run" in error[2] and "no wheel_joint_names" in error[3]
+    assert "is not a DRIVE-format run" in error[2] and "wheel_joint_name" in error[3]
     assert not (tmp_path / "b").exists() and not (tmp_path / "c").exists()
+
+
+def test_a_params_file_without_joint_names_gives_the_tables_default(tmp_path: Path) -> None:
+    robot = tmp_path / "robot.yaml"
+    robot.write_text("/**:\n  ros__parameters:\n    mass: 10.0\n")
+    bag = tmp_path / "bag"
+    assert main([str(GRASS), str(bag), "--params-file", str(robot)]) == 0
+    with AnyReader([bag]) as reader:
+        joint = next(c for c in reader.connections if c.topic == "/joint_states")
+        _, _, raw = next(iter(reader.messages(connections=[joint])))
+        first: Any = reader.deserialize(raw, joint.msgtype)
+    assert tuple(first.name) == NodeParameters().wheel_joint_names

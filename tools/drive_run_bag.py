@@ -15,7 +15,8 @@ laid out in the bag decides what the calibration can see (``--layout``):
   are the model's input there, as they are when the checker scores them).
 
 The bag holds /joint_states (each side's speed on both of its wheels, named by the params
-file's ``wheel_joint_names``), /odom (the ICP mean of the steady windows, as DRIVE gives it;
+file's ``wheel_joint_names``, read as the node reads it: the table's default where the file
+gives none), /odom (the ICP mean of the steady windows, as DRIVE gives it;
 none in transitory windows) and /wheel_speed_cmd/left and /right (DRIVE's commands).
 
 Usage: ``.venv/bin/python tools/drive_run_bag.py RUN.csv.gz OUT [--layout whole]
@@ -37,7 +38,7 @@ import numpy as np
 import numpy.typing as npt
 
 from skidsteer_sim.bag.writer import BagRecorder, bag_spec
-from skidsteer_sim.cli.params_file import ros_parameters_of
+from skidsteer_sim.cli.params_file import tables_from_params_file
 from skidsteer_sim.errors import InputError
 from skidsteer_sim.messages.cdr import JointStateEncoder, OdometryEncoder, float64
 
@@ -168,11 +169,9 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)  # fmt: skip
         return 2
     try:
-        names = ros_parameters_of(arguments.params_file).get("wheel_joint_names")
-        if not isinstance(names, list):
-            raise InputError(f"{arguments.params_file}: no wheel_joint_names")
+        names = tables_from_params_file(arguments.params_file)[1].wheel_joint_names
         placed = laid_out(read_drive_run(arguments.run), arguments.layout)
-        write_drive_bag(arguments.output, placed, [str(name) for name in names])
+        write_drive_bag(arguments.output, placed, names)
     except (InputError, OSError) as error:
         print(f"drive_run_bag: {error}", file=sys.stderr)
         return 2
