@@ -91,7 +91,8 @@ def test_the_tool_refuses_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixt
     error = capsys.readouterr().err.splitlines()
     assert len(error) == 4 and all(line.startswith("drive_run_bag: ") for line in error)
     assert "exists already" in error[0] and "does not exist" in error[1]
-    assert "is not a DRIVE-format run" in error[2] and "wheel_joint_name" in error[3]
+    assert "is not a DRIVE-format run" in error[2]
+    assert "unknown parameter 'wheel_joint_name'" in error[3]  # as the node refuses it
     assert not (tmp_path / "b").exists() and not (tmp_path / "c").exists()
 
 
