@@ -27,6 +27,14 @@ WINDOWS = [_window(0, False, 1.0), _window(0, True, 1.0), _window(1, False, 2.0)
            _window(1, True, 2.0), _window(2, True, 3.0)]  # fmt: skip
 
 
+def _first_message(bag: Path, topic: str) -> tuple[int, Any]:
+    """The stamp and the message of the bag's first message on ``topic``."""
+    with AnyReader([bag]) as reader:
+        connection = next(c for c in reader.connections if c.topic == topic)
+        _, stamp, raw = next(iter(reader.messages(connections=[connection])))
+        return stamp, reader.deserialize(raw, connection.msgtype)
+
+
 def test_the_checker_layout_puts_the_even_steps_back_to_back() -> None:
     placed = laid_out(WINDOWS, "checker")
     assert [item.window.step for item in placed] == [0, 0, 2]
@@ -59,12 +67,8 @@ def test_a_whole_run_bag_holds_every_sample_and_the_even_steps_references(
     samples = sum(len(window.wheels) for window in windows)
     with AnyReader([bag]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-        joint = next(c for c in reader.connections if c.topic == "/joint_states")
-        _, stamp, raw = next(iter(reader.messages(connections=[joint])))
-        first: Any = reader.deserialize(raw, joint.msgtype)
-        odom = next(c for c in reader.connections if c.topic == "/odom")
-        _, odom_stamp, raw = next(iter(reader.messages(connections=[odom])))
-        reference: Any = reader.deserialize(raw, odom.msgtype)
+    stamp, first = _first_message(bag, "/joint_states")
+    odom_stamp, reference = _first_message(bag, "/odom")
     assert counts["/joint_states"] == counts["/wheel_speed_cmd/left"] == samples
     assert counts["/odom"] == 40 * len(referenced)
     left, right = windows[0].wheels[0]
@@ -101,8 +105,5 @@ def test_a_params_file_without_joint_names_gives_the_tables_default(tmp_path: Pa
     robot.write_text("/**:\n  ros__parameters:\n    mass: 10.0\n")
     bag = tmp_path / "bag"
     assert main([str(GRASS), str(bag), "--params-file", str(robot)]) == 0
-    with AnyReader([bag]) as reader:
-        joint = next(c for c in reader.connections if c.topic == "/joint_states")
-        _, _, raw = next(iter(reader.messages(connections=[joint])))
-        first: Any = reader.deserialize(raw, joint.msgtype)
+    _stamp, first = _first_message(bag, "/joint_states")
     assert tuple(first.name) == NodeParameters().wheel_joint_names

@@ -169,9 +169,9 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)  # fmt: skip
         return 2
     try:
-        names = tables_from_params_file(arguments.params_file)[1].wheel_joint_names
+        _model, node = tables_from_params_file(arguments.params_file)
         placed = laid_out(read_drive_run(arguments.run), arguments.layout)
-        write_drive_bag(arguments.output, placed, names)
+        write_drive_bag(arguments.output, placed, node.wheel_joint_names)
     except (InputError, OSError) as error:
         print(f"drive_run_bag: {error}", file=sys.stderr)
         return 2
