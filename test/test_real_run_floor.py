@@ -8,6 +8,7 @@ from types import ModuleType
 
 import numpy as np
 import pytest
+import yaml
 from tool_module import load_tool
 
 from skidsteer_sim.cli.params_file import model_from_params_file
@@ -15,6 +16,7 @@ from skidsteer_sim.model import solve_steady_state, vehicle_model
 
 GRASS = Path(__file__).parent / "resources" / "drive_warthog" / "grass.csv.gz"
 PRESETS = Path(__file__).resolve().parent.parent / "config" / "robots"
+TERRAINS = PRESETS.parent / "terrains"
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +27,7 @@ def floor() -> ModuleType:
 def _windows(floor: ModuleType, wheels: list[tuple[float, float]],
              reference: list[tuple[float, float, float]]) -> object:  # fmt: skip
     count = len(wheels)
-    return floor.Windows(np.arange(count), np.ones(count, dtype=bool),
+    return floor.Windows(np.arange(count), np.ones(count, dtype=bool), np.ones(count, dtype=bool),
                          np.array(wheels, dtype=float),
                          np.array(reference, dtype=float))  # fmt: skip
 
@@ -64,7 +66,8 @@ def test_a_carried_turn_is_against_the_wheels_the_way_the_window_before_turned(
                  (0.9, 0.0, -0.4)]  # the wheels' way  # fmt: skip
     windows = _windows(floor, wheels, reference)
     assert floor.carried_turns(windows).tolist() == [False, True, True, False, False]
-    unusable = floor.Windows(np.arange(5), np.array([True, False, True, True, True]),
+    unusable = floor.Windows(np.arange(5), np.ones(5, dtype=bool),
+                             np.array([True, False, True, True, True]),
                              np.array(wheels), np.array(reference))  # fmt: skip
     assert floor.carried_turns(unusable).tolist() == [False, False, True, False, False]
 
@@ -92,8 +95,9 @@ def test_the_windows_played_are_the_run_of_their_wheel_speeds_back_to_back(
     floor: ModuleType,
 ) -> None:
     samples = [np.full((40, 2), speeds) for speeds in ((2.0, 2.0), (-1.0, 1.0), (2.0, 2.0))]
-    windows = floor.Windows(np.arange(3), np.ones(3, dtype=bool), np.array([s[0] for s in samples]),
-                            np.zeros((3, 3)), samples)  # fmt: skip
+    windows = floor.Windows(np.arange(3), np.ones(3, dtype=bool), np.ones(3, dtype=bool),
+                            np.array([s[0] for s in samples]), np.zeros((3, 3)),
+                            samples)  # fmt: skip
     preset = model_from_params_file(PRESETS / "warthog.yaml")
     skipping = floor.played(windows, preset, np.array([True, False, True]))
     together = floor.played(windows.part(np.array([True, False, True])), preset,
@@ -106,11 +110,58 @@ def test_the_windows_played_are_the_run_of_their_wheel_speeds_back_to_back(
     assert 0.0 < skipping[0][0] < steady.vx  # from rest, the first window's mean lags
 
 
+def test_with_no_memory_a_window_is_the_mean_of_its_samples_steady_states(
+    floor: ModuleType,
+) -> None:
+    # one window at one pair of wheel speeds, one that changes them half way
+    first = np.full((40, 2), (-1.0, 1.0))
+    second = np.vstack([np.full((20, 2), (2.0, 2.0)), np.full((20, 2), (1.0, 3.0))])
+    windows = floor.Windows(np.arange(2), np.zeros(2, dtype=bool), np.zeros(2, dtype=bool),
+                            np.array([(-1.0, 1.0), (1.5, 2.5)]), np.zeros((2, 3)),
+                            [first, second])  # fmt: skip
+    preset = model_from_params_file(PRESETS / "warthog.yaml")
+    model = vehicle_model(dataclasses.replace(preset, powertrain="ideal"))
+
+    def twist(left: float, right: float) -> np.ndarray:
+        steady = solve_steady_state(left, right, model)
+        return np.array([steady.vx, steady.vy, steady.yaw_rate])
+
+    still = floor.memoryless(windows, preset)
+    assert still[0] == pytest.approx(twist(-1.0, 1.0), abs=1e-6)
+    assert still[1] == pytest.approx((twist(2.0, 2.0) + twist(1.0, 3.0)) / 2, abs=1e-6)
+    # played, the body lags where the memoryless ground jumps: from rest, and at the change
+    played = floor.played(windows, preset, np.ones(2, dtype=bool))
+    assert 0.0 < played[0][2] < still[0][2]
+    assert played[1][0] < still[1][0] - 0.01  # from the point turn's 0 m/s to driving on
+    steady = dataclasses.replace(windows, steady=np.ones(2, dtype=bool))
+    line = floor.transitory_line(steady, Path("ground.yaml"), preset, played, np.zeros((0, 3)))
+    assert line == "ground.yaml: the run has no transitory windows"
+
+
+def test_on_grass_the_shipped_grounds_dynamics_predict_its_transitory_windows(
+    floor: ModuleType, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    """Against the same ground with no memory, on the windows no calibration here had."""
+    merged: dict[str, object] = {}
+    for path in (PRESETS / "warthog.yaml", TERRAINS / "warthog_grass.yaml"):
+        merged.update(yaml.safe_load(path.read_text())["/**"]["ros__parameters"])
+    params = tmp_path / "grass.yaml"
+    params.write_text(yaml.safe_dump({"/**": {"ros__parameters": merged}}))
+    assert floor.main([str(GRASS), "--play", str(params)]) == 0
+    line = capsys.readouterr().out.splitlines()[-1]
+    assert line.startswith(f"{params}, the run's 30 transitory windows played through, ")
+    figures = [float(value.rstrip(";")) for value in line.split()
+               if value.rstrip(";").replace(".", "", 1).isdigit()]  # fmt: skip
+    dynamic, still, multiplier = figures[1:4], figures[4:7], figures[7:10]
+    assert dynamic[0] < 0.95 * still[0] and dynamic[2] < 0.95 * still[2]  # vx, yaw
+    assert dynamic[0] < multiplier[0] and dynamic[2] < multiplier[2]
+
+
 def test_steps_whose_first_window_is_steady_are_found(floor: ModuleType) -> None:
     # steps 0 (0, 1, 1), 1 (1, 1, 0), 2 (1, 1): step 1's transitory window is in step 0
     step = np.array([0, 0, 0, 1, 1, 1, 2, 2])
     steady = np.array([False, True, True, True, True, False, True, True])
-    windows = floor.Windows(step, steady, np.zeros((8, 2)), np.zeros((8, 3)))
+    windows = floor.Windows(step, steady, steady, np.zeros((8, 2)), np.zeros((8, 3)))
     assert floor.steady_from_the_start(windows).tolist() == [
         False, False, False, True, False, False, True, False]
 
@@ -127,7 +178,7 @@ def test_the_scatter_of_one_window_comes_from_pairs_at_the_same_wheel_speeds(
     reference = np.array([[0.6, 0.0, 0.0], [0.7, 0.0, 0.0], [0.3, 0.0, 0.0], [0.9, 0.0, 0.5],
                           [0.9, 0.0, 0.0], [5.0, 5.0, 5.0], [0.0, 0.1, 0.6],
                           [0.0, -0.1, 0.4]])  # fmt: skip
-    windows = floor.Windows(step, usable, wheels, reference)
+    windows = floor.Windows(step, np.ones(8, dtype=bool), usable, wheels, reference)
     assert floor.same_step_pairs(windows).tolist() == [
         False, True, False, False, False, False, False, True]
     pairs, scatter = floor.within_step_scatter(windows)

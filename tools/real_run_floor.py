@@ -22,6 +22,10 @@ them, it prints:
 - with ``--play PARAMS.yaml ...``: each params file's held-out RMSE played as the checker
   plays it (the odd steps back to back) and played through the whole run (the odd steps
   scored), beside the multiplier; tools/drive_run_bag.py writes the bags to calibrate on.
+  And the run's transitory windows, which no bag of these tools gives the calibration a
+  reference in: played through, beside the same ground with no memory (each sample's steady
+  state at its wheel speeds) and the multiplier, to show what the model's dynamics are
+  worth on the robot's own transients.
 
 Usage: ``.venv/bin/python tools/real_run_floor.py ../shared/data/drive_warthog/asphalt.csv.gz
 [--kept DIR] [--play PARAMS.yaml ...]``.
@@ -55,6 +59,7 @@ from skidsteer_sim.model import (
     fit_track_multiplier,
     model_parameters,
     simulate,
+    solve_steady_states,
     twist_for_wheel_speeds,
 )
 
@@ -72,12 +77,13 @@ NODE_TICK = 0.01  # s: the node's update period as the checker runs it (100 Hz)
 
 @dataclass(frozen=True)
 class Windows:
-    """DRIVE windows in recorded order: step, steady, mean wheel speeds (N, 2), ICP (N, 3).
+    """DRIVE windows in recorded order: step, steadiness, mean wheel speeds (N, 2), ICP (N, 3).
 
     ``samples``: each window's measured wheel speeds, (samples, 2) each (none: not loaded).
     """
 
     step: npt.NDArray[np.int64]
+    steady: BoolArray  # DRIVE's label; the others are transitory
     usable: BoolArray  # steady, wheels held still, ICP plausible (real_run_check.py's test)
     wheels: FloatArray
     reference: FloatArray
@@ -87,24 +93,26 @@ class Windows:
         """The windows where ``mask`` holds."""
         kept = ([series for series, keep in zip(self.samples, mask, strict=True) if keep]
                 if self.samples else [])  # fmt: skip
-        return Windows(self.step[mask], self.usable[mask], self.wheels[mask],
+        return Windows(self.step[mask], self.steady[mask], self.usable[mask], self.wheels[mask],
                        self.reference[mask], kept)  # fmt: skip
 
 
 def load_windows(path: Path, max_speed: float = 5.0) -> Windows:
     """The run's windows from its CSV (gzip or plain); ICP beyond ``max_speed`` m/s unusable."""
-    step, usable, wheels, reference, samples = [], [], [], [], []
+    step, steady, usable, wheels, reference, samples = [], [], [], [], [], []
     for window in read_drive_run(path):
         left, right = window.wheels[:, 0], window.wheels[:, 1]
         vx, _vy, yaw_rate = window.twist
         step.append(window.step)
+        steady.append(window.steady)
         usable.append(window.steady and left.std() < 0.5 and right.std() < 0.5
                       and abs(vx) <= max_speed and abs(yaw_rate) <= 3.5)  # fmt: skip
         wheels.append((left.mean(), right.mean()))
         reference.append(window.twist)
         samples.append(window.wheels)
-    return Windows(np.array(step), np.array(usable), np.array(wheels, dtype=float),
-                   np.array(reference, dtype=float), samples)  # fmt: skip
+    return Windows(np.array(step), np.array(steady, dtype=bool), np.array(usable),
+                   np.array(wheels, dtype=float), np.array(reference, dtype=float),
+                   samples)  # fmt: skip
 
 
 Features = Callable[[FloatArray], FloatArray]
@@ -321,7 +329,10 @@ def report(
                  f"{without(fast, multiplier, simulator)}")  # fmt: skip
     if kept is not None and (kept / "fitted.yaml").exists():
         lines.append(stopping_line(windows, kept / "fitted.yaml"))
-    lines.extend(playback_line(windows, fitted, multiplier) for fitted in plays)
+    if plays:
+        transitory = multiplier_gaps(train, windows.part(~windows.steady), radius, track)
+        lines.extend(line for fitted in plays
+                     for line in play_lines(windows, fitted, multiplier, transitory))  # fmt: skip
     return lines
 
 
@@ -351,18 +362,71 @@ def played(windows: Windows, params: ModelParameters, which: BoolArray) -> Float
                      for first, last in itertools.pairwise(rows)])  # fmt: skip
 
 
-def playback_line(windows: Windows, fitted: Path, multiplier: FloatArray) -> str:
-    """The held-out RMSE of a params file played as the checker plays it, and played through."""
+def memoryless(windows: Windows, params: ModelParameters) -> FloatArray:
+    """(N, 3) each window's mean of the ground's steady twist at each sample's wheel speeds.
+
+    The ground of :func:`played` with no memory: a body that follows its wheels at once.
+    NaN in a window where a sample has no steady motion.
+    """
+    wheels = np.concatenate(windows.samples)
+    steady = solve_steady_states(wheels[:, 0], wheels[:, 1], ground_model(params))
+    twist = np.column_stack([steady.vx, steady.vy, steady.yaw_rate])
+    rows = np.cumsum([0] + [len(series) for series in windows.samples])
+    return np.array([twist[first:last].mean(axis=0)
+                     for first, last in itertools.pairwise(rows)])  # fmt: skip
+
+
+def play_lines(
+    windows: Windows, fitted: Path, multiplier: FloatArray, transitory: FloatArray
+) -> list[str]:
+    """A params file's :func:`playback_line` and :func:`transitory_line`, played through once.
+
+    ``multiplier``, ``transitory``: the multiplier's gaps on the held-out steady windows and on
+    the run's transitory windows.
+    """
     params = fitted_model(fitted)
+    through = played(windows, params, np.ones(len(windows.step), dtype=bool))
+    return [playback_line(windows, fitted, params, through, multiplier),
+            transitory_line(windows, fitted, params, through, transitory)]  # fmt: skip
+
+
+def transitory_line(
+    windows: Windows, fitted: Path, params: ModelParameters, through: FloatArray,
+    multiplier: FloatArray,
+) -> str:  # fmt: skip
+    """The run's transitory windows played through, with no memory, and by the multiplier.
+
+    ``through``: every window's mean played through the run; ``multiplier``: its gaps on the
+    transitory windows.  No bag of these tools holds a reference in a transitory window, so
+    no calibration from them has seen these.
+    """
+    transitory = ~windows.steady
+    if not transitory.any():
+        return f"{fitted}: the run has no transitory windows"
+    dynamic = through[transitory] - windows.reference[transitory]
+    still = memoryless(windows.part(transitory), params) - windows.reference[transitory]
+    return (f"{fitted}, the run's {int(transitory.sum())} transitory windows played through, "
+            "RMSE (vx, vy, yaw): {:.4f} {:.4f} {:.4f}; the same ground with no memory (each "
+            "sample's steady state) {:.4f} {:.4f} {:.4f}; the multiplier {:.4f} {:.4f} "
+            "{:.4f}").format(*rmse(dynamic), *rmse(still), *rmse(multiplier))
+
+
+def playback_line(
+    windows: Windows, fitted: Path, params: ModelParameters, through: FloatArray,
+    multiplier: FloatArray,
+) -> str:  # fmt: skip
+    """The held-out RMSE of a params file played as the checker plays it, and played through.
+
+    ``through``: every window's mean played through the run.
+    """
     held = windows.step % 2 == 1
     scored = held & windows.usable
     spliced = played(windows, params, held)[windows.usable[held]] - windows.reference[scored]
-    through = played(windows, params, np.ones(len(held), dtype=bool))[scored]
-    through = through - windows.reference[scored]
+    unspliced = through[scored] - windows.reference[scored]
     return (f"{fitted}, held-out RMSE (vx, vy, yaw): played as the checker plays it (the odd "
             "steps back to back) {:.4f} {:.4f} {:.4f}; played through the run (every step, the "
             "odd ones scored) {:.4f} {:.4f} {:.4f}; the multiplier {:.4f} {:.4f} "
-            "{:.4f}").format(*rmse(spliced), *rmse(through), *rmse(multiplier))
+            "{:.4f}").format(*rmse(spliced), *rmse(unspliced), *rmse(multiplier))
 
 
 def stopping_line(windows: Windows, fitted: Path) -> str:
