@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 from types import ModuleType
 
@@ -11,7 +12,7 @@ import pytest
 import yaml
 from tool_module import load_tool
 
-from skidsteer_sim.cli.params_file import model_from_params_file
+from skidsteer_sim.cli.params_file import model_from_params_file, ros_parameters_of
 from skidsteer_sim.model import solve_steady_state, vehicle_model
 
 GRASS = Path(__file__).parent / "resources" / "drive_warthog" / "grass.csv.gz"
@@ -142,17 +143,16 @@ def test_on_grass_the_shipped_grounds_dynamics_predict_its_transitory_windows(
     floor: ModuleType, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
     """Against the same ground with no memory, on the windows no calibration here had."""
-    merged: dict[str, object] = {}
-    for path in (PRESETS / "warthog.yaml", TERRAINS / "warthog_grass.yaml"):
-        merged.update(yaml.safe_load(path.read_text())["/**"]["ros__parameters"])
+    merged = {**ros_parameters_of(PRESETS / "warthog.yaml"),
+              **ros_parameters_of(TERRAINS / "warthog_grass.yaml")}  # the terrain layered on
     params = tmp_path / "grass.yaml"
     params.write_text(yaml.safe_dump({"/**": {"ros__parameters": merged}}))
     assert floor.main([str(GRASS), "--play", str(params)]) == 0
     line = capsys.readouterr().out.splitlines()[-1]
     assert line.startswith(f"{params}, the run's 30 transitory windows played through, ")
-    figures = [float(value.rstrip(";")) for value in line.split()
-               if value.rstrip(";").replace(".", "", 1).isdigit()]  # fmt: skip
-    dynamic, still, multiplier = figures[1:4], figures[4:7], figures[7:10]
+    figures = [float(value) for value in re.findall(r"\b\d+\.\d{4}\b", line)]
+    assert len(figures) == 9
+    dynamic, still, multiplier = figures[0:3], figures[3:6], figures[6:9]
     assert dynamic[0] < 0.95 * still[0] and dynamic[2] < 0.95 * still[2]  # vx, yaw
     assert dynamic[0] < multiplier[0] and dynamic[2] < multiplier[2]
 
