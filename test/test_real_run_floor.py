@@ -13,11 +13,18 @@ import yaml
 from tool_module import load_tool
 
 from skidsteer_sim.cli.params_file import model_from_params_file, ros_parameters_of
-from skidsteer_sim.model import solve_steady_state, vehicle_model
+from skidsteer_sim.model import ModelParameters, solve_steady_state, vehicle_model
 
 GRASS = Path(__file__).parent / "resources" / "drive_warthog" / "grass.csv.gz"
 PRESETS = Path(__file__).resolve().parent.parent / "config" / "robots"
 TERRAINS = PRESETS.parent / "terrains"
+
+
+def _steady_twist(params: ModelParameters, left: float, right: float) -> np.ndarray:
+    """The scalar solver's steady (vx, vy, yaw rate) at held wheel speeds (ideal powertrain)."""
+    steady = solve_steady_state(left, right, vehicle_model(
+        dataclasses.replace(params, powertrain="ideal")))  # fmt: skip
+    return np.array([steady.vx, steady.vy, steady.yaw_rate])
 
 
 @pytest.fixture(scope="module")
@@ -105,10 +112,9 @@ def test_the_windows_played_are_the_run_of_their_wheel_speeds_back_to_back(
                             np.ones(2, dtype=bool))  # fmt: skip
     assert np.array_equal(skipping, together) and skipping.shape == (2, 3)
     # the second window at the first one's wheel speeds: settled, the steady state's twist
-    steady = solve_steady_state(2.0, 2.0, vehicle_model(
-        dataclasses.replace(preset, powertrain="ideal")))  # fmt: skip
-    assert skipping[1] == pytest.approx([steady.vx, steady.vy, steady.yaw_rate], abs=1e-3)
-    assert 0.0 < skipping[0][0] < steady.vx  # from rest, the first window's mean lags
+    steady = _steady_twist(preset, 2.0, 2.0)
+    assert skipping[1] == pytest.approx(steady, abs=1e-3)
+    assert 0.0 < skipping[0][0] < steady[0]  # from rest, the first window's mean lags
 
 
 def test_with_no_memory_a_window_is_the_mean_of_its_samples_steady_states(
@@ -121,15 +127,10 @@ def test_with_no_memory_a_window_is_the_mean_of_its_samples_steady_states(
                             np.array([(-1.0, 1.0), (1.5, 2.5)]), np.zeros((2, 3)),
                             [first, second])  # fmt: skip
     preset = model_from_params_file(PRESETS / "warthog.yaml")
-    model = vehicle_model(dataclasses.replace(preset, powertrain="ideal"))
-
-    def twist(left: float, right: float) -> np.ndarray:
-        steady = solve_steady_state(left, right, model)
-        return np.array([steady.vx, steady.vy, steady.yaw_rate])
-
     still = floor.memoryless(windows, preset)
-    assert still[0] == pytest.approx(twist(-1.0, 1.0), abs=1e-6)
-    assert still[1] == pytest.approx((twist(2.0, 2.0) + twist(1.0, 3.0)) / 2, abs=1e-6)
+    assert still[0] == pytest.approx(_steady_twist(preset, -1.0, 1.0), abs=1e-6)
+    assert still[1] == pytest.approx(
+        (_steady_twist(preset, 2.0, 2.0) + _steady_twist(preset, 1.0, 3.0)) / 2, abs=1e-6)
     # played, the body lags where the memoryless ground jumps: from rest, and at the change
     played = floor.played(windows, preset, np.ones(2, dtype=bool))
     assert 0.0 < played[0][2] < still[0][2]

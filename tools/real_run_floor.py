@@ -47,7 +47,7 @@ import numpy.typing as npt
 from drive_run_bag import not_a_run, read_drive_run
 
 from skidsteer_sim.bag.reader import read_run
-from skidsteer_sim.calibration.fitting import ground_model
+from skidsteer_sim.calibration.fitting import ground_model, steady_twists
 from skidsteer_sim.calibration.workflow import RESAMPLES, share_of_draws_won
 from skidsteer_sim.cli.params_file import model_from_params_file
 from skidsteer_sim.errors import InputError
@@ -59,7 +59,6 @@ from skidsteer_sim.model import (
     fit_track_multiplier,
     model_parameters,
     simulate,
-    solve_steady_states,
     twist_for_wheel_speeds,
 )
 
@@ -357,9 +356,7 @@ def played(windows: Windows, params: ModelParameters, which: BoolArray) -> Float
     run = simulate(profile, ground_model(params), tick=NODE_TICK)
     twist = np.column_stack([run.vx, run.vy, run.yaw_rate])  # one row per tick, from 0
     ticks_per_sample = round(SAMPLE_PERIOD / NODE_TICK)
-    rows = np.cumsum([0] + [len(series) * ticks_per_sample for series in chosen])
-    return np.array([twist[first:last].mean(axis=0)
-                     for first, last in itertools.pairwise(rows)])  # fmt: skip
+    return _means_of_runs(twist, [len(series) * ticks_per_sample for series in chosen])
 
 
 def memoryless(windows: Windows, params: ModelParameters) -> FloatArray:
@@ -368,12 +365,15 @@ def memoryless(windows: Windows, params: ModelParameters) -> FloatArray:
     The ground of :func:`played` with no memory: a body that follows its wheels at once.
     NaN in a window where a sample has no steady motion.
     """
-    wheels = np.concatenate(windows.samples)
-    steady = solve_steady_states(wheels[:, 0], wheels[:, 1], ground_model(params))
-    twist = np.column_stack([steady.vx, steady.vy, steady.yaw_rate])
-    rows = np.cumsum([0] + [len(series) for series in windows.samples])
-    return np.array([twist[first:last].mean(axis=0)
-                     for first, last in itertools.pairwise(rows)])  # fmt: skip
+    twist = steady_twists(params, np.concatenate(windows.samples))
+    return _means_of_runs(twist, [len(series) for series in windows.samples])
+
+
+def _means_of_runs(rows: FloatArray, lengths: Sequence[int]) -> FloatArray:
+    """(len(lengths), 3) the means of ``rows`` cut, in order, into runs of these lengths."""
+    bounds = np.cumsum([0, *lengths])
+    return np.array([rows[first:last].mean(axis=0)
+                     for first, last in itertools.pairwise(bounds)])  # fmt: skip
 
 
 def play_lines(

@@ -328,15 +328,21 @@ class AxisScale:
         return np.array([self.vx, self.vy, self.yaw_rate])
 
 
+def steady_twists(
+    params: ModelParameters, wheels: FloatArray, start: FloatArray | None = None
+) -> FloatArray:
+    """(N, 3) the ground's steady twists at (N, 2) wheel speeds (NaN where none is found)."""
+    if not len(wheels):
+        return np.zeros((0, 3))
+    solved = solve_steady_states(wheels[:, 0], wheels[:, 1], ground_model(params), start=start)
+    return np.column_stack([solved.vx, solved.vy, solved.yaw_rate])
+
+
 def steady_prediction(
     params: ModelParameters, data: SteadyData, start: FloatArray | None = None
 ) -> FloatArray:
     """(W, 3) steady twists at the windows' wheel speeds (NaN where none is found)."""
-    if not len(data):
-        return np.zeros((0, 3))
-    solved = solve_steady_states(data.wheels[:, 0], data.wheels[:, 1], ground_model(params),
-                                 start=start)  # fmt: skip
-    return np.column_stack([solved.vx, solved.vy, solved.yaw_rate])
+    return steady_twists(params, data.wheels, start)
 
 
 @dataclass(frozen=True)
