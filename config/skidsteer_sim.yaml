@@ -24,6 +24,7 @@
     sliding_reference_speed: 1.0  # [m/s] 0.01 <= value <= 100
     rolling_resistance: 0.0  # [1] 0 <= value <= 0.5
     com_offset_x: 0.0  # [m] -5 <= value <= 5
+    com_height: 0.0  # [m] 0 <= value <= 10
     motor_time_constant: 0.05  # [s] 0 < value <= 10
     motor_max_torque: 1000.0  # [N*m] 0 < value <= 1e+06
     motor_max_speed: 1000.0  # [rad/s] 0 < value <= 10000

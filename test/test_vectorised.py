@@ -40,7 +40,7 @@ from skidsteer_sim.model.vectorised import (
 ROBOTS = Path(__file__).resolve().parents[1] / "config" / "robots"
 RNG_SEED = 20261212
 ROUGH = ModelParameters(rolling_resistance=0.03, com_offset_x=0.04, lateral_stiffness_ratio=1.4,
-                        wheel_diameter_ratio=1.06)
+                        wheel_diameter_ratio=1.06, com_height=0.05)
 
 
 def _laws() -> list[TyreForceLaw]:

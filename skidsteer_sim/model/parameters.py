@@ -244,6 +244,19 @@ class ModelParameters:
             maximum=5.0,
         ),
     )
+    com_height: float = declare(
+        0.0,
+        ParameterSpec(
+            "m",
+            "Height h of the mass centre above the ground. In a turn the centripetal "
+            "acceleration vx*r moves normal load to the outer side: m*h*vx*r/(n*W) onto each "
+            "outer wheel, off each inner one (quasi-static, no roll dynamics), at most a "
+            "wheel's static load (lift-off). 0 = the paper's loads, fixed in a turn. The "
+            "presets take their URDF's.",
+            minimum=0.0,
+            maximum=10.0,
+        ),
+    )
     motor_time_constant: float = declare(
         0.05,
         ParameterSpec(
@@ -471,6 +484,15 @@ class ModelParameters:
         shift = 2.0 * self.com_offset_x / self.wheelbase
         spread = len(stations) / sum(station * station for station in stations)
         return tuple(self.normal_load * (1.0 + shift * station * spread) for station in stations)
+
+    @property
+    def load_transfer_gain(self) -> float:
+        """Normal load moved onto each outer wheel per m/s^2 of centripetal acceleration, kg.
+
+        Moments about the ground's line midway between the sides: m a_y h = (W/2) sum over the
+        n axles of (N_outer - N_inner), shared equally among them (docs/model.md).
+        """
+        return self.mass * self.com_height / (self.axle_count * self.track_width)
 
     @property
     def wheel_loads(self) -> tuple[float, ...]:

@@ -54,6 +54,7 @@ class VelocityField:
         positions = np.array(contacts.positions)
         self.x_wheel, self.y_wheel = positions[:, 0], positions[:, 1]
         self.loads = np.array(contacts.loads)
+        self.axle_loads = self.loads[: len(self.loads) // 2]  # the left side's: each axle's
         self.sides = np.array(contacts.sides)  # each wheel's side: 0 left, 1 right
         self.radii = np.array(contacts.side_radii)[self.sides]  # each wheel's rolling radius
 
@@ -76,7 +77,7 @@ class VelocityField:
         """
         model, contacts, law = self.arithmetic, self.contacts, self.law
         (vx, vy, yaw_rate), rims, sliding_x, sliding_y = self._sliding(velocity, omegas)
-        loads = self.loads
+        loads, slopes = self._loads(vx, yaw_rate)
         secant = jacobian and secant_jacobian
         if secant:
             longitudinal, lateral, along, across = law.force_and_secant_of(
@@ -107,8 +108,47 @@ class VelocityField:
             if contacts.rolling_resistance:
                 g11 = g11 + loads * self._rolling_slope(rolling_speed)
             rows = self._sums(g11, g12, g21, g22)
+        if slopes is not None:
+            rows = self._with_moving_loads(rows, (longitudinal, lateral), loads, slopes,
+                                           (vx, yaw_rate))  # fmt: skip
         matrix = model.acceleration_jacobian(rows, vx, vy, yaw_rate)
         return derivative, _matrices(matrix, count)
+
+    def _loads(self, vx: FloatArray, yaw_rate: FloatArray) -> tuple[Any, FloatArray | None]:
+        """(N, 2n) wheel loads and their slopes d(N_i)/d(vx r); static (and None) at h = 0.
+
+        As SkidSteerContacts.wheel_loads: each axle moves gain * vx * r outward, at most its
+        static load.
+        """
+        gain = self.contacts.transfer_gain
+        if not gain:
+            return self.loads, None
+        moved = (gain * vx * yaw_rate)[:, None]
+        caps = self.axle_loads
+        shift = np.clip(moved, -caps, caps)
+        slope = np.where(np.abs(moved) < caps, gain, 0.0)
+        loads = self.loads + np.concatenate((-shift, shift), axis=1)
+        return loads, np.concatenate((-slope, slope), axis=1)
+
+    def _with_moving_loads(
+        self,
+        rows: Any,
+        forces: tuple[FloatArray, FloatArray],
+        loads: FloatArray,
+        slopes: FloatArray,
+        turn: tuple[FloatArray, FloatArray],
+    ) -> Any:
+        """The Jacobian's rows plus the loads' own part: forces are linear in the load.
+
+        d(force_i)/d(vx, vy, r) gains (force_i / N_i) slope_i (r, 0, vx).
+        """
+        vx, yaw_rate = turn
+        per_newton = np.divide(slopes, loads, out=np.zeros_like(loads), where=loads > 0.0)
+        along, across = forces[0] * per_newton, forces[1] * per_newton
+        turning = self.x_wheel * across - self.y_wheel * along
+        sums = (along.sum(axis=1), across.sum(axis=1), turning.sum(axis=1))
+        return tuple((row[0] + total * yaw_rate, row[1], row[2] + total * vx)
+                     for row, total in zip(rows, sums, strict=True))  # fmt: skip
 
     def _sums(self, g11: FloatArray, g12: FloatArray, g21: FloatArray, g22: FloatArray) -> Any:
         """The sum over the contacts of B^T G B: three rows of three (N,) arrays.
@@ -146,8 +186,9 @@ class VelocityField:
         As :meth:`VehicleModel.driven_rates`: rolling resistance is the tyre's own loss, not
         a torque the drive must overcome.
         """
-        _velocity, rims, sliding_x, sliding_y = self._sliding(velocity, omegas)
-        longitudinal, _ = self.law.force_of(rims, sliding_x, sliding_y, self.loads)
+        (vx, _vy, yaw_rate), rims, sliding_x, sliding_y = self._sliding(velocity, omegas)
+        loads, _slopes = self._loads(vx, yaw_rate)
+        longitudinal, _ = self.law.force_of(rims, sliding_x, sliding_y, loads)
         return np.column_stack(self.contacts.side_sums(list(longitudinal.T)))
 
     def _sliding(

@@ -70,13 +70,30 @@ def _signed(terms: Sequence[tuple[float, str]], scale: str) -> str:
     return " ".join(parts)
 
 
+def _moved_loads(contacts: SkidSteerContacts) -> str:
+    """Source of ``wheel_loads(vx, yaw_rate)``: each axle's static load moved across the track.
+
+    Each axle moves gain * vx * r from its inner wheel to its outer one (``com_height``),
+    at most its static load, so no wheel pulls (floats only).
+    """
+    per_side = len(contacts.sides) // 2
+    lines = ["", "def wheel_loads(vx, yaw_rate):", "    moved = transfer_gain * vx * yaw_rate"]
+    lines += [f"    moved_{k} = min(max(moved, -load_{k}), load_{k})" for k in range(per_side)]
+    left = [f"load_{k} - moved_{k}" for k in range(per_side)]
+    right = [f"load_{k} + moved_{k}" for k in range(per_side)]
+    lines.append(f"    return {', '.join(left + right)}")
+    return "\n".join(lines) + "\n"
+
+
 def _written_out(contacts: SkidSteerContacts) -> dict[str, Any]:
     """The per-wheel arithmetic of eqs. 14-15 written out for these wheels, compiled once.
 
     As the paper writes it for four wheels (F1 + F2 + F3 + F4, W/2 (-F1 - F2 + F3 + F4) +
     L/2 (P1 - P2 + P3 - P4)): evaluated as fast as hand-written arithmetic and in the same
-    order for any number of wheels (so four wheels keep the paper's floating-point results),
-    on floats or arrays alike.  ``source`` is what was compiled.
+    order for any number of wheels (so four wheels keep the paper's floating-point results);
+    ``generalized_force`` and ``side_sums`` on floats or arrays alike, ``tyre_forces`` on
+    floats (a mass centre above the ground adds ``wheel_loads``, whose lift-off limit is
+    written with min and max).  ``source`` is what was compiled.
     """
     sides, count = contacts.sides, len(contacts.sides)
     per_side = count // 2
@@ -92,11 +109,13 @@ def _written_out(contacts: SkidSteerContacts) -> dict[str, Any]:
     turning = _signed(list(zip(signs, f, strict=True)), "sign")
     across = _signed(list(zip(contacts.stations, p, strict=True)), "station")
     rolled = ", ".join(f"f{i} + rolling[{side}] * load_{i}" for i, side in enumerate(sides))
+    loads = ", ".join(f"load_{i}" for i in range(count))
+    moved = f"\n    {loads}, = wheel_loads(vx, yaw_rate)" if contacts.transfer_gain else ""
     source = f"""
 def tyre_forces(vx, vy, yaw_rate, omega_left, omega_right):
     rim_left, rim_right = radius_left * omega_left, radius_right * omega_right
     slide_left = vx - half_track * yaw_rate - rim_left
-    slide_right = vx + half_track * yaw_rate - rim_right
+    slide_right = vx + half_track * yaw_rate - rim_right{moved}
 {calls}
     return WheelForces(({", ".join(f)},), ({", ".join(p)},))
 
@@ -111,15 +130,18 @@ def side_sums(values):
     {", ".join(f)}, = values
     return {" + ".join(f[:per_side])}, {" + ".join(f[per_side:])}
 
-def with_rolling(longitudinal, rolling):
-    {", ".join(f)}, = longitudinal
+def with_rolling(longitudinal, rolling, vx, yaw_rate):
+    {", ".join(f)}, = longitudinal{moved}
     return ({rolled},)
 """
+    if contacts.transfer_gain:
+        source += _moved_loads(contacts)
     names: dict[str, Any] = {
         "WheelForces": WheelForces, "force": contacts.tyre_law.force,
         "radius_left": contacts.side_radii[0], "radius_right": contacts.side_radii[1],
         "half_track": contacts.half_track,
         "half_base": contacts.half_base, "com_offset": contacts.com_offset,
+        "transfer_gain": contacts.transfer_gain,
     }  # fmt: skip
     for i, ((x_wheel, _y), load) in enumerate(zip(contacts.positions, contacts.loads,
                                                   strict=True)):  # fmt: skip
@@ -160,12 +182,29 @@ class SkidSteerContacts:
         self.positions = wheel_positions(params)
         self.half_base = 0.5 * params.wheelbase
         self.com_offset = params.com_offset_x
+        self.transfer_gain = params.load_transfer_gain
         self.rolling_resistance = params.rolling_resistance
         self.rolling_floor = params.slip_speed_floor
         written = _written_out(self)
+        self.source: str = written["source"]
         self.tyre_forces = written["tyre_forces"]
         self.generalized_force = written["generalized_force"]
         self.side_sums, self._with_rolling = written["side_sums"], written["with_rolling"]
+        self._moved_loads = written.get("wheel_loads")
+
+    def wheel_loads(self, vx: float, yaw_rate: float) -> tuple[float, ...]:
+        """Normal load of each wheel in this state, N: static, moved outward in a turn."""
+        if self._moved_loads is None:
+            return self.loads
+        loads: tuple[float, ...] = self._moved_loads(vx, yaw_rate)
+        return loads
+
+    def _load_slopes(self, vx: float, yaw_rate: float) -> tuple[float, ...]:
+        """d(N_i)/d(vx * yaw_rate) of each wheel: -/+ the gain, 0 where an axle lifted off."""
+        gain, moved = self.transfer_gain, self.transfer_gain * vx * yaw_rate
+        per_side = len(self.sides) // 2
+        slopes = [gain if abs(moved) < load else 0.0 for load in self.loads[:per_side]]
+        return (*(-slope for slope in slopes), *slopes)
 
     def with_rolling_resistance(self, tyre: WheelForces, vx: float, yaw_rate: float) -> WheelForces:
         """The contact forces: tyre forces plus rolling resistance along each rolling speed."""
@@ -174,7 +213,8 @@ class SkidSteerContacts:
         half_track = self.half_track
         rolling = (self._rolling(vx - half_track * yaw_rate),
                    self._rolling(vx + half_track * yaw_rate))  # fmt: skip
-        return WheelForces(self._with_rolling(tyre.longitudinal, rolling), tyre.lateral)
+        longitudinal = self._with_rolling(tyre.longitudinal, rolling, vx, yaw_rate)
+        return WheelForces(longitudinal, tyre.lateral)
 
     def wheel_forces(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
@@ -243,12 +283,25 @@ class SkidSteerContacts:
         radii, law = self.side_radii, self.tyre_law
         side_rims = (radii[0] * omega_left, radii[1] * omega_right)
         a11 = a12 = a13 = a21 = a22 = a23 = a31 = a32 = a33 = 0.0
-        for side, (x_wheel, y_wheel), load in zip(self.sides, self.positions, self.loads,
-                                                  strict=True):  # fmt: skip
+        loads = self.wheel_loads(vx, yaw_rate)
+        slopes = self._load_slopes(vx, yaw_rate) if self.transfer_gain else (0.0,) * len(loads)
+        for side, (x_wheel, y_wheel), load, slope in zip(self.sides, self.positions, loads,
+                                                         slopes, strict=True):  # fmt: skip
             rim_speed, radius = side_rims[side], radii[side]
             sliding_x = vx - yaw_rate * y_wheel - rim_speed
             sliding_y = vy + yaw_rate * x_wheel
             g11, g12, g21, g22 = law.gradient(rim_speed, sliding_x, sliding_y, load)
+            if slope:  # the load's own derivative: d(N)/d(vx, vy, r) = slope (r, 0, vx)
+                along, across = law.force(rim_speed, sliding_x, sliding_y, slope)
+                if sides is not None:
+                    sides[side][4] += along * yaw_rate
+                    sides[side][6] += along * vx
+                if self.rolling_resistance:
+                    along += slope * self._rolling(sliding_x + rim_speed)
+                turning = x_wheel * across - y_wheel * along
+                a11, a13 = a11 + along * yaw_rate, a13 + along * vx
+                a21, a23 = a21 + across * yaw_rate, a23 + across * vx
+                a31, a33 = a31 + turning * yaw_rate, a33 + turning * vx
             if sides is not None:
                 terms = sides[side]
                 terms[1] -= radius * g11
