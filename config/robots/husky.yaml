@@ -10,6 +10,7 @@
     yaw_inertia: 3.68         # [kg*m^2] URDF base izz 2.0296 + wheels 4 x (2.637 (x^2 + y^2) + 0.02467)
     wheel_mass: 2.637         # [kg] URDF wheel mass
     com_offset_x: -0.0005     # [m] URDF inertial origin x -0.00065, with the wheels' mass
+    com_height: 0.189         # [m] URDF base 46.034 kg at 0.194 (inertial z 0.062, base_link 0.132 up), wheels at 0.165
     friction_stiffness: 6.0   # [1] rubber on hard ground (docs/model.md §9); not published
     peak_slip: 0.15           # [1] idem
     sliding_ratio: 0.8        # [1] idem

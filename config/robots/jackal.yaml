@@ -10,6 +10,7 @@
     yaw_inertia: 0.554        # [kg*m^2] URDF chassis izz 0.4485 + wheels 4 x (0.477 (x^2 + y^2) + 0.0013)
     wheel_mass: 0.477         # [kg] URDF wheel mass
     com_offset_x: 0.0108      # [m] URDF chassis centre of mass x 0.012, with the wheels' mass
+    com_height: 0.127         # [m] URDF chassis 16.523 kg at 0.131 (inertial z 0.067, base_link 0.0635 up), wheels at 0.098
     friction_stiffness: 6.0   # [1] rubber on hard ground (docs/model.md §9); not published
     peak_slip: 0.15           # [1] idem
     sliding_ratio: 0.8        # [1] idem

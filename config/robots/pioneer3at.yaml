@@ -10,6 +10,7 @@
     mass: 27.1                # [kg] URDF chassis 21.5 + 4 x (wheel 1.2 + axle 0.1 + hub 0.1)
     yaw_inertia: 0.70         # [kg*m^2] URDF chassis izz 0.3338 + wheels 4 x (1.4 (x^2 + y^2) + 0.0118)
     wheel_mass: 1.4           # [kg] URDF wheel 1.2 + axle 0.1 + hub 0.1
+    com_height: 0.163         # [m] URDF chassis 21.5 kg at z 0.177, wheels, axles and hubs at 0.111 (base_link on the ground)
     friction_stiffness: 6.0   # [1] rubber on hard ground (docs/model.md §9)
     peak_slip: 0.15           # [1] idem
     sliding_ratio: 0.8        # [1] idem

@@ -11,6 +11,7 @@
     yaw_inertia: 98.4         # [kg*m^2] chassis, diff units and wheels as boxes and cylinders at their offsets
     wheel_mass: 15.0          # [kg] wheel mass, as in mass
     com_offset_x: -0.0154     # [m] the wheels and diff units sit 0.04 m ahead of the chassis origin
+    com_height: 0.42          # [m] chassis 100 kg at 0.41, diff units 2 x 50 at 0.502, wheels 4 x 15 at 0.30 above the ground (URDF link heights)
     friction_stiffness: 6.0   # [1] rubber on hard ground (docs/model.md §9)
     peak_slip: 0.15           # [1] idem
     sliding_ratio: 0.8        # [1] idem
