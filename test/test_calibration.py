@@ -328,6 +328,36 @@ def test_the_candidates_fitted_side_by_side_give_what_one_after_the_other_gives(
     assert apart[1][0].params.tyre_force_law == "sliding_speed"
 
 
+@pytest.mark.process
+def test_a_candidate_of_more_names_starts_where_the_fewer_ended() -> None:
+    from skidsteer_sim.calibration.fitting import Candidate  # noqa: PLC0415
+    from skidsteer_sim.calibration.workflow import (  # noqa: PLC0415
+        evidence,
+        fit_all,
+        fit_candidate,
+        nested_in,
+        select,
+    )
+
+    recordings = _recording(_grid(), TRUE, noise=0.005)
+    start = dataclasses.replace(TRUE, wheel_radius=0.9 * TRUE.wheel_radius,
+                                track_width=1.2 * TRUE.track_width)  # fmt: skip
+    data = evidence(select(recordings, 0.5), start)
+    few, more = Candidate(("wheel_radius",)), Candidate(("wheel_radius", "track_width"))
+    other_law = Candidate(("wheel_radius", "track_width"), "sliding_speed")
+    candidates = [more, few, other_law]
+    assert [nested_in(candidate, candidates) for candidate in candidates] == [1, None, None]
+    for jobs in (1, 2):
+        (larger, _), (smaller, _), (apart, _) = fit_all(candidates, Request(start, jobs=jobs), data)
+        assert larger.outcome is not None and smaller.outcome is not None
+        warm, _ = fit_candidate(more, Request(start), data, smaller.params)
+        assert warm.outcome is not None
+        assert np.array_equal(larger.outcome.values, warm.outcome.values)
+        assert larger.outcome.rms <= smaller.outcome.rms
+        cold, _ = fit_candidate(other_law, Request(start), data)
+        assert apart.params == cold.params  # another law: from the start values
+
+
 @pytest.mark.heavy
 def test_a_requested_parameter_the_data_cannot_see_is_refused() -> None:
     # Wheels that spin up slowly never slide beyond the peak: nothing depends on peak_slip.

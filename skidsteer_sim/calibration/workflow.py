@@ -377,32 +377,64 @@ def fit_all(
 ) -> list[tuple[Fitted, float | None]]:
     """:func:`fit_candidate` of each candidate, in up to ``request.jobs`` processes.
 
-    The fits do not depend on one another, so side by side they give what one after the
-    other gives.  The larger sets go first (they take longest).  Processes are spawned (a
-    fork of a process with DDS threads can hang); where they cannot start (a script that
-    calls this at import time without a ``__main__`` guard), the fits run here.
+    A candidate that adds names to another one under the same law (:func:`nested_in`) starts
+    where that one's fit ended, so it is fitted after it: a local fit of more parameters
+    then never ends worse on the training windows than the fewer did (from the start values
+    it can stop in a worse valley).  The others start from the start values.  Fits of one
+    stage do not depend on one another, so side by side they give what one after the other
+    gives; the larger sets go first (they take longest).  Processes are spawned (a fork of
+    a process with DDS threads can hang); where they cannot start (a script that calls this
+    at import time without a ``__main__`` guard), the fits run here.
     """
+    inner = [nested_in(candidate, candidates) for candidate in candidates]
+    stages = [[k for k in range(len(candidates)) if inner[k] is None],
+              [k for k in range(len(candidates)) if inner[k] is not None]]  # fmt: skip
+    results: dict[int, tuple[Fitted, float | None]] = {}
+
+    def start_of(k: int) -> ModelParameters | None:
+        base = inner[k]
+        if base is None or results[base][0].outcome is None:
+            return None
+        return results[base][0].params
+
     jobs = min(len(candidates), request.jobs or os.cpu_count() or 1)
     if jobs > 1:
-        order = sorted(range(len(candidates)), key=lambda k: -len(candidates[k].names))
         try:
             with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-                futures = {k: pool.submit(fit_candidate, candidates[k], request, data)
-                           for k in order}  # fmt: skip
-                return [futures[k].result() for k in range(len(candidates))]
+                for stage in stages:
+                    order = sorted(stage, key=lambda k: -len(candidates[k].names))
+                    futures = {k: pool.submit(fit_candidate, candidates[k], request, data,
+                                              start_of(k)) for k in order}  # fmt: skip
+                    results |= {k: future.result() for k, future in futures.items()}
+            return [results[k] for k in range(len(candidates))]
         except BrokenProcessPool:
-            pass
-    return [fit_candidate(candidate, request, data) for candidate in candidates]
+            results = {}
+    for stage in stages:
+        results |= {k: fit_candidate(candidates[k], request, data, start_of(k)) for k in stage}
+    return [results[k] for k in range(len(candidates))]
+
+
+def nested_in(candidate: Candidate, candidates: list[Candidate]) -> int | None:
+    """The largest other candidate of the same law whose names are all among this one's."""
+    inner = [k for k, other in enumerate(candidates)
+             if other.tyre_force_law == candidate.tyre_force_law
+             and set(other.names) < set(candidate.names)]  # fmt: skip
+    return max(inner, key=lambda k: len(candidates[k].names), default=None)
 
 
 def fit_candidate(
-    candidate: Candidate, request: Request, data: Evidence
+    candidate: Candidate,
+    request: Request,
+    data: Evidence,
+    warm: ModelParameters | None = None,
 ) -> tuple[Fitted, float | None]:
     """One candidate fitted on the training windows, and its held-out cost.
 
-    None if the data move none of its names: then the start values stand, law and all.
+    ``warm``: where the fit starts (a smaller candidate's fit), else the start values under
+    the candidate's law.  None if the data move none of its names: then the start values
+    stand, law and all.
     """
-    start = candidate.start(request.start)
+    start = candidate.start(request.start) if warm is None else warm
     problem = GroundProblem(start, candidate.names, None, data.training, data.scale)
     fitted = _fit(problem, request)
     if fitted.outcome is None:
