@@ -191,6 +191,7 @@ class SkidSteerContacts:
         self.generalized_force = written["generalized_force"]
         self.side_sums, self._with_rolling = written["side_sums"], written["with_rolling"]
         self._moved_loads = written.get("wheel_loads")
+        self._fixed_loads_slopes = (0.0,) * len(self.loads)
 
     def wheel_loads(self, vx: float, yaw_rate: float) -> tuple[float, ...]:
         """Normal load of each wheel in this state, N: static, moved outward in a turn."""
@@ -283,8 +284,9 @@ class SkidSteerContacts:
         radii, law = self.side_radii, self.tyre_law
         side_rims = (radii[0] * omega_left, radii[1] * omega_right)
         a11 = a12 = a13 = a21 = a22 = a23 = a31 = a32 = a33 = 0.0
-        loads = self.wheel_loads(vx, yaw_rate)
-        slopes = self._load_slopes(vx, yaw_rate) if self.transfer_gain else (0.0,) * len(loads)
+        loads, slopes = self.loads, self._fixed_loads_slopes
+        if self.transfer_gain:
+            loads, slopes = self.wheel_loads(vx, yaw_rate), self._load_slopes(vx, yaw_rate)
         for side, (x_wheel, y_wheel), load, slope in zip(self.sides, self.positions, loads,
                                                          slopes, strict=True):  # fmt: skip
             rim_speed, radius = side_rims[side], radii[side]
