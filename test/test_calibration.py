@@ -339,23 +339,28 @@ def test_a_candidate_of_more_names_starts_where_the_fewer_ended() -> None:
         select,
     )
 
-    recordings = _recording(_grid(), TRUE, noise=0.005)
+    turns = [Segment(2.0, left, right) for left, right in
+             ((5, 5), (3, 7), (7, 3), (-4, 4), (6, 6), (2, 8), (8, 2), (4, -4))]  # fmt: skip
+    recordings = _recording(_profile(turns), TRUE, noise=0.005)
     start = dataclasses.replace(TRUE, wheel_radius=0.9 * TRUE.wheel_radius,
                                 track_width=1.2 * TRUE.track_width)  # fmt: skip
     data = evidence(select(recordings, 0.5), start)
     few, more = Candidate(("wheel_radius",)), Candidate(("wheel_radius", "track_width"))
+    most = Candidate(("wheel_radius", "track_width", "wheel_diameter_ratio"))
     other_law = Candidate(("wheel_radius", "track_width"), "sliding_speed")
-    candidates = [more, few, other_law]
-    assert [nested_in(candidate, candidates) for candidate in candidates] == [1, None, None]
-    for jobs in (1, 2):
-        (larger, _), (smaller, _), (apart, _) = fit_all(candidates, Request(start, jobs=jobs), data)
-        assert larger.outcome is not None and smaller.outcome is not None
-        warm, _ = fit_candidate(more, Request(start), data, smaller.params)
-        assert warm.outcome is not None
-        assert np.array_equal(larger.outcome.values, warm.outcome.values)
-        assert larger.outcome.rms <= smaller.outcome.rms
-        cold, _ = fit_candidate(other_law, Request(start), data)
-        assert apart.params == cold.params  # another law: from the start values
+    candidates = [most, more, few, other_law]  # a chain of three, and another law
+    assert [nested_in(candidate, candidates) for candidate in candidates] == [1, 2, None, None]
+    here = [fitted for fitted, _ in fit_all(candidates, Request(start, jobs=1), data)]
+    apart = [fitted for fitted, _ in fit_all(candidates, Request(start, jobs=2), data)]
+    assert [fitted.params for fitted in here] == [fitted.params for fitted in apart]
+    for k, base in ((0, 1), (1, 2)):  # each starts where the one inside it ended
+        big, small = here[k], here[base]
+        warm, _ = fit_candidate(candidates[k], Request(start), data, small.params)
+        assert big.outcome is not None and small.outcome is not None and warm.outcome is not None
+        assert np.array_equal(big.outcome.values, warm.outcome.values)
+        assert big.outcome.rms <= small.outcome.rms
+    cold, _ = fit_candidate(other_law, Request(start), data)
+    assert here[3].params == cold.params  # another law: from the start values
 
 
 @pytest.mark.heavy

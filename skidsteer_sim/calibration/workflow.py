@@ -378,7 +378,7 @@ def fit_all(
     """:func:`fit_candidate` of each candidate, in up to ``request.jobs`` processes.
 
     A candidate that adds names to another one under the same law (:func:`nested_in`) starts
-    where that one's fit ended, so it is fitted after it: a local fit of more parameters
+    where that one's fit ended, so it is fitted in a later stage: a local fit of more parameters
     then never ends worse on the training windows than the fewer did (from the start values
     it can stop in a worse valley).  The others start from the start values.  Fits of one
     stage do not depend on one another, so side by side they give what one after the other
@@ -387,8 +387,12 @@ def fit_all(
     at import time without a ``__main__`` guard), the fits run here.
     """
     inner = [nested_in(candidate, candidates) for candidate in candidates]
-    stages = [[k for k in range(len(candidates)) if inner[k] is None],
-              [k for k in range(len(candidates)) if inner[k] is not None]]  # fmt: skip
+    depth = [0] * len(candidates)
+    for k in sorted(range(len(candidates)), key=lambda k: len(candidates[k].names)):
+        base = inner[k]  # a proper subset: fewer names, so its depth is already known
+        depth[k] = 0 if base is None else depth[base] + 1
+    stages = [[k for k in range(len(candidates)) if depth[k] == level]
+              for level in range(max(depth, default=-1) + 1)]  # fmt: skip
     results: dict[int, tuple[Fitted, float | None]] = {}
 
     def start_of(k: int) -> ModelParameters | None:
