@@ -363,6 +363,16 @@ def test_a_candidate_of_more_names_starts_where_the_fewer_ended() -> None:
     assert here[3].params == cold.params  # another law: from the start values
 
 
+def test_the_mass_centre_height_is_fitted_on_request() -> None:
+    truth = dataclasses.replace(TRUE, com_height=0.08)
+    recordings = _recording(_grid(), truth, noise=0.005)
+    start = dataclasses.replace(truth, com_height=0.02)
+    outcome = calibrate(recordings, Request(start, ("com_height",), jobs=1))
+    assert outcome.ground is not None and outcome.ground.names == ("com_height",)
+    sigma = float(outcome.ground.uncertainties[0])
+    assert sigma < 0.02 and abs(outcome.fitted.com_height - 0.08) < 2 * sigma
+
+
 @pytest.mark.heavy
 def test_a_requested_parameter_the_data_cannot_see_is_refused() -> None:
     # Wheels that spin up slowly never slide beyond the peak: nothing depends on peak_slip.

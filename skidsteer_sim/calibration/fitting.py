@@ -57,7 +57,7 @@ BoolArray = npt.NDArray[np.bool_]
 ODOMETRY = ("wheel_radius", "wheel_diameter_ratio", "track_width")
 GROUND_PARAMETERS = ("friction_stiffness", "peak_slip", "sliding_ratio",
                      "lateral_stiffness_ratio", *ODOMETRY, "rolling_resistance",
-                     "yaw_inertia")  # fmt: skip
+                     "yaw_inertia", "com_height")  # fmt: skip
 POWERTRAIN_PARAMETERS = ("motor_time_constant", "motor_max_torque", "motor_max_speed")
 DEFAULT_GROUND = GROUND_PARAMETERS[:7]
 
@@ -129,6 +129,7 @@ EXCITATION_HINTS = {
     "track_width": "record turns and pivots",
     "rolling_resistance": "record straight runs at several speeds",
     "yaw_inertia": "record turns that start and stop",
+    "com_height": "record fast turns: the load it moves grows with speed times yaw rate",
     "motor_time_constant": "record command steps",
     "motor_max_torque": "no command drove a wheel to its torque limit: record hard starts "
     "and pivots",
