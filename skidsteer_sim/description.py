@@ -48,33 +48,40 @@ class BaseInertial:
 
     mass: float  # kg: mass less the wheels
     com_x: float  # m ahead of base_link (the whole robot's mass centre)
-    moments: tuple[float, float, float]  # kg*m^2: principal ixx, iyy, izz about com_x
+    com_z: float  # m above base_link (at the axles): the whole robot's at com_height
+    moments: tuple[float, float, float]  # kg*m^2: principal ixx, iyy, izz about its centre
 
 
 def base_inertial(model_params: ModelParameters) -> BaseInertial:
     """What is left of ``mass`` and ``yaw_inertia`` once the wheel links take theirs.
 
     The base's mass centre balances the wheels' about the robot's (the wheels sit about
-    ``com_offset_x`` behind it), and its yaw moment is what the wheels and that offset
-    leave (parallel axes).  Its roll and pitch moments are those of a uniform box of the
+    ``com_offset_x`` behind it, and at base_link's height, the axles'), so that the whole
+    robot's is ``com_height`` above the ground (at base_link's height while it is 0, the
+    model's "not given"), and its yaw moment is what the wheels and that offset leave
+    (parallel axes).  Its roll and pitch moments are those of a uniform box of the
     body's height whose footprint, of the body's proportions, has that yaw moment: a
     physically valid inertia (the triangle inequality holds) whatever the totals.
     """
     wheels = model_params.wheel_count * model_params.wheel_link_mass
     mass = model_params.mass - wheels
     com_x = wheels * model_params.com_offset_x / mass
+    given = model_params.com_height
+    com_z = model_params.mass * (given - model_params.wheel_radius) / mass if given else 0.0
     yaw = model_params.yaw_inertia - model_params.wheels_yaw_inertia - mass * com_x**2
     length, width, height = body_box(model_params)
     scale = 12.0 * yaw / (mass * (length**2 + width**2))  # footprint's squared scale
     ixx = mass * (scale * width**2 + height**2) / 12.0
     iyy = mass * (scale * length**2 + height**2) / 12.0
-    return BaseInertial(mass=mass, com_x=com_x, moments=(ixx, iyy, yaw))
+    return BaseInertial(mass=mass, com_x=com_x, com_z=com_z, moments=(ixx, iyy, yaw))
 
 
-def _inertial(mass: float, moments: tuple[float, float, float], x: float = 0.0) -> str:
+def _inertial(
+    mass: float, moments: tuple[float, float, float], x: float = 0.0, z: float = 0.0
+) -> str:
     ixx, iyy, izz = moments
     return (
-        f'    <inertial><origin xyz="{x:.9g} 0 0"/><mass value="{mass:.9g}"/>'
+        f'    <inertial><origin xyz="{x:.9g} 0 {z:.9g}"/><mass value="{mass:.9g}"/>'
         f'<inertia ixx="{ixx:.9g}" ixy="0" ixz="0" iyy="{iyy:.9g}" iyz="0" izz="{izz:.9g}"/>'
         "</inertial>\n"
     )
@@ -97,7 +104,7 @@ def robot_description(
         "</visual>\n",
         f'    <collision><geometry><box size="{length:.9g} {width:.9g} {height:.9g}"/>'
         "</geometry></collision>\n",
-        _inertial(body.mass, body.moments, body.com_x),
+        _inertial(body.mass, body.moments, body.com_x, body.com_z),
         "  </link>\n",
     ]
     if node_params.footprint_frame_id:

@@ -75,7 +75,8 @@ def test_every_link_is_physically_valid_and_the_links_add_up_to_the_model(
     """Each link as Gazebo, MuJoCo and Drake check it, and the links' sum as the model says.
 
     Positive masses, principal moments positive and within the triangle inequality; the
-    links' mass, mass centre and yaw inertia are ``mass``, base_link's origin, ``yaw_inertia``.
+    links' mass and yaw inertia are ``mass`` and ``yaw_inertia``, and their mass centre is
+    under base_link's origin (at the axles' height) at ``com_height`` above the ground.
     """
     model_params, node_params = tables_from_params_file(preset)
     robot = _parse(robot_description(model_params, node_params), tmp_path)
@@ -90,7 +91,9 @@ def test_every_link_is_physically_valid_and_the_links_add_up_to_the_model(
         assert moments[0] + moments[1] >= moments[2], link.name  # triangle inequality
     mass, centre, inertia = _totals(robot)
     assert mass == pytest.approx(model_params.mass, rel=1e-9)
-    np.testing.assert_allclose(centre, 0.0, atol=1e-9)
+    height = model_params.com_height
+    above = height - model_params.wheel_radius if height else 0.0  # 0: not given, as before
+    np.testing.assert_allclose(centre, [0.0, 0.0, above], atol=1e-9)
     assert inertia[2, 2] == pytest.approx(model_params.yaw_inertia, rel=1e-9)
     for link in wheel_link_names(node_params):
         assert robot.link_map[link].inertial.mass == model_params.wheel_link_mass
