@@ -54,7 +54,7 @@ class VelocityField:
         positions = np.array(contacts.positions)
         self.x_wheel, self.y_wheel = positions[:, 0], positions[:, 1]
         self.loads = np.array(contacts.loads)
-        self.axle_loads = self.loads[: len(self.loads) // 2]  # the left side's: each axle's
+        self.axle_loads = np.array(contacts.axle_loads)
         self.sides = np.array(contacts.sides)  # each wheel's side: 0 left, 1 right
         self.radii = np.array(contacts.side_radii)[self.sides]  # each wheel's rolling radius
 

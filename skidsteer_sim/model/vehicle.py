@@ -35,10 +35,13 @@ class WheelForces(NamedTuple):
 
     ``longitudinal[i]`` is F_i along +x, ``lateral[i]`` is P_i along +y, for wheels 1..2n
     (the left side front to back, then the right; four wheels: the paper's 1-4).
+    ``loads[i]`` is the normal load N_i they were found under, where the caller has it (the
+    contacts' ``tyre_forces`` do; rolling resistance takes it from there).
     """
 
     longitudinal: tuple[float, ...]
     lateral: tuple[float, ...]
+    loads: tuple[float, ...] = ()
 
 
 def wheel_positions(params: ModelParameters) -> tuple[tuple[float, float], ...]:
@@ -76,11 +79,11 @@ def _moved_loads(contacts: SkidSteerContacts) -> str:
     Each axle moves gain * vx * r from its inner wheel to its outer one (``com_height``),
     at most its static load, so no wheel pulls (floats only).
     """
-    per_side = len(contacts.sides) // 2
+    axles = range(len(contacts.axle_loads))
     lines = ["", "def wheel_loads(vx, yaw_rate):", "    moved = transfer_gain * vx * yaw_rate"]
-    lines += [f"    moved_{k} = min(max(moved, -load_{k}), load_{k})" for k in range(per_side)]
-    left = [f"load_{k} - moved_{k}" for k in range(per_side)]
-    right = [f"load_{k} + moved_{k}" for k in range(per_side)]
+    lines += [f"    moved_{k} = min(max(moved, -axle_{k}), axle_{k})" for k in axles]
+    left = [f"axle_{k} - moved_{k}" for k in axles]
+    right = [f"axle_{k} + moved_{k}" for k in axles]
     lines.append(f"    return {', '.join(left + right)}")
     return "\n".join(lines) + "\n"
 
@@ -110,14 +113,17 @@ def _written_out(contacts: SkidSteerContacts) -> dict[str, Any]:
     across = _signed(list(zip(contacts.stations, p, strict=True)), "station")
     rolled = ", ".join(f"f{i} + rolling[{side}] * load_{i}" for i, side in enumerate(sides))
     loads = ", ".join(f"load_{i}" for i in range(count))
-    moved = f"\n    {loads}, = wheel_loads(vx, yaw_rate)" if contacts.transfer_gain else ""
+    moving = bool(contacts.transfer_gain)
+    moved = f"\n    {loads}, = wheel_loads(vx, yaw_rate)" if moving else ""
+    found_under = f"({loads},)" if moving else "static_loads"
+    given = f"\n    {loads}, = loads" if moving else ""
     source = f"""
 def tyre_forces(vx, vy, yaw_rate, omega_left, omega_right):
     rim_left, rim_right = radius_left * omega_left, radius_right * omega_right
     slide_left = vx - half_track * yaw_rate - rim_left
     slide_right = vx + half_track * yaw_rate - rim_right{moved}
 {calls}
-    return WheelForces(({", ".join(f)},), ({", ".join(p)},))
+    return WheelForces(({", ".join(f)},), ({", ".join(p)},), {found_under})
 
 def generalized_force(forces):
     {", ".join(f)}, = forces.longitudinal
@@ -130,18 +136,19 @@ def side_sums(values):
     {", ".join(f)}, = values
     return {" + ".join(f[:per_side])}, {" + ".join(f[per_side:])}
 
-def with_rolling(longitudinal, rolling, vx, yaw_rate):
-    {", ".join(f)}, = longitudinal{moved}
+def with_rolling(longitudinal, rolling, loads):
+    {", ".join(f)}, = longitudinal{given}
     return ({rolled},)
 """
-    if contacts.transfer_gain:
+    if moving:
         source += _moved_loads(contacts)
     names: dict[str, Any] = {
         "WheelForces": WheelForces, "force": contacts.tyre_law.force,
         "radius_left": contacts.side_radii[0], "radius_right": contacts.side_radii[1],
         "half_track": contacts.half_track,
         "half_base": contacts.half_base, "com_offset": contacts.com_offset,
-        "transfer_gain": contacts.transfer_gain,
+        "transfer_gain": contacts.transfer_gain, "static_loads": contacts.loads,
+        **{f"axle_{k}": load for k, load in enumerate(contacts.axle_loads)},
     }  # fmt: skip
     for i, ((x_wheel, _y), load) in enumerate(zip(contacts.positions, contacts.loads,
                                                   strict=True)):  # fmt: skip
@@ -175,6 +182,7 @@ class SkidSteerContacts:
     def __init__(self, params: ModelParameters, tyre_law: TyreForceLaw) -> None:
         self.tyre_law = tyre_law
         self.loads = params.wheel_loads
+        self.axle_loads = params.axle_loads
         self.sides = params.wheel_sides
         self.stations = (*params.axle_stations, *params.axle_stations)
         self.side_radii = params.side_radii
@@ -203,19 +211,21 @@ class SkidSteerContacts:
     def _load_slopes(self, vx: float, yaw_rate: float) -> tuple[float, ...]:
         """d(N_i)/d(vx * yaw_rate) of each wheel: -/+ the gain, 0 where an axle lifted off."""
         gain, moved = self.transfer_gain, self.transfer_gain * vx * yaw_rate
-        per_side = len(self.sides) // 2
-        slopes = [gain if abs(moved) < load else 0.0 for load in self.loads[:per_side]]
+        slopes = [gain if abs(moved) < load else 0.0 for load in self.axle_loads]
         return (*(-slope for slope in slopes), *slopes)
 
     def with_rolling_resistance(self, tyre: WheelForces, vx: float, yaw_rate: float) -> WheelForces:
-        """The contact forces: tyre forces plus rolling resistance along each rolling speed."""
+        """The contact forces: tyre forces plus rolling resistance along each rolling speed.
+
+        ``tyre``: from :attr:`tyre_forces`, whose loads the rolling resistance is under.
+        """
         if not self.rolling_resistance:
             return tyre
         half_track = self.half_track
         rolling = (self._rolling(vx - half_track * yaw_rate),
                    self._rolling(vx + half_track * yaw_rate))  # fmt: skip
-        longitudinal = self._with_rolling(tyre.longitudinal, rolling, vx, yaw_rate)
-        return WheelForces(longitudinal, tyre.lateral)
+        longitudinal = self._with_rolling(tyre.longitudinal, rolling, tyre.loads)
+        return WheelForces(longitudinal, tyre.lateral, tyre.loads)
 
     def wheel_forces(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
