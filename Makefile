@@ -16,12 +16,12 @@ export ROS_DOMAIN_ID ?= $(shell echo $$(( $$$$ % 90 + 10 )))
 PYTEST_WORKERS ?= auto
 PYTEST_DISTRIBUTE := -n $(PYTEST_WORKERS) --dist worksteal
 
-.PHONY: venv test check lint typecheck pytest soak demo run reproduce bench docs calibration-example clean
+.PHONY: venv test check lint typecheck pytest soak demo run reproduce bench docs calibration-example lock clean
 
 venv: $(STAMP)
 
-$(STAMP): setup.py setup.cfg package.xml tools/bootstrap_venv.sh tools/build_interfaces.sh \
-		skidsteer_sim/cli/build_interfaces.py
+$(STAMP): setup.py setup.cfg package.xml constraints.txt tools/bootstrap_venv.sh tools/lock.py \
+		tools/build_interfaces.sh skidsteer_sim/cli/build_interfaces.py
 	bash tools/bootstrap_venv.sh $(PYTHON) $(VENV)
 	touch $@
 
@@ -63,6 +63,15 @@ calibration-example: $(STAMP)
 docs: $(STAMP)
 	$(VPY) -m skidsteer_sim.cli.parameter_docs yaml > config/skidsteer_sim.yaml
 	$(VPY) -m skidsteer_sim.cli.parameter_docs readme README.md
+
+# constraints.txt: what the project's extras and the interface build resolve to today, in a
+# fresh venv (PyPI's ROS wheels included).  Run it, then `make test`, to move the lock on.
+LOCK_VENV := build/lock-venv
+lock:
+	rm -rf $(LOCK_VENV)
+	SKIDSTEER_SIM_UNLOCKED=1 bash tools/bootstrap_venv.sh $(PYTHON) $(LOCK_VENV)
+	$(PYTHON) tools/lock.py write $(LOCK_VENV) > constraints.txt
+	rm -rf $(LOCK_VENV)
 
 clean:
 	rm -rf $(VENV) build install log .pytest_cache .mypy_cache .ruff_cache

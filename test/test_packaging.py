@@ -65,10 +65,12 @@ def declared_only(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]
     python = str(venv / "bin" / "python")
     requirements = sorted({item for key in declared_dependencies() if key in PIP_FOR_KEY
                            for item in PIP_FOR_KEY[key]})  # fmt: skip
-    run([python, "-m", "pip", "install", "--quiet", *requirements, "colcon-common-extensions"])
-    run(["bash", str(REPOSITORY / "tools" / "build_interfaces.sh"), str(venv)])
+    locked = dict(os.environ, PIP_CONSTRAINT=str(REPOSITORY / "constraints.txt"))  # as make's
+    run([python, "-m", "pip", "install", "--quiet", *requirements, "colcon-common-extensions"],
+        env=locked)  # fmt: skip
+    run(["bash", str(REPOSITORY / "tools" / "build_interfaces.sh"), str(venv)], env=locked)
     if ROS2CLI.exists():
-        run(["bash", str(ROS2CLI), str(venv)])
+        run(["bash", str(ROS2CLI), str(venv)], env=locked)
     workspace = root / "ws"
     run([str(venv / "bin" / "colcon"), "build", "--base-paths", str(REPOSITORY),
          "--build-base", str(workspace / "build"), "--install-base", str(workspace / "install"),

@@ -1,0 +1,82 @@
+#!/usr/bin/env python3
+"""constraints.txt, the versions the checks run with: written from a venv, filtered for one.
+
+``lock.py write VENV`` prints VENV's packages at their versions (``pip freeze``), without the
+project itself and the interface packages tools/build_interfaces.sh builds (they come from
+no index).  ``make lock`` runs it on a fresh, unlocked venv.
+
+``lock.py filter CONSTRAINTS`` prints the lines whose package this Python does not have yet:
+tools/bootstrap_venv.sh installs the rest at the locked versions, and leaves what the venv
+already sees (a ROS install's system site packages), so that no pinned second copy shadows
+the one its ROS packages were built against.
+
+Standard library only: it runs before the project is installed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+BUILT_HERE = ("skidsteer_sim", "tf2_msgs", "robot_localization")  # not from an index
+HEADER = ("# The versions `make test` runs with: tools/bootstrap_venv.sh installs these.",
+          "# Written by `make lock` (tools/lock.py) from a fresh venv of the extras test and",
+          "# ros, and the interface build, on {python}.")  # fmt: skip
+
+
+def canonical(name: str) -> str:
+    """A distribution's name as pip compares it (PEP 503)."""
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def package_of(line: str) -> str:
+    """The package a constraints line pins ('' for a comment or a blank line)."""
+    return "" if line.lstrip().startswith("#") else canonical(line.split("==", 1)[0].strip())
+
+
+def write(venv: Path) -> int:
+    python = venv / "bin" / "python"
+    if not python.exists():
+        print(f"lock.py: '{venv}' has no bin/python: give a venv", file=sys.stderr)
+        return 2
+    frozen = subprocess.run([str(python), "-m", "pip", "freeze", "--exclude-editable"],
+                            capture_output=True, text=True, check=True).stdout  # fmt: skip
+    version = subprocess.run([str(python), "-V"], capture_output=True, text=True,
+                             check=True).stdout.strip()  # fmt: skip
+    skipped = {canonical(name) for name in BUILT_HERE}
+    print("\n".join(HEADER).format(python=version))
+    for line in frozen.splitlines():
+        if package_of(line) and package_of(line) not in skipped:
+            print(line)
+    return 0
+
+
+def keep_missing(constraints: Path) -> int:
+    if not constraints.is_file():
+        print(f"lock.py: '{constraints}' not found (`make lock` writes it)", file=sys.stderr)
+        return 2
+    present = {canonical(dist.metadata["Name"]) for dist in importlib.metadata.distributions()}
+    for line in constraints.read_text().splitlines():
+        if package_of(line) not in present:
+            print(line)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="lock.py", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    commands.add_parser("write", help="print a venv's lock").add_argument("venv", type=Path)
+    filtering = commands.add_parser("filter", help="print the lines this Python still needs")
+    filtering.add_argument("constraints", type=Path)
+    arguments = parser.parse_args(argv)
+    if arguments.command == "write":
+        return write(arguments.venv)
+    return keep_missing(arguments.constraints)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
