@@ -64,13 +64,18 @@ def test_this_venvs_own_packages_are_at_their_locked_versions(lock: ModuleType) 
     assert {"pytest", "ruff", "mypy"} <= set(checked)
 
 
-def test_filter_keeps_what_this_python_lacks_and_the_comments(
-    lock: ModuleType, tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    constraints = tmp_path / "constraints.txt"
-    constraints.write_text("# a comment\nPyTest==0.0.1\nno_such.package-here==1.0\n")
-    assert lock.main(["filter", str(constraints)]) == 0
-    assert capsys.readouterr().out.splitlines() == ["# a comment", "no_such.package-here==1.0"]
+def test_filter_leaves_out_only_the_packages_lent_from_outside(lock: ModuleType) -> None:
+    lines = ["# a comment", "PyTest==0.0.1", "numpy==1.0", "no_such.package-here==1.0"]
+    assert lock.without(lines, {"pytest", "numpy"}) == ["# a comment", "no_such.package-here==1.0"]
+    assert lock.without(lines, set()) == lines
+
+
+def test_the_venvs_own_packages_are_not_lent(lock: ModuleType) -> None:
+    """A venv made before the lock moved is brought to it: its own packages stay pinned."""
+    if sys.prefix == sys.base_prefix:
+        pytest.skip("not in a venv")
+    assert "pytest" not in lock.lent_packages(Path(sys.prefix))
+    assert "pytest" in lock.lent_packages(Path(sys.prefix) / "elsewhere")
 
 
 def test_a_missing_constraints_file_is_one_line_and_exit_2(

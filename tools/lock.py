@@ -5,10 +5,11 @@
 project itself and the interface packages tools/build_interfaces.sh builds (they come from
 no index).  ``make lock`` runs it on a fresh, unlocked venv.
 
-``lock.py filter CONSTRAINTS`` prints the lines whose package this Python does not have yet:
-tools/bootstrap_venv.sh installs the rest at the locked versions, and leaves what the venv
-already sees (a ROS install's system site packages), so that no pinned second copy shadows
-the one its ROS packages were built against.
+``lock.py filter CONSTRAINTS`` prints the lines of every package but those this Python sees
+from outside its own prefix (a ROS install's system site packages): tools/bootstrap_venv.sh
+installs the rest at the locked versions (again, in a venv made before the lock moved), and
+leaves the system's, so that no pinned second copy shadows the one its ROS packages were
+built against.
 
 Standard library only: it runs before the project is installed.
 """
@@ -55,14 +56,24 @@ def write(venv: Path) -> int:
     return 0
 
 
-def keep_missing(constraints: Path) -> int:
+def lent_packages(prefix: Path) -> set[str]:
+    """The packages this Python sees from outside ``prefix`` (a venv's system site packages)."""
+    own = prefix.resolve()
+    return {canonical(dist.metadata["Name"]) for dist in importlib.metadata.distributions()
+            if not Path(str(dist.locate_file(""))).resolve().is_relative_to(own)}  # fmt: skip
+
+
+def without(lines: list[str], lent: set[str]) -> list[str]:
+    """The constraints ``lines`` without those of the ``lent`` packages (comments stay)."""
+    return [line for line in lines if package_of(line) not in lent]
+
+
+def filtered(constraints: Path) -> int:
     if not constraints.is_file():
         print(f"lock.py: '{constraints}' not found (`make lock` writes it)", file=sys.stderr)
         return 2
-    present = {canonical(dist.metadata["Name"]) for dist in importlib.metadata.distributions()}
-    for line in constraints.read_text().splitlines():
-        if package_of(line) not in present:
-            print(line)
+    lines = constraints.read_text().splitlines()
+    print("\n".join(without(lines, lent_packages(Path(sys.prefix)))))
     return 0
 
 
@@ -70,12 +81,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="lock.py", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
     commands.add_parser("write", help="print a venv's lock").add_argument("venv", type=Path)
-    filtering = commands.add_parser("filter", help="print the lines this Python still needs")
+    filtering = commands.add_parser("filter", help="print the lines but the system's packages")
     filtering.add_argument("constraints", type=Path)
     arguments = parser.parse_args(argv)
     if arguments.command == "write":
         return write(arguments.venv)
-    return keep_missing(arguments.constraints)
+    return filtered(arguments.constraints)
 
 
 if __name__ == "__main__":
