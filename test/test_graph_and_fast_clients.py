@@ -6,13 +6,15 @@ Real rclpy and DDS on loopback; the fast-mode case runs the installed executable
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import JointState
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Float64
 
 from ros_harness import harness
@@ -48,17 +50,29 @@ def test_use_sim_time_without_clock_says_once_that_it_waits(
     assert simulator.output().count("waiting for /clock") == 1
 
 
+def joint_speeds(bag: Path) -> list[float]:
+    """The left front wheel's speed in each /joint_states message of ``bag``, in order."""
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        joints = [c for c in reader.connections if c.topic == "/joint_states"]
+        messages = (reader.deserialize(raw, connection.msgtype)
+                    for connection, _stamp, raw in reader.messages(connections=joints))  # fmt: skip
+        return [float(message.velocity[0]) for message in messages]  # type: ignore[attr-defined]
+
+
 def test_fast_mode_clients_on_the_simulated_clock_keep_the_watchdog_fed(
-    ros_domain_id: int, ros_context: Any
+    ros_domain_id: int, ros_context: Any, tmp_path: Path
 ) -> None:
     """A controller on /clock (use_sim_time) commands every 50 ms of simulated time.
 
     On wall time it would command every 50 ms of wall time, i.e. every few simulated
     seconds at a real-time factor of 50-100, and the 0.5 s watchdog would stop the robot
-    between its commands (README: fast mode).
+    between its commands (README: fast mode).  The wheels are read from the node's bag
+    afterwards: a subscriber in the controller's process, taking every tick's joint_states,
+    would keep the controller itself from its timer.
     """
+    bag = tmp_path / "run"
     simulator = SimulatorProcess(domain_id=ros_domain_id, parameters={
-        "fast_mode": True, "powertrain": "ideal"})  # fmt: skip
+        "fast_mode": True, "powertrain": "ideal", "bag_path": str(bag)})  # fmt: skip
     simulator.start()
     client = Node("sim_time_controller", context=ros_context,
                   parameter_overrides=[Parameter("use_sim_time", value=True)])  # fmt: skip
@@ -68,27 +82,31 @@ def test_fast_mode_clients_on_the_simulated_clock_keep_the_watchdog_fed(
         left = client.create_publisher(Float64, "/wheel_speed_cmd/left", 10)
         right = client.create_publisher(Float64, "/wheel_speed_cmd/right", 10)
 
+        clock = client.get_clock()
+        first: list[int] = []  # the simulated time of the first command the node can get
+
         def command() -> None:
-            left.publish(Float64(data=10.0))
-            right.publish(Float64(data=10.0))
+            if left.get_subscription_count() and right.get_subscription_count():
+                left.publish(Float64(data=10.0))
+                right.publish(Float64(data=10.0))
+                first[:] = first or [clock.now().nanoseconds]
+
+        def commanded_for(seconds: float) -> bool:
+            return bool(first) and clock.now().nanoseconds - first[0] > seconds * 1e9
 
         client.create_timer(0.05, command)
-        joints: list[JointState] = []
-        client.create_subscription(JointState, "/joint_states", joints.append, 1000)
-        deadline = time.monotonic() + 30.0
-        while time.monotonic() < deadline:
+        deadline = time.monotonic() + 60.0
+        while not commanded_for(25.0) and time.monotonic() < deadline:  # 2500 ticks at 100 Hz
             executor.spin_once(timeout_sec=0.01)
-            moving = [index for index, joint in enumerate(joints) if joint.velocity[0] != 0.0]
-            if moving and len(joints) - moving[0] > 2000:
-                break
-        moving_from = next(index for index, joint in enumerate(joints) if joint.velocity[0])
-        after = joints[moving_from : moving_from + 2000]
-        assert len(after) == 2000
-        fed = sum(joint.velocity[0] == 10.0 for joint in after) / len(after)
-        # A client on wall time would feed it in a fifth of the ticks or less (a command every
-        # 2.5-5 s simulated, 0.5 s watchdog); a loaded machine delays a few of these commands.
-        assert fed > 0.8, f"the robot moved in only {fed:.0%} of the ticks"
     finally:
         executor.shutdown()
         client.destroy_node()
-        simulator.stop()
+        assert simulator.stop() == 0
+    speeds = joint_speeds(bag)
+    moving_from = next(index for index, speed in enumerate(speeds) if speed)
+    after = speeds[moving_from : moving_from + 2000]
+    assert len(after) == 2000
+    fed = sum(speed == 10.0 for speed in after) / len(after)
+    # A client on wall time feeds it in a fifth to a third of the ticks, loaded or not; a
+    # loaded machine may delay a few of these commands.
+    assert fed > 0.8, f"the robot moved in only {fed:.0%} of the ticks"
