@@ -149,7 +149,7 @@ def test_on_grass_the_shipped_grounds_dynamics_predict_its_transitory_windows(
     params = tmp_path / "grass.yaml"
     params.write_text(yaml.safe_dump({"/**": {"ros__parameters": merged}}))
     assert floor.main([str(GRASS), "--play", str(params)]) == 0
-    line = capsys.readouterr().out.splitlines()[-1]
+    line, change = capsys.readouterr().out.splitlines()[-2:]
     assert line.startswith(f"{params}, the run's 30 transitory windows played through, ")
     figures = [float(value) for value in re.findall(r"\b\d+\.\d{4}\b", line)]
     assert len(figures) == 9
@@ -157,6 +157,30 @@ def test_on_grass_the_shipped_grounds_dynamics_predict_its_transitory_windows(
     # vx and yaw 3 % below at least (the shipped file: 6 % and 5 %; equal with no memory)
     assert dynamic[0] < 0.97 * still[0] and dynamic[2] < 0.97 * still[2]
     assert dynamic[0] < multiplier[0] and dynamic[2] < multiplier[2]
+    # From a transitory window to the next, the reference changes more than either predicts
+    # (docs/calibration.md, "Not a late reference"): the model 0.75 and 0.74, no memory 0.73
+    # and 0.72; the model's memory adds to the change.
+    assert change.startswith(f"{params}, from each transitory window to the steady one after "
+                             "it (30 in the run)")  # fmt: skip
+    slopes = [float(value) for value in re.findall(r"\b\d\.\d{2}\b", change)]
+    assert len(slopes) == 4 and all(0.5 < slope < 0.9 for slope in slopes), slopes
+    assert slopes[0] >= slopes[2] and slopes[1] >= slopes[3]
+
+
+def test_a_change_is_scored_against_the_references_from_each_transitory_window_on(
+    floor: ModuleType,
+) -> None:
+    # transitory windows 0 and 3 lead into steady ones; 5, the last, into none
+    steady = np.array([False, True, True, False, True, False])
+    windows = floor.Windows(np.arange(6), steady, steady, np.zeros((6, 2)), np.zeros((6, 3)))
+    assert floor.into_the_steady(windows).tolist() == [0, 3]
+    reference = np.array([[1.0, 0.2, -2.0], [-0.5, 0.0, 1.0], [0.3, 0.1, 0.4]])
+    assert floor.change_slopes(reference, 0.5 * reference) == pytest.approx([0.5] * 3)
+    with_a_gap = np.vstack([0.5 * reference[:2], [np.nan, 0.0, 0.0]])
+    assert floor.change_slopes(reference, with_a_gap) == pytest.approx([0.5] * 3)
+    line = floor.change_line(dataclasses.replace(windows, steady=np.ones(6, dtype=bool)),
+                             Path("ground.yaml"), None, np.zeros((6, 3)))  # fmt: skip
+    assert line == "ground.yaml: the run has no transitory window followed by a steady one"
 
 
 def test_steps_whose_first_window_is_steady_are_found(floor: ModuleType) -> None:

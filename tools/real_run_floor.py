@@ -25,7 +25,9 @@ them, it prints:
   And the run's transitory windows, which no bag of these tools gives the calibration a
   reference in: played through, beside the same ground with no memory (each sample's steady
   state at its wheel speeds) and the multiplier, to show what the model's dynamics are
-  worth on the robot's own transients.
+  worth on the robot's own transients; and how much each of the two changes from a
+  transitory window to the steady one after it, over the reference's change (the robot's, or
+  its lidar reference's, memory against the model's).
 
 Usage: ``.venv/bin/python tools/real_run_floor.py ../shared/data/drive_warthog/asphalt.csv.gz
 [--kept DIR] [--play PARAMS.yaml ...]``.
@@ -387,7 +389,50 @@ def play_lines(
     params = fitted_model(fitted)
     through = played(windows, params, np.ones(len(windows.step), dtype=bool))
     return [playback_line(windows, fitted, params, through, multiplier),
-            transitory_line(windows, fitted, params, through, transitory)]  # fmt: skip
+            transitory_line(windows, fitted, params, through, transitory),
+            change_line(windows, fitted, params, through)]  # fmt: skip
+
+
+def into_the_steady(windows: Windows) -> npt.NDArray[np.int64]:
+    """Each transitory window followed by a steady one: the transitory window's index."""
+    steady = windows.steady
+    return np.flatnonzero(~steady[:-1] & steady[1:])
+
+
+def change_slopes(reference: FloatArray, predicted: FloatArray) -> FloatArray:
+    """(3,) each axis's least-squares slope of the predicted changes over the reference's.
+
+    1: the predictor changes as much as the reference does; NaN rows are left out.
+    """
+    finite = np.isfinite(reference).all(axis=1) & np.isfinite(predicted).all(axis=1)
+    ours, theirs = predicted[finite], reference[finite]
+    return np.asarray((ours * theirs).sum(axis=0) / (theirs * theirs).sum(axis=0), dtype=float)
+
+
+def change_line(
+    windows: Windows, fitted: Path, params: ModelParameters, through: FloatArray
+) -> str:
+    """How much the model changes from a transitory window to the steady one after it.
+
+    Over the reference's change from the same window to the same next one, as a slope; and
+    the same for the ground with no memory.  Below 1, the reference carries the change
+    into (or out of) the transitory window further than the predictor does.
+    """
+    first = into_the_steady(windows)
+    if not len(first):
+        return f"{fitted}: the run has no transitory window followed by a steady one"
+    pair = np.zeros(len(windows.step), dtype=bool)
+    pair[first], pair[first + 1] = True, True
+    still = np.full((len(windows.step), 3), math.nan)
+    still[pair] = memoryless(windows.part(pair), params)
+    reference = windows.reference[first] - windows.reference[first + 1]
+    dynamic = change_slopes(reference, through[first] - through[first + 1])
+    memoryless_slope = change_slopes(reference, still[first] - still[first + 1])
+    return (f"{fitted}, from each transitory window to the steady one after it ({len(first)} "
+            "in the run), the change over the reference's change (least-squares slope, 1 = as "
+            "large; vx, yaw): played through {:.2f} {:.2f}; the same ground with no memory "
+            "{:.2f} {:.2f}").format(dynamic[0], dynamic[2], memoryless_slope[0],
+                                    memoryless_slope[2])  # fmt: skip
 
 
 def transitory_line(
