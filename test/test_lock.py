@@ -87,6 +87,6 @@ def test_a_missing_constraints_file_is_one_line_and_exit_2(
 
 
 def test_write_leaves_out_the_project_and_the_interfaces_built_here(lock: ModuleType) -> None:
-    built = {lock.canonical(name) for name in lock.BUILT_HERE}
+    built = lock.built_here()
     assert {"skidsteer-sim", "tf2-msgs", "robot-localization"} == built
     assert not built & set(pinned(lock))

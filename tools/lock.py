@@ -18,12 +18,13 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
+import importlib.util
 import re
 import subprocess
 import sys
 from pathlib import Path
 
-BUILT_HERE = ("skidsteer_sim", "tf2_msgs", "robot_localization")  # not from an index
+ROOT = Path(__file__).resolve().parent.parent
 HEADER = ("# The versions `make test` runs with: tools/bootstrap_venv.sh installs these.",
           "# Written by `make lock` (tools/lock.py) from a fresh venv of the extras test and",
           "# ros, and the interface build, on {python}.")  # fmt: skip
@@ -32,6 +33,16 @@ HEADER = ("# The versions `make test` runs with: tools/bootstrap_venv.sh install
 def canonical(name: str) -> str:
     """A distribution's name as pip compares it (PEP 503)."""
     return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def built_here() -> set[str]:
+    """The project and the interface packages its build makes: from no index."""
+    path = ROOT / "skidsteer_sim" / "cli" / "build_interfaces.py"  # standard library only
+    spec = importlib.util.spec_from_file_location("build_interfaces", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return {canonical(name) for name in ("skidsteer_sim", *module.PACKAGES)}
 
 
 def package_of(line: str) -> str:
@@ -48,7 +59,7 @@ def write(venv: Path) -> int:
                             capture_output=True, text=True, check=True).stdout  # fmt: skip
     version = subprocess.run([str(python), "-V"], capture_output=True, text=True,
                              check=True).stdout.strip()  # fmt: skip
-    skipped = {canonical(name) for name in BUILT_HERE}
+    skipped = built_here()
     print("\n".join(HEADER).format(python=version))
     for line in frozen.splitlines():
         if package_of(line) and package_of(line) not in skipped:
