@@ -136,7 +136,7 @@ def test_with_no_memory_a_window_is_the_mean_of_its_samples_steady_states(
     assert 0.0 < played[0][2] < still[0][2]
     assert played[1][0] < still[1][0] - 0.01  # from the point turn's 0 m/s to driving on
     steady = dataclasses.replace(windows, steady=np.ones(2, dtype=bool))
-    line = floor.transitory_line(steady, Path("ground.yaml"), preset, played, np.zeros((0, 3)))
+    line = floor.transitory_line(steady, Path("ground.yaml"), played, still, np.zeros((0, 3)))
     assert line == "ground.yaml: the run has no transitory windows"
 
 
@@ -179,7 +179,7 @@ def test_a_change_is_scored_against_the_references_from_each_transitory_window_o
     with_a_gap = np.vstack([0.5 * reference[:2], [np.nan, 0.0, 0.0]])
     assert floor.change_slopes(reference, with_a_gap) == pytest.approx([0.5] * 3)
     line = floor.change_line(dataclasses.replace(windows, steady=np.ones(6, dtype=bool)),
-                             Path("ground.yaml"), None, np.zeros((6, 3)))  # fmt: skip
+                             Path("ground.yaml"), np.zeros((6, 3)), np.zeros((6, 3)))  # fmt: skip
     assert line == "ground.yaml: the run has no transitory window followed by a steady one"
 
 

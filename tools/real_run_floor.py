@@ -388,9 +388,20 @@ def play_lines(
     """
     params = fitted_model(fitted)
     through = played(windows, params, np.ones(len(windows.step), dtype=bool))
+    needed = ~windows.steady  # the transitory windows, and the steady ones they lead into
+    needed[into_the_steady(windows) + 1] = True
+    still = memoryless_of(windows, params, needed)
     return [playback_line(windows, fitted, params, through, multiplier),
-            transitory_line(windows, fitted, params, through, transitory),
-            change_line(windows, fitted, params, through)]  # fmt: skip
+            transitory_line(windows, fitted, through, still, transitory),
+            change_line(windows, fitted, through, still)]  # fmt: skip
+
+
+def memoryless_of(windows: Windows, params: ModelParameters, which: BoolArray) -> FloatArray:
+    """(N, 3) :func:`memoryless` of the windows of ``which``, NaN in the others."""
+    still = np.full((len(windows.step), 3), math.nan)
+    if which.any():
+        still[which] = memoryless(windows.part(which), params)
+    return still
 
 
 def into_the_steady(windows: Windows) -> npt.NDArray[np.int64]:
@@ -409,22 +420,18 @@ def change_slopes(reference: FloatArray, predicted: FloatArray) -> FloatArray:
     return np.asarray((ours * theirs).sum(axis=0) / (theirs * theirs).sum(axis=0), dtype=float)
 
 
-def change_line(
-    windows: Windows, fitted: Path, params: ModelParameters, through: FloatArray
-) -> str:
+def change_line(windows: Windows, fitted: Path, through: FloatArray, still: FloatArray) -> str:
     """How much the model changes from a transitory window to the steady one after it.
 
     Over the reference's change from the same window to the same next one, as a slope; and
     the same for the ground with no memory.  Below 1, the reference carries the change
-    into (or out of) the transitory window further than the predictor does.
+    into (or out of) the transitory window further than the predictor does.  ``through``,
+    ``still``: every window's mean played through the run and with no memory (NaN where not
+    needed).
     """
     first = into_the_steady(windows)
     if not len(first):
         return f"{fitted}: the run has no transitory window followed by a steady one"
-    pair = np.zeros(len(windows.step), dtype=bool)
-    pair[first], pair[first + 1] = True, True
-    still = np.full((len(windows.step), 3), math.nan)
-    still[pair] = memoryless(windows.part(pair), params)
     reference = windows.reference[first] - windows.reference[first + 1]
     dynamic = change_slopes(reference, through[first] - through[first + 1])
     memoryless_slope = change_slopes(reference, still[first] - still[first + 1])
@@ -436,24 +443,25 @@ def change_line(
 
 
 def transitory_line(
-    windows: Windows, fitted: Path, params: ModelParameters, through: FloatArray,
+    windows: Windows, fitted: Path, through: FloatArray, still: FloatArray,
     multiplier: FloatArray,
 ) -> str:  # fmt: skip
     """The run's transitory windows played through, with no memory, and by the multiplier.
 
-    ``through``: every window's mean played through the run; ``multiplier``: its gaps on the
-    transitory windows.  No bag of these tools holds a reference in a transitory window, so
-    no calibration from them has seen these.
+    ``through``, ``still``: every window's mean played through the run and with no memory
+    (NaN where not needed); ``multiplier``: its gaps on the transitory windows.  No bag of
+    these tools holds a reference in a transitory window, so no calibration from them has
+    seen these.
     """
     transitory = ~windows.steady
     if not transitory.any():
         return f"{fitted}: the run has no transitory windows"
     dynamic = through[transitory] - windows.reference[transitory]
-    still = memoryless(windows.part(transitory), params) - windows.reference[transitory]
+    resting = still[transitory] - windows.reference[transitory]
     return (f"{fitted}, the run's {int(transitory.sum())} transitory windows played through, "
             "RMSE (vx, vy, yaw): {:.4f} {:.4f} {:.4f}; the same ground with no memory (each "
             "sample's steady state) {:.4f} {:.4f} {:.4f}; the multiplier {:.4f} {:.4f} "
-            "{:.4f}").format(*rmse(dynamic), *rmse(still), *rmse(multiplier))
+            "{:.4f}").format(*rmse(dynamic), *rmse(resting), *rmse(multiplier))
 
 
 def playback_line(
