@@ -14,9 +14,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Float64
 
+from bag_helpers import TYPESTORE
 from ros_harness import harness
 from skidsteer_sim.testing.process import SimulatorProcess
 
@@ -52,7 +52,7 @@ def test_use_sim_time_without_clock_says_once_that_it_waits(
 
 def joint_speeds(bag: Path) -> list[float]:
     """The left front wheel's speed in each /joint_states message of ``bag``, in order."""
-    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
         joints = [c for c in reader.connections if c.topic == "/joint_states"]
         messages = (reader.deserialize(raw, connection.msgtype)
                     for connection, _stamp, raw in reader.messages(connections=joints))  # fmt: skip

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 import pytest
@@ -20,6 +22,17 @@ STATES: list[State] = [  # (vx, vy, yaw_rate, omega_left, omega_right): both tur
     (-0.5, 0.03, 0.7, -6.0, -2.5),
     (0.2, -0.05, 1.5, -3.0, 5.0),
 ]
+
+
+def central_differences(function: Callable[..., Any], point: Sequence[float]) -> np.ndarray:
+    """Central differences of ``function`` by its first three arguments (vx, vy, yaw_rate)."""
+    step, columns = 1e-6, []
+    for column in range(3):
+        plus, minus = list(point), list(point)
+        plus[column] += step
+        minus[column] -= step
+        columns.append(np.subtract(function(*plus), function(*minus)) / (2 * step))
+    return np.column_stack(columns)
 
 
 def test_a_turn_moves_load_to_the_outer_wheels_by_the_moment_balance() -> None:
@@ -75,13 +88,7 @@ def test_the_jacobian_has_the_loads_derivative(state: State) -> None:
     model = vehicle_model(RAISED)
     contacts = model.contacts
     exact = np.array(contacts.resultant_jacobian(*state))
-    step, numeric = 1e-6, np.zeros((3, 3))
-    for column in range(3):
-        plus, minus = list(state), list(state)
-        plus[column] += step
-        minus[column] -= step
-        difference = np.subtract(contacts.resultant(*plus), contacts.resultant(*minus))
-        numeric[:, column] = difference / (2 * step)
+    numeric = central_differences(contacts.resultant, state)
     assert exact == pytest.approx(numeric, rel=1e-5, abs=1e-6 * np.abs(numeric).max())
     field = VelocityField(model)
     velocity, omegas = np.array([state[:3]]), np.array([state[3:]])
@@ -102,12 +109,9 @@ def test_the_drives_traction_has_the_loads_derivative(state: State) -> None:
     side_left, side_right = traction(vx, vy, yaw_rate)
     _, drive = contacts.drive_linearisation((vx, vy, yaw_rate), (left, right),
                                             (float(side_left), float(side_right)))  # fmt: skip
-    step = 1e-6
+    differences = central_differences(traction, state[:3])
     for column in range(3):
-        plus, minus = list(state[:3]), list(state[:3])
-        plus[column] += step
-        minus[column] -= step
-        numeric = (traction(*plus) - traction(*minus)) / (2 * step)
+        numeric = differences[:, column]
         exact = [drive.side_by_velocity[side][column] for side in (0, 1)]
         assert exact == pytest.approx(numeric, rel=1e-5, abs=1e-6 * (1 + np.abs(numeric).max()))
 

@@ -62,7 +62,8 @@ def write(venv: Path) -> int:
     skipped = built_here()
     print("\n".join(HEADER).format(python=version))
     for line in frozen.splitlines():
-        if package_of(line) and package_of(line) not in skipped:
+        name = package_of(line)
+        if name and name not in skipped:
             print(line)
     return 0
 
