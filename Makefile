@@ -30,6 +30,7 @@ test: lint typecheck pytest
 # The edit loop's tier: lint, types, and the tests that start no process, no DDS and build
 # nothing (pytest.ini's markers); `make test` runs everything, as CI does.
 check: lint typecheck $(STAMP)
+	$(VPY) -m skidsteer_sim.model.warm_up
 	$(VPY) -m pytest $(PYTEST_DISTRIBUTE) -m "not ros and not process and not heavy and not slow"
 
 lint: $(STAMP)
@@ -39,7 +40,10 @@ typecheck: $(STAMP)
 	$(VENV)/bin/mypy
 
 # The ten slowest tests are listed at the end: what the suite's time is spent on.
+# The compiled physics is warmed first (a second when the cache is warm): the parallel
+# workers then load it instead of compiling it side by side.
 pytest: $(STAMP)
+	$(VPY) -m skidsteer_sim.model.warm_up
 	$(VPY) -m pytest $(PYTEST_DISTRIBUTE) --durations=10
 
 soak: $(STAMP)

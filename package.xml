@@ -26,6 +26,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- rosbags (recording and the analysis tools) has no rosdep key: pip install rosbags.
        Without it the node runs and refuses bag_path in one line that says so. -->

@@ -29,7 +29,7 @@ setup(
         ("share/" + package_name + "/config/robots", glob("config/robots/*.yaml")),
     ],
     python_requires=">=3.11",
-    install_requires=["setuptools", "numpy", "scipy", "pyyaml", "rosbags>=0.10"],
+    install_requires=["setuptools", "numpy", "scipy", "numba>=0.60", "pyyaml", "rosbags>=0.10"],
     extras_require={
         "analysis": ["matplotlib", "mcap"],  # figures; recovering an MCAP bag
         # ROS 2 Jazzy's Python stack from PyPI, for machines without a ROS install.

@@ -24,6 +24,17 @@ def missing_ros_message(module: str, program: str = EXECUTABLE) -> str:
     )
 
 
+def missing_dependency_message(module: str, program: str = EXECUTABLE) -> str:
+    """The one line of ``program`` for a missing Python dependency (not a ROS 2 package)."""
+    return (f"{program}: the Python package '{module}' that skidsteer_sim needs is not "
+            f"importable; install skidsteer_sim with its dependencies (pip install "
+            f"skidsteer_sim, or pip install {module})")  # fmt: skip
+
+
+# What skidsteer_sim needs from PyPI (setup.py's install_requires), by their import names.
+DEPENDENCIES = ("numpy", "scipy", "numba", "llvmlite", "yaml")
+
+
 def main(args: list[str] | None = None) -> int:
     """Run the node (see :func:`skidsteer_sim.ros.main.main`); 2 when ROS 2 is missing.
 
@@ -37,6 +48,8 @@ def main(args: list[str] | None = None) -> int:
         top_level = (error.name or "").split(".")[0]
         if top_level in ("", "skidsteer_sim"):
             raise  # the package itself is broken: that is a bug, keep the traceback
-        print(missing_ros_message(top_level), file=sys.stderr)
+        missing = (missing_dependency_message if top_level in DEPENDENCIES
+                   else missing_ros_message)  # fmt: skip
+        print(missing(top_level), file=sys.stderr)
         return 2
     return run_node(args, stop=stop)

@@ -168,3 +168,23 @@ def _write_command(
         return
     for connection, value in zip(sides, command, strict=True):
         writer.write(connection, stamp, _serialize(types["std_msgs/msg/Float64"](data=value)))
+
+
+def node_streams(run: Any, *, ideal: bool, name: str = "node") -> Any:
+    """The streams the node records of ``run`` (a simulate() trajectory), noise-free.
+
+    As the node publishes each tick at its end: a sample's wheel velocity is the speed the
+    ideal drive held over the tick before it (0 at the first sample), or the motor's speed
+    at the sample; the angles are the run's (the node's encoders'); the reference is the
+    state at the sample; each command is stamped where its tick starts.
+    """
+    from skidsteer_sim.calibration import Streams  # noqa: PLC0415
+
+    time = np.asarray(run.time, dtype=float)
+    omegas = np.column_stack([run.omega_left, run.omega_right])
+    commands = np.column_stack([run.command_left, run.command_right])
+    # The ideal drive: the tick from sample k holds the command sampled at k.
+    velocity = np.vstack([np.zeros((1, 2)), omegas[:-1]]) if ideal else omegas
+    angles = np.column_stack([run.angle_left, run.angle_right])
+    twist = np.column_stack([run.vx, run.vy, run.yaw_rate])
+    return Streams(name, time, velocity, time, twist, time, commands, 0, angles)

@@ -2,9 +2,10 @@
 
 test/resources/physics_golden.json was written by this script's first version on the code
 before the redesign (the physics as it was); test_physics_golden.py recomputes the same runs
-with :func:`record` and compares every digest.  Rerun it (``python test/physics_golden.py >
-test/resources/physics_golden.json``) only for a change that is meant to alter the physics,
-and say so in the commit.
+with :func:`record` as plain Python (``NUMBA_DISABLE_JIT=1``: the compiled functions' own
+source) and compares every digest, then compares the compiled runs with those, to 1e-12.
+Rerun it (``python test/physics_golden.py > test/resources/physics_golden.json``) only for a
+change that is meant to alter the physics, and say so in the commit.
 """
 
 from __future__ import annotations
@@ -54,6 +55,19 @@ def digest(array: np.ndarray) -> str:
     return hashlib.sha256(np.ascontiguousarray(array).tobytes()).hexdigest()
 
 
+FIELDS = ("x", "y", "yaw", "vx", "vy", "yaw_rate", "slip_left", "slip_right", "skid",
+          "icr_body_y", "longitudinal_force", "lateral_force", "substeps")  # fmt: skip
+
+
+def arrays() -> dict[str, np.ndarray]:
+    """Every case's trajectory fields, keyed 'case.field'."""
+    result: dict[str, np.ndarray] = {}
+    for name, values in CASES.items():
+        run = simulate(PROFILE, vehicle_model(model_parameters(**values)), tick=0.01)
+        result |= {f"{name}.{key}": getattr(run, key) for key in FIELDS}
+    return result
+
+
 def record() -> dict[str, object]:
     """Digests of every case's trajectory, its final state and its steady states."""
     result: dict[str, object] = {}
@@ -61,24 +75,7 @@ def record() -> dict[str, object]:
         params = model_parameters(**values)
         model = vehicle_model(params)
         run = simulate(PROFILE, model, tick=0.01)
-        fields = {
-            key: digest(getattr(run, key))
-            for key in (
-                "x",
-                "y",
-                "yaw",
-                "vx",
-                "vy",
-                "yaw_rate",
-                "slip_left",
-                "slip_right",
-                "skid",
-                "icr_body_y",
-                "longitudinal_force",
-                "lateral_force",
-                "substeps",
-            )
-        }
+        fields = {key: digest(getattr(run, key)) for key in FIELDS}
         final = [float(value).hex() for value in run.final_state()[:6]]  # pose and twist
         steady = []
         if name in ("paper", "friction_circle", "reduced"):
@@ -91,5 +88,7 @@ def record() -> dict[str, object]:
 
 
 if __name__ == "__main__":
+    if len(sys.argv) == 3 and sys.argv[1] == "--arrays":  # the trajectories, for comparison
+        np.savez(sys.argv[2], **arrays())  # type: ignore[arg-type]
     json.dump(record(), sys.stdout, indent=1, sort_keys=True)
     sys.stdout.write("\n")

@@ -86,7 +86,8 @@ def modules_of(part: str) -> list[str]:
 @pytest.mark.parametrize("part", ["model", "calibration", "runtime", "bag"])
 @pytest.mark.process
 def test_importing_a_part_loads_nothing_beyond_its_wall(part: str) -> None:
-    loaded = loaded_modules(modules_of(part))
+    # numba reads its own settings with yaml where yaml is installed: not the part's import.
+    loaded = loaded_modules(modules_of(part)) - loaded_modules(["numba"])
     offending = sorted(
         name for name in loaded for forbidden in FORBIDDEN[part] if is_under(name, forbidden)
     )

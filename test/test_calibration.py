@@ -23,11 +23,11 @@ from skidsteer_sim.calibration import (
     Request,
     Streams,
     calibrate,
-    resample,
+    recording_of,
     segments_of,
     windows_of,
 )
-from skidsteer_sim.calibration.recording import HORIZON, SAMPLE_PERIOD, SAMPLE_RATE, held_out
+from skidsteer_sim.calibration.recording import HORIZON, held_out, interval_speeds
 from skidsteer_sim.calibration.workflow import drive_support
 from skidsteer_sim.cli.calibrate import main as calibrate_main
 from skidsteer_sim.model import CommandProfile, ModelParameters, Segment
@@ -59,19 +59,42 @@ def _streams(time: np.ndarray, wheels: np.ndarray, twist: np.ndarray, **extra: o
     return Streams("synthetic", time, wheels, time, twist, **extra)  # type: ignore[arg-type]
 
 
-def test_resampling_interpolates_the_measurements_and_holds_the_commands() -> None:
-    time = np.array([0.0, 0.01, 0.03, 0.06, 0.5, 0.52])
+def test_the_clock_is_the_wheels_own_with_the_reference_interpolated_and_commands_held() -> None:
+    time = np.array([0.0, 0.01, 0.01, 0.03, 0.06, 0.5, 0.52])  # one stamp twice
     wheels = np.column_stack([time * 10.0, -time])
     twist = np.column_stack([time, 2 * time, 3 * time])
-    recording = resample(_streams(time, wheels, twist, command_time=np.array([0.02, 0.07]),
-                                  commands=np.array([[1.0, 2.0], [3.0, 4.0]])))  # fmt: skip
-    assert recording.time[:3] == pytest.approx([0.0, SAMPLE_PERIOD, 2 * SAMPLE_PERIOD])
-    assert recording.wheel_speeds[1] == pytest.approx([0.5, -0.05])  # linear in time
+    recording = recording_of(_streams(time, wheels, twist, command_time=np.array([0.02, 0.07]),
+                                      commands=np.array([[1.0, 2.0], [3.0, 4.0]])))  # fmt: skip
+    assert recording.time.tolist() == [0.0, 0.01, 0.03, 0.06, 0.5, 0.52]  # not resampled
+    assert recording.begin.tolist() == recording.end.tolist()  # no angles: held
+    assert recording.begin[:-1].tolist() == recording.wheel_speeds[:-1].tolist()
     assert recording.commands is not None
-    assert recording.commands[:3].tolist() == [[0.0, 0.0], [1.0, 2.0], [3.0, 4.0]]
-    # 0.06 -> 0.5 s is a gap (> MAX_GAP): the samples inside are not valid.
-    assert recording.valid[:2].all() and not recording.valid[3:9].any() and recording.valid[-1]
-    assert not recording.held_reference  # every message a new value
+    assert recording.commands[:3].tolist() == [[0.0, 0.0], [0.0, 0.0], [1.0, 2.0]]
+    # 0.06 -> 0.5 s is a gap (> MAX_GAP): a new span starts after it.
+    assert recording.spans() == [(0, 4), (4, 6)]
+    assert recording.valid.all() and not recording.held_reference  # every message new
+
+
+def test_the_wheel_angles_give_each_intervals_speed_where_they_agree_with_the_velocities() -> None:
+    time = np.array([0.0, 0.01, 0.02, 0.03, 0.04])
+    # Left: the node's ideal drive (a sample's velocity is the tick's before it); right: a
+    # motor's continuous speed, its angle the trapezoid's.
+    speeds = np.array([[0.0, 0.0], [10.0, 2.0], [10.0, 3.0], [10.0, 3.5], [10.0, 3.5]])
+    angles = np.array([[0.0, 0.0], [0.1, 0.01], [0.2, 0.035], [7.0, 0.0675], [7.1, 0.1025]])
+    begin, end, curve = interval_speeds(time, speeds, angles)
+    assert begin[0, 0] == end[0, 0] == pytest.approx(10.0)  # held at the first tick's speed
+    assert (begin[0, 1], end[0, 1], curve[0, 1]) == pytest.approx((0.0, 2.0, 0.0))  # a line
+    assert (begin[1, 1], end[1, 1], curve[1, 1]) == pytest.approx((2.0, 3.0, 0.0))
+    assert begin[2, 0] == end[2, 0] == 10.0  # a reset angle does not agree: the velocity
+    assert interval_speeds(time, speeds, None)[1][0].tolist() == [0.0, 0.0]  # no angles
+    # A first-order approach from 0 towards 4 rad/s (time constant 0.02 s) sampled at its
+    # ends, with its exact mean: the exponential, not the line between the samples.
+    tau, step = 0.02, 0.01
+    late = 4.0 * (1.0 - math.exp(-step / tau))
+    mean = 4.0 - 4.0 * tau / step * (1.0 - math.exp(-step / tau))
+    approach = interval_speeds(np.array([0.0, step]), np.array([[0.0, 0.0], [late, 0.0]]),
+                               np.array([[0.0, 0.0], [mean * step, 0.0]]))  # fmt: skip
+    assert approach[2][0, 0] == pytest.approx(step / tau, rel=1e-9)
 
 
 def _recording(
@@ -85,7 +108,7 @@ def _recording(
     streams = _streams(run.time, np.column_stack([run.omega_left, run.omega_right]), twist,
                        command_time=run.time,
                        commands=np.column_stack([run.command_left, run.command_right]))  # fmt: skip
-    return [resample(streams)]
+    return [recording_of(streams)]
 
 
 def test_segments_start_at_command_changes_and_a_reference_per_sample_gives_horizons() -> None:
@@ -93,10 +116,10 @@ def test_segments_start_at_command_changes_and_a_reference_per_sample_gives_hori
                               Segment(4.0, 3.0, 8.0), Segment(0.6, 1.0, 1.0)])  # fmt: skip
     recordings = _recording(profile, noise=0.001)
     segments = segments_of(recordings)
-    assert [segment.start for segment in segments] == [0, 80, 110, 190]
+    assert [segment.start for segment in segments] == [0, 400, 550, 950]
     windows = windows_of(recordings, segments)
     assert not recordings[0].held_reference
-    size = round(HORIZON * SAMPLE_RATE)
+    size = round(HORIZON * recordings[0].sample_rate)
     # 4 s -> four 1 s windows, 1.5 s -> two of 0.75 s (at rest), the short tail one: every
     # sample of the run is in a window, transients too.
     assert [(w.start, w.stop) for w in windows[:4]] == [(k * size, (k + 1) * size)
@@ -118,7 +141,7 @@ def test_a_held_reference_gives_one_window_per_held_value_whatever_the_commands(
     means = np.repeat([[0.5, 0.0, 0.1], [0.6, 0.0, 0.2], [0.7, 0.0, 0.3]], 40, axis=0)
     keep = np.r_[40:120]  # no reference over the first 2 s (a transitory window)
     commands = np.column_stack([np.where(time < 4.5, 2.0, 2.5), np.full(len(time), 3.0)])
-    recording = resample(Streams("held", time, wheels, time[keep], means[keep], time, commands))
+    recording = recording_of(Streams("held", time, wheels, time[keep], means[keep], time, commands))
     assert recording.held_reference
     windows = windows_of([recording], segments_of([recording]))
     # The command change at 4.5 s does not cut the last held value: its mean is all we know.
@@ -131,7 +154,7 @@ def test_without_commands_segments_follow_the_wheel_speed_levels() -> None:
     profile = _profile([Segment(3.0, 5.0, 5.0), Segment(3.0, 2.0, 7.0)])
     recordings = _recording(profile)
     bare = [dataclasses.replace(recordings[0], commands=None)]
-    assert [segment.start for segment in segments_of(bare)] == [0, 60]
+    assert [segment.start for segment in segments_of(bare)] == [0, 300]
 
 
 def test_held_out_windows_alternate_by_segment_and_rests_follow_theirs() -> None:
@@ -156,12 +179,12 @@ def test_the_drive_is_judged_by_whether_the_wheels_follow_their_commands() -> No
     wheels = commands.copy()
     wheels[time >= 6.0, 0] = 2.9  # faster than its command of 2.0
     twist = np.zeros((len(time), 3))
-    recording = resample(Streams("drive", time, wheels, time, twist, time, commands))
+    recording = recording_of(Streams("drive", time, wheels, time, twist, time, commands))
     support = drive_support([recording], segments_of([recording]))
     assert (support.moving, support.faster, support.reversing) == (2, 1, 0)
     assert "faster than commanded (1)" in support.reason()
     wheels[time >= 6.0, 0] = -1.0  # against its command
-    recording = resample(Streams("drive", time, wheels, time, twist, time, commands))
+    recording = recording_of(Streams("drive", time, wheels, time, twist, time, commands))
     assert drive_support([recording], segments_of([recording])).reversing == 1
 
 

@@ -16,7 +16,7 @@ import yaml
 
 from skidsteer_sim.bag import read_run
 from skidsteer_sim.bag.streams import Topics, read_streams
-from skidsteer_sim.calibration import resample, segments_of, windows_of
+from skidsteer_sim.calibration import recording_of, segments_of, windows_of
 from skidsteer_sim.calibration.recording import held_out
 from skidsteer_sim.calibration.workflow import window_table
 from skidsteer_sim.cli.calibrate import main as calibrate_main
@@ -62,14 +62,9 @@ def test_the_node_records_and_the_tool_recovers_the_hidden_robot(
                            "wheel_speed_cmd", "--output", str(fitted_file)])  # fmt: skip
     output = capsys.readouterr().out
     assert code == 0, output
-    for name, truth in HIDDEN.items():
-        # Known regression of the window fit (closing note of issue 21): the default set now
-        # fits radius and track beside the tyre law, and K trades off with them (4.97 for 4).
-        assert _value(output, name) == pytest.approx(truth, rel=0.3), output
-    # The torque limit moves the start model's residuals, not the fitted one's: kept, and
-    # no fitted row is printed with an unbounded uncertainty.
-    assert re.search(r"^motor_max_torque +41.2 +\(kept\) +not excited at the fitted", output,
-                     re.MULTILINE), output  # fmt: skip
+    for name, truth in HIDDEN.items():  # the replay is the node's: only the noise is left
+        assert _value(output, name) == pytest.approx(truth, rel=0.03), output
+    # No fitted row is printed with an unbounded uncertainty.
     assert not re.search(r"^\S+ +\S+ +\S+ +inf +", output, re.MULTILINE), output
     fitted, multiplier = _row(output, "(d) model, fitted"), _row(output, "(b) diff-drive")
     assert fitted[-1] < multiplier[-1], output  # yaw rate RMSE, all held-out windows
@@ -77,7 +72,7 @@ def test_the_node_records_and_the_tool_recovers_the_hidden_robot(
     # The multiplier is the one track_table gives for the training windows' wheel speeds.
     _model_params, node_params = tables_from_params_file(HUSKY)
     topics = Topics("joint_states", "odom", node_params.wheel_joint_names, "wheel_speed_cmd")
-    recordings = [resample(read_streams(bag, topics))]
+    recordings = [recording_of(read_streams(bag, topics))]
     segments = segments_of(recordings)
     windows = windows_of(recordings, segments)
     split = held_out(windows, 0.5, recordings, segments)

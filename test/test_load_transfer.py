@@ -61,7 +61,7 @@ def test_no_height_keeps_the_papers_fixed_loads_and_its_code() -> None:
     flat = dataclasses.replace(RAISED, com_height=0.0)
     contacts = vehicle_model(flat).contacts
     assert contacts.wheel_loads(0.8, 0.5) == flat.wheel_loads
-    assert "wheel_loads" not in contacts.source  # nothing evaluated per state, as before
+    assert contacts.kernel.transfer_gain == 0.0  # the static loads, whatever the state
 
 
 def test_the_resultant_is_each_tyre_under_its_moved_load() -> None:

@@ -32,7 +32,8 @@ PIP_FOR_KEY: dict[str, tuple[str, ...]] = {
     "std_msgs": ROS_WHEELS, "geometry_msgs": ROS_WHEELS, "nav_msgs": ROS_WHEELS,
     "diagnostic_msgs": ROS_WHEELS, "sensor_msgs": ROS_WHEELS, "rosgraph_msgs": ROS_WHEELS,
     "std_srvs": ROS_WHEELS, "python3-yaml": ("pyyaml",), "python3-numpy": ("numpy",),
-    "python3-scipy": ("scipy",), "python3-matplotlib": ("matplotlib",),
+    "python3-scipy": ("scipy",), "python3-numba": ("numba",),
+    "python3-matplotlib": ("matplotlib",),
 }  # fmt: skip
 BUILT_INTERFACES = {"tf2_msgs", "robot_localization"}  # tools/build_interfaces.sh
 

@@ -15,7 +15,7 @@ from calibration_helpers import JOINTS
 from real_run import drive_windows, write_drive_bag
 
 from skidsteer_sim.bag.streams import Topics, read_streams
-from skidsteer_sim.calibration import Request, calibrate, resample
+from skidsteer_sim.calibration import Request, calibrate, recording_of
 from skidsteer_sim.calibration.recording import AT_REST
 from skidsteer_sim.calibration.workflow import drive_support, fit_drive, select
 from skidsteer_sim.cli.calibrate import main as calibrate_main
@@ -48,7 +48,7 @@ def grass(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, int]:
 def _recording(bag: Path, preset: Path, commands: str | None = None) -> list:  # type: ignore[type-arg]
     _model, node = tables_from_params_file(preset)
     topics = Topics("joint_states", "odom", node.wheel_joint_names, commands)
-    return [resample(read_streams(bag, topics))]
+    return [recording_of(read_streams(bag, topics))]
 
 
 def test_the_real_run_is_used_whole_and_the_fit_is_checked_held_out(

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import random
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,24 +18,20 @@ from skidsteer_sim.model import (
     VEHICLE_MODELS,
     CommandProfile,
     FrictionCircleTyreLaw,
-    FrictionCurve,
     ModelParameters,
     OperativeConstraintModel,
     PaperTyreLaw,
     PlanarRigidBody,
-    TyreForceLaw,
     model_parameters,
-    rpm,
     simulate,
-    solve_steady_state,
     solve_steady_states,
     vehicle_model,
 )
-from skidsteer_sim.model.tyre import Gradient
-from skidsteer_sim.parameter_spec import ParameterError, declared_parameters
+from skidsteer_sim.parameter_spec import declared_parameters
 
 CHOICES = {item.name: item.spec.choice_names() for item in declared_parameters(ModelParameters)}
 PARAMS = ModelParameters()
+HERE = Path(__file__).parent
 SHIPPED_LAWS = list(TYRE_FORCE_LAWS.names())  # tests register theirs only for a block
 
 
@@ -111,50 +111,18 @@ def test_paper_law_lateral_force_is_unbounded() -> None:
     assert math.hypot(fx, fy) > PARAMS.peak_friction * load
 
 
-class ViscousTyreLaw(TyreForceLaw):
-    """A law written for this test: F = -N K s / D everywhere (no peak, no saturation).
+@pytest.mark.process
+def test_a_new_law_is_one_class_compiled_with_the_rest(tmp_path: Path) -> None:
+    """test/viscous_law.py writes a law of its own and drives every part of the model with it.
 
-    Unnamed, so not registered at import: the test registers it for its own block.
+    In a process of its own, with a cache of its own: the package's compiled functions'
+    cache then never names a type other processes cannot import.
     """
-
-    def coefficient(self, rim_speed: float, load: float) -> float:
-        return load * self.curve.stiffness / max(abs(rim_speed), self.slip_speed_floor)
-
-    def force(
-        self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
-    ) -> tuple[float, float]:
-        coefficient = self.coefficient(rim_speed, load)
-        return -coefficient * sliding_x, -coefficient * sliding_y
-
-    def gradient(
-        self, rim_speed: float, sliding_x: float, sliding_y: float, load: float
-    ) -> Gradient:
-        coefficient = self.coefficient(rim_speed, load)
-        return -coefficient, 0.0, 0.0, -coefficient
-
-
-def test_a_new_law_is_one_class_passed_to_the_vehicle_model() -> None:
-    curve = FrictionCurve.from_parameters(PARAMS)
-    viscous = PlanarRigidBody(PARAMS, ViscousTyreLaw(curve, PARAMS.slip_speed_floor))
-    spec = next(item for item in declared_parameters(ModelParameters)
-                if item.name == "tyre_force_law").spec  # fmt: skip
-    with TYRE_FORCE_LAWS.registered("viscous_for_test", ViscousTyreLaw):
-        assert TYRE_FORCE_LAWS.named("viscous_for_test") is ViscousTyreLaw
-        # The parameter's choices and description come from the registry: no list to edit.
-        assert ModelParameters(tyre_force_law="viscous_for_test").tyre_force_law
-        assert "'viscous_for_test' = " in spec.text()
-    assert "viscous_for_test" not in TYRE_FORCE_LAWS.names()  # gone with the block
-    with pytest.raises(ParameterError, match="'viscous_for_test' is invalid"):
-        ModelParameters(tyre_force_law="viscous_for_test")
-    forces = viscous.wheel_forces(0.4, 0.0, 0.0, 6.0, 6.0)  # rim 0.48 m/s, sliding -0.08
-    expected = PARAMS.normal_load * PARAMS.friction_stiffness * 0.08 / 0.48  # by hand
-    assert forces.longitudinal == pytest.approx((expected,) * 4)
-    # Below the peak slip the viscous and the paper's law are the same physics.
-    gentle = CommandProfile.constant(3.0, rpm(90), rpm(95))
-    ours, papers = simulate(gentle, viscous), simulate(gentle, vehicle_model(PARAMS))
-    assert ours.yaw_rate[-1] == pytest.approx(papers.yaw_rate[-1], rel=1e-6)
-    steady = solve_steady_state(rpm(90), rpm(95), viscous)
-    assert steady.yaw_rate == pytest.approx(ours.yaw_rate[-1], rel=1e-6)
+    environment = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    done = subprocess.run([sys.executable, str(HERE / "viscous_law.py")], capture_output=True,
+                          text=True, env=environment, timeout=600, check=False)  # fmt: skip
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.strip().endswith("every check passed")
 
 
 def test_reduced_model_spin_drift_is_of_order_s_and_the_full_model_has_none() -> None:
@@ -169,25 +137,6 @@ def test_reduced_model_spin_drift_is_of_order_s_and_the_full_model_has_none() ->
     assert drifts[1] / drifts[2] == pytest.approx(10.0, rel=0.05)
     full = simulate(spin, vehicle_model(model_parameters(model="full")))
     assert float(full.vx[-1]) == 0.0
-
-
-def test_a_new_law_gets_array_forms_from_its_scalar_methods() -> None:
-    law = ViscousTyreLaw(FrictionCurve.from_parameters(PARAMS), PARAMS.slip_speed_floor)
-    rims, slides_x, slides_y = (
-        np.array(column) for column in zip(*contacts(50, seed=3), strict=True)
-    )
-    loads = np.full(len(rims), PARAMS.normal_load)
-    force_x, force_y = law.force_of(rims, slides_x, slides_y, loads)
-    gradient = law.gradient_of(rims, slides_x, slides_y, loads, floor_falling=False)
-    for i, (rim, slide_x, slide_y) in enumerate(zip(rims, slides_x, slides_y, strict=True)):
-        load = PARAMS.normal_load
-        assert (force_x[i], force_y[i]) == law.force(rim, slide_x, slide_y, load)
-        assert [part[i] for part in gradient] == list(law.gradient(rim, slide_x, slide_y, load))
-    viscous = PlanarRigidBody(PARAMS, law)
-    steady = solve_steady_states([rpm(90)], [rpm(95)], viscous)
-    assert steady.yaw_rate[0] == pytest.approx(
-        solve_steady_state(rpm(90), rpm(95), viscous).yaw_rate
-    )
 
 
 def test_sliding_speed_law_reads_the_slip_as_a_sliding_speed_whatever_the_rim_speed() -> None:

@@ -15,7 +15,6 @@ from skidsteer_sim.model import (
     FrictionCircleTyreLaw,
     Integrator,
     ModelParameters,
-    MotorPowertrain,
     PaperTyreLaw,
     SlidingSpeedTyreLaw,
     State,
@@ -29,13 +28,8 @@ from skidsteer_sim.model import (
     solve_steady_states,
     vehicle_model,
 )
-from skidsteer_sim.model.integrator import rosenbrock_substep
-from skidsteer_sim.model.vectorised import (
-    VelocityField,
-    advance,
-    inverse3_of,
-    rosenbrock_substeps,
-)
+from skidsteer_sim.model.integrator import inverse3
+from skidsteer_sim.model.vectorised import VelocityField, advance
 
 ROBOTS = Path(__file__).resolve().parents[1] / "config" / "robots"
 RNG_SEED = 20261212
@@ -61,27 +55,18 @@ def _contacts(count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @pytest.mark.parametrize("law", _laws(), ids=lambda law: law.name)
-def test_array_tyre_law_is_the_scalar_law(law: TyreForceLaw) -> None:
-    rim, sliding_x, sliding_y = _contacts(2000)
-    force_x, force_y = law.force_of(rim, sliding_x, sliding_y, 120.0)
-    floored = law.gradient_of(rim, sliding_x, sliding_y, 120.0, floor_falling=True)
-    for i in range(len(rim)):
-        scalar = law.force(rim[i], sliding_x[i], sliding_y[i], 120.0)
-        assert (force_x[i], force_y[i]) == pytest.approx(scalar, rel=1e-13, abs=1e-10)
-        gradient = law.gradient(rim[i], sliding_x[i], sliding_y[i], 120.0)
-        assert [part[i] for part in floored] == pytest.approx(gradient, rel=1e-12, abs=1e-8)
-
-
-@pytest.mark.parametrize("law", _laws(), ids=lambda law: law.name)
 def test_exact_gradient_is_the_derivative_of_the_force(law: TyreForceLaw) -> None:
     rim, sliding_x, sliding_y = _contacts(500)
     rim = rim + np.sign(rim) * 0.2  # away from the floor's kink
     step = 1e-7
-    exact = law.gradient_of(rim, sliding_x, sliding_y, 80.0, floor_falling=False)
-    plus_x = law.force_of(rim, sliding_x + step, sliding_y, 80.0)
-    minus_x = law.force_of(rim, sliding_x - step, sliding_y, 80.0)
-    plus_y = law.force_of(rim, sliding_x, sliding_y + step, 80.0)
-    minus_y = law.force_of(rim, sliding_x, sliding_y - step, 80.0)
+    def forces(dx: float, dy: float) -> np.ndarray:
+        return np.array([law.force(a, b + dx, c + dy, 80.0)
+                         for a, b, c in zip(rim, sliding_x, sliding_y, strict=True)]).T
+
+    exact = np.array([law.gradient(a, b, c, 80.0, floor_falling=False)
+                      for a, b, c in zip(rim, sliding_x, sliding_y, strict=True)]).T
+    plus_x, minus_x = forces(step, 0.0), forces(-step, 0.0)
+    plus_y, minus_y = forces(0.0, step), forces(0.0, -step)
     numeric = (
         (plus_x[0] - minus_x[0]) / (2 * step),
         (plus_y[0] - minus_y[0]) / (2 * step),
@@ -132,21 +117,16 @@ def test_exact_jacobian_is_the_derivative_of_the_field() -> None:
         assert close.mean() > 0.97  # the rest sit within a step of the peak's kink
 
 
-def test_vectorised_substeps_and_interval_are_the_integrators() -> None:
+def test_vectorised_interval_is_the_integrators_tick() -> None:
     model = vehicle_model(ROUGH)
     field = VelocityField(model)
     velocity, omegas = _states(40)
-    lengths = np.full(len(velocity), 0.004)
-    stepped, errors = rosenbrock_substeps(field, velocity, omegas, lengths)
     advanced = advance(field, velocity, omegas, 0.05).velocity
     for i in range(len(velocity)):
         state = State(vx=velocity[i, 0], vy=velocity[i, 1], yaw_rate=velocity[i, 2])
         wheels = (float(omegas[i, 0]), float(omegas[i, 1]))
-        scalar, error = rosenbrock_substep(state, wheels, 0.004, model)
-        assert stepped[i] == pytest.approx((scalar.vx, scalar.vy, scalar.yaw_rate), abs=1e-12)
-        assert errors[i] == pytest.approx(error, rel=1e-9, abs=1e-15)
         tick, _ = Integrator().step(state, wheels, 0.05, model)
-        assert advanced[i] == pytest.approx((tick.vx, tick.vy, tick.yaw_rate), abs=1e-10)
+        assert np.array_equal(advanced[i], (tick.vx, tick.vy, tick.yaw_rate))  # one function
 
 
 def _gaps_to_scalar(
@@ -212,42 +192,6 @@ def test_a_warm_start_keeps_its_branch_and_bad_input_is_reported() -> None:
         broken.point(0)
 
 
-@pytest.mark.parametrize("law", _laws(), ids=lambda law: law.name)
-def test_secant_coefficients_give_the_force_and_are_continuous(law: TyreForceLaw) -> None:
-    rim, sliding_x, sliding_y = _contacts(1000)
-    along, across = law.secant_of(rim, sliding_x, sliding_y, 90.0)
-    force_x, force_y = law.force_of(rim, sliding_x, sliding_y, 90.0)
-    assert (along >= 0).all() and (across >= 0).all()
-    assert -along * sliding_x == pytest.approx(force_x, rel=1e-12, abs=1e-12)
-    assert -across * sliding_y == pytest.approx(force_y, rel=1e-12, abs=1e-12)
-    peak = np.array([0.15 * 0.5])  # kappa at the peak for a rim speed of 0.5 m/s
-    below = law.secant_of(np.array([0.5]), peak * (1 - 1e-9), np.zeros(1), 90.0)[0]
-    above = law.secant_of(np.array([0.5]), peak * (1 + 1e-9), np.zeros(1), 90.0)[0]
-    assert below == pytest.approx(above, rel=1e-6)  # where the tangent jumps
-
-
-@pytest.mark.parametrize("law", _laws(), ids=lambda law: law.name)
-def test_force_and_secant_at_once_are_the_force_and_the_secant(law: TyreForceLaw) -> None:
-    rim, sliding_x, sliding_y = _contacts(1000)
-    together = law.force_and_secant_of(rim, sliding_x, sliding_y, 90.0)
-    apart = (*law.force_of(rim, sliding_x, sliding_y, 90.0),
-             *law.secant_of(rim, sliding_x, sliding_y, 90.0))  # fmt: skip
-    for once, separately in zip(together, apart, strict=True):
-        assert np.array_equal(once, separately)  # bit for bit: the calibration's results
-
-
-def test_the_diagonal_sums_are_the_general_sums_with_zero_off_diagonals() -> None:
-    field = VelocityField(vehicle_model(dataclasses.replace(ROUGH, axle_count=3)))
-    rng = np.random.default_rng(RNG_SEED)
-    g11, g22 = -rng.uniform(0.0, 5e3, (2, 40, 6))
-    zeros = np.zeros_like(g11)
-    diagonal = field._diagonal_sums(g11, g22)
-    general = field._sums(g11, zeros, zeros, g22)
-    for row, expected_row in zip(diagonal, general, strict=True):
-        for entry, expected in zip(row, expected_row, strict=True):
-            assert np.array_equal(np.broadcast_to(entry, expected.shape), expected)
-
-
 def test_side_traction_is_the_drives_load() -> None:
     model = vehicle_model(ROUGH)
     velocity, omegas = _states(50)
@@ -279,26 +223,6 @@ def test_segments_are_integrated_as_the_integrator_ticks() -> None:
             assert run[i, k + 1] == pytest.approx((state.vx, state.vy, state.yaw_rate), abs=1e-10)
 
 
-def test_motor_wheels_follow_the_exponential_within_the_torque_and_its_limit_beyond() -> None:
-    motor = MotorPowertrain(time_constant=0.1, max_torque=5.0, max_speed=8.0, inertia=0.2,
-                            side_radii=(0.1, 0.1))  # fmt: skip
-    commands = np.array([[2.0, 20.0]])  # the right side asks beyond the top speed
-    omegas = np.array([[1.9, 7.9]])
-    free = motor.advance_wheels_of(commands, omegas, np.zeros((1, 2)), 0.01)
-    assert free[0, 0] == pytest.approx(2.0 - 0.1 * math.exp(-0.1))  # exact solution
-    assert free[0, 1] == pytest.approx(8.0 - 0.1 * math.exp(-0.1))  # towards the top speed
-    # From rest with a heavy load: the torque limit holds, (T_max - r F)/J.
-    limited = motor.advance_wheels_of(np.array([[8.0, -8.0]]), np.zeros((1, 2)),
-                                      np.array([[20.0, -20.0]]), 0.001)  # fmt: skip
-    rate = (5.0 - 0.1 * 20.0) / 0.2
-    assert limited[0] == pytest.approx([rate * 0.001, -rate * 0.001])
-    scalar = motor.wheel_rates((8.0, -8.0), (0.0, 0.0), (20.0, -20.0))
-    assert limited[0] / 0.001 == pytest.approx(scalar)
-    # Never past the speed the loop tracks, however long the step.
-    assert motor.advance_wheels_of(np.array([[8.0, 0.0]]), np.array([[7.99, 0.0]]),
-                                   np.zeros((1, 2)), 1.0)[0, 0] <= 8.0  # fmt: skip
-
-
 def test_one_multiplier_fits_turns_by_least_squares() -> None:
     params = ModelParameters()
     left, right = np.array([1.0, -2.0, 0.0, 3.0]), np.array([2.0, 2.0, 5.0, 3.0])
@@ -324,5 +248,7 @@ def test_a_slow_passage_is_followed_to_the_equilibrium_the_robot_reaches() -> No
 
 def test_the_adjugate_inverse_is_the_inverse() -> None:
     rng = np.random.default_rng(RNG_SEED + 3)
-    matrices = np.eye(3) + 0.3 * rng.normal(size=(50, 3, 3))
-    assert inverse3_of(matrices) == pytest.approx(np.linalg.inv(matrices), rel=1e-10, abs=1e-12)
+    for matrix in np.eye(3) + 0.3 * rng.normal(size=(50, 3, 3)):
+        rows = tuple(tuple(float(value) for value in row) for row in matrix)
+        inverse: np.ndarray = np.array(inverse3(rows))  # type: ignore[arg-type]
+        assert inverse == pytest.approx(np.linalg.inv(matrix), rel=1e-10, abs=1e-12)

@@ -50,3 +50,5 @@ export PIP_CONSTRAINT="$constraints"  # the interface build's generators and the
 # built from their definitions when the environment lacks them (a ROS install has them).
 bash "$(dirname "$0")/build_interfaces.sh" "$venv"
 "$venv/bin/python" -c "import rclpy, nav_msgs.msg, diagnostic_msgs.msg, skidsteer_sim; print('bootstrap: ok,', rclpy.__file__)"
+# The physics is compiled on first use; compile it now, for every variant (a minute, once).
+"$venv/bin/python" -m skidsteer_sim.model.warm_up

@@ -142,20 +142,33 @@ def _stamp(message: Any) -> float:
 
 
 def _wheel_sample(collected: _Collected, message: Any, indices: list[int], log_time: float) -> None:
-    """Each side's mean wheel speed; a JointState without velocities gives its angles."""
-    values, into = message.velocity, collected.wheels
-    if not len(values) and len(message.position) > max(indices):
-        values, into = message.position, collected.angles
-    if len(values) <= max(indices):
-        collected.skipped += 1
+    """Each side's mean wheel speed, and its mean angle where the message has positions.
+
+    A JointState without velocities gives its angles alone.
+    """
+    has_speeds = len(message.velocity) > max(indices)
+    speeds = _sides(message.velocity, indices)
+    angles = _sides(message.position, indices)
+    if (speeds is None and has_speeds) or (speeds is None and angles is None):
+        collected.skipped += 1  # a non-finite (or missing) value: the whole sample
         return
+    stamp = _stamp(message)
+    if speeds is not None:
+        collected.wheels.extend((stamp, log_time, *speeds))
+    if angles is not None:
+        collected.angles.extend((stamp, log_time, *angles))
+
+
+def _sides(values: Any, indices: list[int]) -> tuple[float, float] | None:
+    """(left, right) means of the joints' values (None: too few, or not finite)."""
+    if len(values) <= max(indices):
+        return None
     per_side = len(indices) // 2  # the left side's wheels first
     left = sum(float(values[index]) for index in indices[:per_side]) / per_side
     right = sum(float(values[index]) for index in indices[per_side:]) / per_side
     if not (math.isfinite(left) and math.isfinite(right)):
-        collected.skipped += 1
-        return
-    into.extend((_stamp(message), log_time, left, right))
+        return None
+    return left, right
 
 
 def _reference_sample(collected: _Collected, message: Any, log_time: float) -> None:
@@ -203,17 +216,22 @@ def _series(
 def _streams(
     path: Path, collected: _Collected, with_commands: bool, names: tuple[str, str]
 ) -> Streams:
+    wheel_angles = None
     if not len(collected.wheels) and len(collected.angles):
-        angle_time, angles = _series(collected.angles, 4, names[0], path)
-        wheel_time, wheel_speeds = angle_time, _differentiated(angle_time, angles)
+        angle_time, wheel_angles = _series(collected.angles, 4, names[0], path)
+        wheel_time, wheel_speeds = angle_time, _differentiated(angle_time, wheel_angles)
     else:
         wheel_time, wheel_speeds = _series(collected.wheels, 4, names[0], path)
+        if len(collected.angles) == len(collected.wheels):  # both in every message
+            angle_time, angles = _series(collected.angles, 4, names[0], path)
+            if np.array_equal(angle_time, wheel_time) and np.ptp(angles, axis=0).any():
+                wheel_angles = angles
     reference_time, twist = _series(collected.twist, 5, names[1], path)
     command_time = commands = None
     if with_commands:
         command_time, commands = _merge_sides(collected.left, collected.right)
     return Streams(path.name, wheel_time, wheel_speeds, reference_time, twist, command_time,
-                   commands, collected.skipped)  # fmt: skip
+                   commands, collected.skipped, wheel_angles)  # fmt: skip
 
 
 def _differentiated(time: np.ndarray, angles: np.ndarray) -> np.ndarray:

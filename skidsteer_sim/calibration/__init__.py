@@ -1,7 +1,7 @@
 """Calibration: fit the model to a recorded run (numpy and scipy; no ROS, bags or plots).
 
-- :mod:`~skidsteer_sim.calibration.recording`: the streams on one clock, segments of constant
-  command, the reference's windows, the held-out split;
+- :mod:`~skidsteer_sim.calibration.recording`: the streams on the wheels' clock, segments of
+  constant command, the reference's windows, the held-out split;
 - :mod:`~skidsteer_sim.calibration.fitting`: the two least-squares problems (ground, drive);
 - :mod:`~skidsteer_sim.calibration.workflow`: the whole calibration in one pass (selection,
   evidence, fits, the held-out check, scores).
@@ -18,12 +18,11 @@ from skidsteer_sim.calibration.fitting import (
     FitOutcome,
 )
 from skidsteer_sim.calibration.recording import (
-    SAMPLE_RATE,
     Recording,
     Segment,
     Streams,
     Window,
-    resample,
+    recording_of,
     segments_of,
     windows_of,
 )
@@ -42,7 +41,6 @@ __all__ = [
     "GROUND_PARAMETERS",
     "POWERTRAIN_PARAMETERS",
     "PREDICTORS",
-    "SAMPLE_RATE",
     "Calibration",
     "CalibrationError",
     "FitOutcome",
@@ -53,7 +51,7 @@ __all__ = [
     "Streams",
     "Window",
     "calibrate",
-    "resample",
+    "recording_of",
     "segments_of",
     "windows_of",
 ]

@@ -1,25 +1,25 @@
 """Fit the model to a recording: the ground (wheels -> motion), the drive (commands -> wheels).
 
 Two least-squares problems, solved one after the other with ``scipy.optimize.least_squares``
-inside the parameter table's bounds:
+inside the parameter table's bounds.  Both simulate what the node simulates: each span of
+the recording is replayed through the node's own tick (:func:`~skidsteer_sim.model.replay`),
+one tick per interval between two samples with its inputs held.
 
 - **ground** (the tyre law, the effective rolling radii and track, and whatever else of
-  :data:`GROUND_PARAMETERS` is asked for): the measured wheel speeds are the input.  The run
-  is simulated through, transients and all, in chunks (all at once, each from the steady
-  state at its first wheel speeds and given a burn-in before its first window); the
-  residuals are each window's mean reference twist minus the simulated mean over the same
-  samples (integrated prediction error over short horizons, after Seegmiller et al.), per
-  axis divided by that axis's scale (:class:`AxisScale`) and weighted by the square root of
-  the window's samples.  A table of steady operating points (:class:`SteadyData`) can be
-  fitted too, with the vectorised steady-state solver;
-- **powertrain** (:data:`POWERTRAIN_PARAMETERS`): the commands are the input, the ground's load
-  on each side comes from the fitted tyre law at the measured motion; the residuals are the
+  :data:`GROUND_PARAMETERS` is asked for): the wheel speeds held over each interval are the
+  input (the ideal powertrain).  Each span starts in the steady state of its first wheel
+  speeds (at rest, rest).  The residuals are each window's mean reference twist minus the
+  simulated mean over the same samples (integrated prediction error, after Seegmiller et
+  al.), per axis divided by that axis's scale (:class:`AxisScale`) and weighted by the
+  square root of the window's samples;
+- **powertrain** (:data:`POWERTRAIN_PARAMETERS`): the commands are the input, the fitted
+  ground the load, each span starting at its measured wheel speeds; the residuals are the
   measured rim speeds minus the simulated ones.
 
-The Jacobian is taken by finite differences, the steady states of the perturbed parameters
-(the steady windows' and each chunk's start) continued from those of the current ones (so a
-perturbation never jumps to another branch, and costs a few Newton steps instead of a settling
-from rest); each evaluation at a new point solves from rest.  Uncertainties are one standard
+The Jacobian is taken by forward differences of replays that keep the substeps of the replay
+at the current values (:func:`~skidsteer_sim.model.replay.replay_frozen`), so that the
+adaptive substep rule adds no noise to the differences; the span starts of the perturbed
+parameters are solved from those of the current ones.  Uncertainties are one standard
 deviation from the Jacobian at the solution, s^2 (J^T J)^-1.
 """
 
@@ -36,22 +36,22 @@ from typing import Any, Self
 import numpy as np
 import numpy.typing as npt
 
-from skidsteer_sim.calibration.recording import FINE
+from skidsteer_sim.calibration.recording import Recording
 from skidsteer_sim.errors import InputError
 from skidsteer_sim.model import (
     ModelParameters,
-    MotorPowertrain,
     VehicleModel,
     rim_speeds,
     solve_steady_states,
     twist_for_wheel_speeds,
     vehicle_model,
 )
-from skidsteer_sim.model.vectorised import VelocityField, rosenbrock_substeps
+from skidsteer_sim.model.replay import replay, replay_wheels, replay_wheels_frozen
 from skidsteer_sim.parameter_spec import ParameterError, spec_of
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
 # What odometry calibrations fit (UMBmark's two errors): the mean rolling radius, the sides'
 # ratio of diameters and the effective track.
 ODOMETRY = ("wheel_radius", "wheel_diameter_ratio", "track_width")
@@ -92,30 +92,7 @@ CANDIDATES = (
 )
 # How the report names the default sets (any other: its names, or how many).
 SET_LABELS = {ODOMETRY: "the geometry", DEFAULT_GROUND: "geometry and tyre law"}
-# Substeps per calibration sample: a schedule fixed by the input alone (so the residuals are
-# smooth in the parameters), fine where the wheel speeds change fast, SUBSTEPS elsewhere.
-SUBSTEPS = 3  # the fewest
-MOST_SUBSTEPS = 8
-RIM_STEP = 0.1  # m/s of rim speed change per substep at the most
-SUBSTEP_DECAY = 0.7  # after a fast change, the count decays by this per sample
-CHUNK = 4.0  # s of windows simulated together at the most (chunks run side by side)
-BURN_IN = 3.0  # s simulated before a chunk's first window, from a steady state
 SCALE_FLOOR = (0.01, 0.005, 0.005)  # m/s, m/s, rad/s: the smallest axis scale
-
-
-def substep_schedule(wheels: FloatArray, radius: float) -> list[int]:
-    """Substeps of each interval of (C, T, 2) wheel speeds, the same for every chunk."""
-    if wheels.shape[1] < 2:
-        return []
-    change = np.abs(np.diff(wheels, axis=1)).max(axis=(0, 2)) * radius
-    counts: list[int] = np.clip(np.ceil(change / RIM_STEP), SUBSTEPS, MOST_SUBSTEPS).astype(
-        int).tolist()  # fmt: skip
-    for k in range(1, len(counts)):
-        counts[k] = max(counts[k], math.ceil(counts[k - 1] * SUBSTEP_DECAY))
-    return counts
-
-
-WHEEL_SUBSTEPS = 10  # a multiple of FINE: each fine command is held over whole substeps
 RELATIVE_STEP = 1e-4  # of the finite differences
 PENALTY = 100.0  # the residual of a non-finite prediction, and of values the table refuses
 POORLY_IDENTIFIED = 0.5  # relative standard deviation beyond which a value means little
@@ -164,33 +141,6 @@ def bound_of(name: str) -> Bound:
 
 
 @dataclass(frozen=True)
-class SegmentBatch:
-    """Segments padded to one length: inputs and measurements per sample, ``mask`` = real.
-
-    ``wheels``/``twist``/``commands`` are (S, T + 1, k) at the samples; ``fine_commands``
-    the commands held at ``FINE`` points per interval (a command that changes inside an
-    interval acts from its own time, not the next sample's).
-    """
-
-    wheels: FloatArray
-    twist: FloatArray
-    commands: FloatArray | None
-    mask: BoolArray
-    period: float
-    fine_commands: FloatArray
-
-    @cached_property
-    def predicted(self) -> BoolArray:
-        """The real samples but each segment's first (the simulations' measured start)."""
-        mask = self.mask.copy()
-        mask[:, 0] = False
-        return mask
-
-    def __len__(self) -> int:
-        return len(self.wheels)
-
-
-@dataclass(frozen=True)
 class SteadyData:
     """The steady windows: mean wheel speeds (W, 2), mean twist (W, 3), samples (W,)."""
 
@@ -208,22 +158,29 @@ def ground_model(params: ModelParameters) -> VehicleModel:
 
 
 @dataclass(frozen=True)
-class WindowBatch:
-    """Chunks of recorded wheel speeds to simulate, and the windows scored on them.
+class Playback:
+    """Spans of recorded samples to replay through the node's tick, and the windows on them.
 
-    ``wheels`` (C, T, 2) at the samples, ``fine_wheels`` (C, (T - 1) FINE + 1, 2) between
-    them (each substep takes its input at its midpoint), padded with the last value;
-    window k covers samples [first[k], last[k]) of chunk ``chunk[k]`` and has the mean
-    reference ``reference[k]``.  ``schedule``: the substeps of each interval.
+    The spans' samples are concatenated: span s covers [offsets[s], offsets[s + 1]);
+    ``durations[k]`` is the interval from sample k to the next, over which the wheel speeds
+    go from ``begin[k]`` to ``end[k]`` on the course ``curve[k]``, under the commands
+    ``commands[k]`` (None: not recorded);
+    ``wheels[k]`` the wheel speeds measured at sample k and ``twist[k]`` the reference there
+    (``twist_valid``).  Window j covers samples [first[j], last[j]) and has the mean
+    reference ``reference[j]``.
     """
 
+    offsets: IntArray
+    durations: FloatArray
+    begin: FloatArray
+    end: FloatArray
+    curve: FloatArray
+    commands: FloatArray | None
     wheels: FloatArray
-    fine_wheels: FloatArray
-    period: float
-    schedule: list[int]
-    chunk: npt.NDArray[np.int64]
-    first: npt.NDArray[np.int64]
-    last: npt.NDArray[np.int64]
+    twist: FloatArray
+    twist_valid: BoolArray
+    first: IntArray
+    last: IntArray
     reference: FloatArray
 
     @cached_property
@@ -232,71 +189,128 @@ class WindowBatch:
         return np.asarray(self.last - self.first, dtype=float)
 
     @cached_property
-    def substep_inputs(self) -> list[tuple[FloatArray, FloatArray]]:
-        """Per interval, the substep lengths (C,) and the wheel speeds (substeps, C, 2)."""
-        count = len(self.wheels)
-        fine = (self.fine_wheels.shape[1] - 1) // max(self.wheels.shape[1] - 1, 1)
-        inputs = []
-        for interval, substeps in enumerate(self.schedule):
-            position = (interval + (np.arange(substeps) + 0.5) / substeps) * fine
-            low = np.minimum(np.floor(position).astype(int), self.fine_wheels.shape[1] - 2)
-            weight = (position - low)[:, None, None]
-            lower = np.moveaxis(self.fine_wheels[:, low], 1, 0)
-            upper = np.moveaxis(self.fine_wheels[:, low + 1], 1, 0)
-            inputs.append((np.full(count, self.period / substeps),
-                           np.asarray((1.0 - weight) * lower + weight * upper, dtype=float)))
-        return inputs
+    def predicted(self) -> BoolArray:
+        """Every sample but each span's first (where a replay starts from the measurements)."""
+        mask = np.ones(len(self.durations), dtype=bool)
+        mask[self.offsets[:-1]] = False
+        return mask
+
+    def span_firsts(self) -> IntArray:
+        """The first sample of each span."""
+        return self.offsets[:-1]
 
     def __len__(self) -> int:
         return len(self.first)
 
 
-def chunk_starts(
-    params: ModelParameters, batch: WindowBatch, continued: FloatArray | None = None
-) -> FloatArray:
-    """(C, 3) the steady motion at each chunk's first wheel speeds.
+def playback_of(pieces: Sequence[tuple[Recording, int, int]],
+                windows: Sequence[tuple[int, int, int]]) -> Playback:  # fmt: skip
+    """A playback of ``pieces`` (a recording's samples [start, stop)) and ``windows``.
 
-    Where none is found, the rims' diff-drive twist.  ``continued``: the starts of nearby
-    parameters to solve from (their branch kept), as the finite differences do; without, each
-    is solved from rest.
+    Window j is (piece, start, stop) in the piece's recording's samples; its mean reference
+    is the recording's over them.
     """
-    start = batch.wheels[:, 0]
-    solved = solve_steady_states(start[:, 0], start[:, 1], ground_model(params), start=continued)
-    velocity = np.column_stack([solved.vx, solved.vy, solved.yaw_rate])
-    rim_left, rim_right = rim_speeds(start[:, 0], start[:, 1], params)
+    offsets, durations, wheels, twist, valid, commands = [0], [], [], [], [], []
+    begin, end, curve = [], [], []
+    for recording, start, stop in pieces:
+        offsets.append(offsets[-1] + stop - start)
+        steps = np.diff(recording.time[start:stop])
+        durations.append(np.append(steps, 0.0))
+        begin.append(recording.begin[start:stop])
+        end.append(recording.end[start:stop])
+        curve.append(recording.curve[start:stop])
+        wheels.append(recording.wheel_speeds[start:stop])
+        twist.append(recording.twist[start:stop])
+        valid.append(recording.reference_valid[start:stop])
+        if recording.commands is not None:
+            commands.append(recording.commands[start:stop])
+    first = np.array([offsets[piece] + a - pieces[piece][1] for piece, a, _b in windows],
+                     dtype=np.int64)  # fmt: skip
+    last = np.array([offsets[piece] + b - pieces[piece][1] for piece, _a, b in windows],
+                    dtype=np.int64)  # fmt: skip
+    reference = np.array([pieces[piece][0].twist[a:b].mean(axis=0) for piece, a, b in windows],
+                         dtype=float).reshape(-1, 3)  # fmt: skip
+    return Playback(
+        np.array(offsets, dtype=np.int64), np.concatenate(durations) if durations else np.zeros(0),
+        _joined(begin, 2), _joined(end, 2), _joined(curve, 2),
+        _joined(commands, 2) if len(commands) == len(pieces) else None,
+        _joined(wheels, 2), _joined(twist, 3),
+        np.concatenate(valid) if valid else np.zeros(0, dtype=bool), first, last, reference,
+    )  # fmt: skip
+
+
+def _joined(parts: list[FloatArray], width: int) -> FloatArray:
+    """The rows of ``parts`` in one C-contiguous array ((0, width) without any)."""
+    return np.ascontiguousarray(np.concatenate(parts)) if parts else np.zeros((0, width))
+
+
+def span_starts(
+    params: ModelParameters, playback: Playback, near: FloatArray | None = None
+) -> FloatArray:
+    """(S, 8) each span's start: the steady motion of its first sample's wheel speeds.
+
+    At rest, rest: the wheel speeds measured at the sample, not the interval's after it.
+    Where none is found, the rims' diff-drive twist.  ``near``: the starts of nearby
+    parameters to solve from (their branch kept), as the finite differences do.
+    """
+    wheels = playback.wheels[playback.span_firsts()]
+    continued = None if near is None else near[:, 3:6]
+    velocity = steady_twists(params, wheels, continued)
+    rim_left, rim_right = rim_speeds(wheels[:, 0], wheels[:, 1], params)
     kinematic = np.zeros_like(velocity)
     kinematic[:, 0], kinematic[:, 2] = twist_for_wheel_speeds(  # rims: a unit radius
         rim_left, rim_right, wheel_radius=1.0, track=params.track_width
     )
-    return np.where(np.isfinite(velocity), velocity, kinematic)
+    starts = np.zeros((len(wheels), 8))
+    starts[:, 3:6] = np.where(np.isfinite(velocity), velocity, kinematic)
+    starts[:, 6:8] = wheels
+    return starts
 
 
-def simulate_chunks(
-    params: ModelParameters, batch: WindowBatch, starts: FloatArray | None = None
-) -> FloatArray:
-    """(C, T, 3) twists of every chunk at its samples, from ``starts`` (default chunk_starts)."""
-    model = ground_model(params)
-    velocity = chunk_starts(params, batch) if starts is None else starts
-    field = VelocityField(model)
-    out = np.empty((*batch.wheels.shape[:2], 3))
-    out[:, 0] = velocity
-    for k, (length, inputs) in enumerate(batch.substep_inputs):
-        for wheels in inputs:
-            velocity, _error = rosenbrock_substeps(field, velocity, wheels, length,
-                                                   secant_jacobian=True)  # fmt: skip
-        out[:, k + 1] = velocity
-    return out
+@dataclass(frozen=True)
+class Schedule:
+    """A replay's span starts and substeps: what nearby parameters are replayed with."""
+
+    starts: FloatArray
+    lengths: FloatArray
+    first: IntArray
+
+
+def ground_states(
+    params: ModelParameters, playback: Playback, schedule: Schedule | None = None
+) -> tuple[FloatArray, Schedule]:
+    """(N, 8) states at every sample, the measured wheels held as the input, and the schedule.
+
+    With ``schedule``: its substeps (no error control), its starts continued.
+    """
+    kernel = ground_model(params).kernel
+    if schedule is None:
+        starts = span_starts(params, playback)
+        states, lengths, first = replay_wheels(kernel, starts, playback.offsets,
+                                               playback.durations, playback.begin,
+                                               playback.end, playback.curve)  # fmt: skip
+        return states, Schedule(starts, lengths, first)
+    starts = span_starts(params, playback, schedule.starts)
+    states = replay_wheels_frozen(kernel, starts, playback.offsets, playback.durations,
+                                  playback.begin, playback.end, playback.curve,
+                                  schedule.lengths, schedule.first)  # fmt: skip
+    return states, Schedule(starts, schedule.lengths, schedule.first)
 
 
 def window_means(
-    params: ModelParameters, batch: WindowBatch, starts: FloatArray | None = None
+    params: ModelParameters, playback: Playback, schedule: Schedule | None = None
 ) -> FloatArray:
-    """(N, 3) simulated mean twist over each window (chunks from ``starts``, see above)."""
-    simulated = simulate_chunks(params, batch, starts)
-    total = np.concatenate([np.zeros((len(simulated), 1, 3)), np.cumsum(simulated, axis=1)],
-                           axis=1)  # fmt: skip
-    sums = total[batch.chunk, batch.last] - total[batch.chunk, batch.first]
-    return np.asarray(sums / batch.samples[:, None], dtype=float)
+    """(N, 3) simulated mean twist over each window (see :func:`ground_states`)."""
+    return means_of(ground_states(params, playback, schedule)[0][:, 3:6], playback)
+
+
+def means_of(values: FloatArray, playback: Playback) -> FloatArray:
+    """(N, k) the mean of per-sample ``values`` over each window."""
+    total = np.concatenate([np.zeros((1, values.shape[1])), np.cumsum(values, axis=0)])
+    sums = total[playback.last] - total[playback.first]
+    return np.asarray(sums / playback.samples[:, None], dtype=float)
+
+
 
 
 @dataclass(frozen=True)
@@ -348,13 +362,13 @@ def steady_prediction(
 
 @dataclass(frozen=True)
 class Branches:
-    """The steady motions an evaluation found, for nearby parameters to continue from.
+    """What an evaluation found, for nearby parameters to continue from.
 
-    ``steady``: of the steady-window table (W, 3); ``chunks``: at the chunks' starts (C, 3).
+    ``steady``: the steady-window table's motions (W, 3); ``schedule``: the replay's.
     """
 
     steady: FloatArray | None
-    chunks: FloatArray | None
+    schedule: Schedule | None
 
 
 def _twist_residual(predicted: FloatArray, measured: FloatArray, scale: AxisScale) -> FloatArray:
@@ -424,7 +438,9 @@ class _Problem:
 class GroundProblem(_Problem):
     """The ground's residuals for values of ``names`` (the rest from ``start``).
 
-    ``scale``: the axes' units (default: contact speeds, m/s).
+    ``steady``: a table of steady operating points to fit (solved as steady states);
+    ``playback``: recorded spans to replay; ``scale``: the axes' units (default: contact
+    speeds, m/s).
     """
 
     def __init__(
@@ -432,76 +448,72 @@ class GroundProblem(_Problem):
         start: ModelParameters,
         names: Sequence[str],
         steady: SteadyData | None,
-        batch: WindowBatch | None,
+        playback: Playback | None,
         scale: AxisScale | None = None,
     ) -> None:
         self.start, self.names = start, tuple(names)
-        self.steady, self.batch = steady, batch
+        self.steady, self.playback = steady, playback
         self.scale = scale or AxisScale.contact_speeds(start)
         self.weights = np.sqrt(steady.samples)[:, None] if steady is not None else None
 
     def residuals(
         self, values: FloatArray, near: Branches | None = None
     ) -> tuple[FloatArray, Branches | None]:
-        """Residuals (m/s) and the steady motions found (to continue from).
+        """Residuals (m/s) and what was found (to continue from).
 
-        ``near``: those of nearby values, solved from instead of from rest (the finite
-        differences: a perturbation keeps its branch, and costs a few Newton steps).  Values
-        the table refuses get PENALTY everywhere: the search backs off from them.
+        ``near``: what nearby values found: their steady motions are solved from instead of
+        from rest (a perturbation keeps its branch, and costs a few Newton steps) and their
+        substeps replayed (the finite differences).  Values the table refuses get PENALTY
+        everywhere: the search backs off from them.
         """
         try:
             params = self.parameters(values)
         except CalibrationError:
-            size = 3 * (len(self.steady or ()) + len(self.batch or ()))
+            size = 3 * (len(self.steady or ()) + len(self.playback or ()))
             return np.full(size, PENALTY), None
         parts: list[FloatArray] = []
-        steady_twist = starts = None
+        steady_twist = schedule = None
         if self.steady is not None and len(self.steady):
             steady_twist = steady_prediction(params, self.steady, near.steady if near else None)
             gap = _twist_residual(steady_twist.copy(), self.steady.twist, self.scale)
             assert self.weights is not None
             parts.append((gap * self.weights).ravel())
-        if self.batch is not None and len(self.batch):
-            starts = chunk_starts(params, self.batch, near.chunks if near else None)
-            gap = _twist_residual(window_means(params, self.batch, starts),
-                                  self.batch.reference, self.scale)  # fmt: skip
-            parts.append((gap * np.sqrt(self.batch.samples)[:, None]).ravel())
+        if self.playback is not None and len(self.playback):
+            states, schedule = ground_states(params, self.playback,
+                                             near.schedule if near else None)  # fmt: skip
+            gap = _twist_residual(means_of(states[:, 3:6], self.playback),
+                                  self.playback.reference, self.scale)  # fmt: skip
+            parts.append((gap * np.sqrt(self.playback.samples)[:, None]).ravel())
         residual = np.concatenate(parts) if parts else np.zeros(0)
-        return residual, Branches(steady_twist, starts)
+        return residual, Branches(steady_twist, schedule)
 
 
 class PowertrainProblem(_Problem):
-    """The drive's residuals: measured minus simulated rim speeds (m/s), commands as input."""
+    """The drive's residuals: measured minus simulated rim speeds (m/s), commands as input.
 
-    def __init__(self, params: ModelParameters, names: Sequence[str], batch: SegmentBatch) -> None:
-        if batch.commands is None:
+    ``params`` hold the fitted ground; each span of ``playback`` starts at its measured
+    wheel speeds and the reference's motion there (the steady motion where it has none).
+    """
+
+    def __init__(self, params: ModelParameters, names: Sequence[str], playback: Playback) -> None:
+        if playback.commands is None:
             raise CalibrationError("the powertrain needs the commands (--commands)")
-        self.start, self.names, self.batch = params, tuple(names), batch
-        field = VelocityField(ground_model(params))
-        count, samples = batch.wheels.shape[:2]
-        flat_twist = batch.twist.reshape(-1, 3)
-        flat_wheels = batch.wheels.reshape(-1, 2)
-        loads = field.side_traction(flat_twist, flat_wheels).reshape(count, samples, 2)
-        self.loads = 0.5 * (loads[:, 1:] + loads[:, :-1])  # held over each interval
+        self.start, self.names, self.playback = params, tuple(names), playback
+        firsts = playback.span_firsts()
+        starts = span_starts(params, playback)
+        measured = playback.twist_valid[firsts]
+        starts[measured, 3:6] = playback.twist[firsts][measured]
+        starts[:, 6:8] = playback.wheels[firsts]
+        self.starts = starts
 
     def simulate(self, params: ModelParameters) -> FloatArray:
-        """(S, T + 1, 2) wheel speeds from the measured first ones, under the commands."""
-        powertrain = MotorPowertrain.from_parameters(params)
-        assert isinstance(powertrain, MotorPowertrain)
-        batch = self.batch
-        assert batch.commands is not None
-        omegas = batch.wheels[:, 0].copy()
-        out = np.empty_like(batch.wheels)
-        out[:, 0] = omegas
-        length = batch.period / WHEEL_SUBSTEPS
-        per_point = WHEEL_SUBSTEPS // FINE
-        for k in range(self.loads.shape[1]):
-            loads = self.loads[:, k]
-            for substep in range(WHEEL_SUBSTEPS):
-                commands = batch.fine_commands[:, k * FINE + substep // per_point]
-                omegas = powertrain.advance_wheels_of(commands, omegas, loads, length)
-            out[:, k + 1] = omegas
-        return out
+        """(N, 2) wheel speeds at every sample, from the measured first ones, under the commands."""
+        commands = self.playback.commands
+        assert commands is not None
+        kernel = vehicle_model(dataclasses.replace(params, powertrain="motor")).kernel
+        states, _lengths, _first = replay(kernel, self.starts, self.playback.offsets,
+                                          self.playback.durations, commands)  # fmt: skip
+        return states[:, 6:8]
 
     def residuals(
         self, values: FloatArray, near: Branches | None = None
@@ -509,8 +521,8 @@ class PowertrainProblem(_Problem):
         """Rim-speed residuals, m/s (``near`` unused: the drive has no branches)."""
         del near
         params = self.parameters(values)
-        gap = (self.simulate(params) - self.batch.wheels) * np.asarray(params.side_radii)
-        return gap[self.batch.predicted].ravel(), None
+        gap = (self.simulate(params) - self.playback.wheels) * np.asarray(params.side_radii)
+        return gap[self.playback.predicted].ravel(), None
 
 
 def with_values(

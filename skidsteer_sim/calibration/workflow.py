@@ -22,9 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from skidsteer_sim.calibration.fitting import (
-    BURN_IN,
     CANDIDATES,
-    CHUNK,
     DEFAULT_GROUND,
     EXCITATION_HINTS,
     GROUND_PARAMETERS,
@@ -35,33 +33,30 @@ from skidsteer_sim.calibration.fitting import (
     Candidate,
     FitOutcome,
     GroundProblem,
+    Playback,
     PowertrainProblem,
-    SegmentBatch,
     SteadyData,
-    WindowBatch,
     bound_of,
     fit,
+    ground_model,
+    playback_of,
     sensitivities,
-    substep_schedule,
     unexcited,
     window_means,
     with_values,
 )
 from skidsteer_sim.calibration.recording import (
     AT_REST,
-    FINE,
-    SAMPLE_PERIOD,
-    SAMPLE_RATE,
     Recording,
     Segment,
     Window,
     at_rest,
     held_out,
     segments_of,
-    spans_of,
     windows_of,
 )
 from skidsteer_sim.model import ModelParameters, fit_track_multiplier, twist_for_wheel_speeds
+from skidsteer_sim.model.vectorised import VelocityField
 
 FloatArray = npt.NDArray[np.float64]
 FITTABLE = (*GROUND_PARAMETERS, *POWERTRAIN_PARAMETERS)
@@ -186,66 +181,31 @@ def window_table(recordings: list[Recording], windows: list[Window]) -> WindowMe
     return WindowMeans(wheels, twist, samples, steady)
 
 
-def padded(pieces: list[FloatArray]) -> FloatArray:
-    """(len(pieces), longest, ...) with each piece padded by repeating its last row."""
-    longest = max((len(piece) for piece in pieces), default=0)
-    out = np.zeros((len(pieces), longest, *(pieces[0].shape[1:] if pieces else ())))
-    for row, piece in enumerate(pieces):
-        out[row, : len(piece)] = piece
-        out[row, len(piece) :] = piece[-1]
-    return out
-
-
-def _fine(values: FloatArray, first: int, last: int) -> FloatArray:
-    """The fine points of samples [first, last): both ends included."""
-    return values[first * FINE : (last - 1) * FINE + 1]
-
-
-def window_batch(
-    recordings: list[Recording], windows: list[Window], radius: float
-) -> WindowBatch:
-    """The windows' chunks: runs of valid wheels of at most CHUNK s, each with its burn-in.
-
-    ``windows`` in time order, as :func:`windows_of` gives them.
-    """
-    longest, burn_in = round(CHUNK * SAMPLE_RATE), round(BURN_IN * SAMPLE_RATE)
-    chunks: list[tuple[int, int, int]] = []  # recording, first sample, last sample (excl.)
-    placed: list[tuple[int, int, int]] = []  # chunk, first, last in the chunk
-    spans = [spans_of(recording.wheels_valid) for recording in recordings]
+def window_playback(recordings: list[Recording], windows: list[Window]) -> Playback:
+    """The spans that hold ``windows``, each from its start to its last window's end."""
+    ends: dict[tuple[int, int], int] = {}
     for window in windows:
-        span = next(span for span in spans[window.recording] if span[0] <= window.start < span[1])
-        if chunks:
-            recording, first, last = chunks[-1]
-            same = recording == window.recording and span[0] <= first
-            if same and window.stop - first <= longest + burn_in:
-                chunks[-1] = (recording, first, max(last, window.stop))
-                placed.append((len(chunks) - 1, window.start - first, window.stop - first))
-                continue
-        first = max(span[0], window.start - burn_in)
-        chunks.append((window.recording, first, window.stop))
-        placed.append((len(chunks) - 1, window.start - first, window.stop - first))
-    wheels = padded([recordings[r].wheel_speeds[first:last] for r, first, last in chunks])
-    fine = padded([_fine(recordings[r].fine_wheels, first, last) for r, first, last in chunks])
-    where = np.array(placed, dtype=np.int64).reshape(-1, 3)
-    return WindowBatch(wheels, fine, SAMPLE_PERIOD, substep_schedule(wheels, radius),
-                       where[:, 0], where[:, 1], where[:, 2],
-                       window_table(recordings, windows).twist)  # fmt: skip
+        span = next(span for span in recordings[window.recording].spans()
+                    if span[0] <= window.start < span[1])  # fmt: skip
+        key = (window.recording, span[0])
+        ends[key] = max(ends.get(key, 0), window.stop)
+    keys = sorted(ends)
+    pieces = [(recordings[recording], first, ends[recording, first])
+              for recording, first in keys]  # fmt: skip
+    placed = []
+    for window in windows:
+        piece = next(index for index, (recording, first) in enumerate(keys)
+                     if recording == window.recording and first <= window.start < ends[
+                         recording, first])  # fmt: skip
+        placed.append((piece, window.start, window.stop))
+    return playback_of(pieces, placed)
 
 
-def segment_batch(recordings: list[Recording], segments: list[Segment]) -> SegmentBatch:
-    """The segments padded to the longest (the padding repeats the last sample, masked out)."""
-    wheels, twist, commands, fine = [], [], [], []
-    for segment in segments:
-        source, span = recordings[segment.recording], slice(segment.start, segment.stop)
-        assert source.commands is not None and source.fine_commands is not None
-        wheels.append(source.wheel_speeds[span])
-        twist.append(source.twist[span])
-        commands.append(source.commands[span])
-        fine.append(_fine(source.fine_commands, segment.start, segment.stop))
-    lengths = np.array([segment.samples for segment in segments])
-    mask = np.arange(max(lengths, default=0))[None, :] < lengths[:, None]
-    return SegmentBatch(padded(wheels), padded(twist), padded(commands), mask, SAMPLE_PERIOD,
-                        padded(fine))  # fmt: skip
+def segment_playback(recordings: list[Recording], segments: list[Segment]) -> Playback:
+    """The segments as spans of their own (the drive: commands in, wheels out)."""
+    pieces = [(recordings[segment.recording], segment.start, segment.stop)
+              for segment in segments]  # fmt: skip
+    return playback_of(pieces, [])
 
 
 def kinematic_twist(wheels: FloatArray, params: ModelParameters, multiplier: float) -> FloatArray:
@@ -273,9 +233,9 @@ def _window_kinematics(
 class Evidence:
     """What the fits and the scores are given, built once from the selection."""
 
-    training: WindowBatch
-    test: WindowBatch
-    everything: WindowBatch
+    training: Playback
+    test: Playback
+    everything: Playback
     train_table: WindowMeans
     test_table: WindowMeans
     multiplier: float
@@ -284,7 +244,7 @@ class Evidence:
 
 def evidence(selection: Selection, start: ModelParameters) -> Evidence:
     """The window batches, the multiplier fitted on the training steady windows, the scale."""
-    recordings, radius = selection.recordings, start.wheel_radius
+    recordings = selection.recordings
     training, test = selection.training, selection.test
     train_table, test_table = window_table(recordings, training), window_table(recordings, test)
     steady = train_table.steady_data()
@@ -293,8 +253,8 @@ def evidence(selection: Selection, start: ModelParameters) -> Evidence:
     usable = multiplier if math.isfinite(multiplier) else 1.0
     baseline = _window_kinematics(recordings, training, start, usable)
     return Evidence(
-        window_batch(recordings, training, radius), window_batch(recordings, test, radius),
-        window_batch(recordings, selection.windows, radius), train_table,
+        window_playback(recordings, training), window_playback(recordings, test),
+        window_playback(recordings, selection.windows), train_table,
         test_table, multiplier, AxisScale.of_errors(baseline - train_table.twist),
     )  # fmt: skip
 
@@ -724,7 +684,7 @@ def fit_drive(
         return Drive(Fitted(ground, None, {}, [f"the drive is not fitted: {missing}"]), support,
                      None)  # fmt: skip
     motor = dataclasses.replace(ground, powertrain="motor")
-    problem = PowertrainProblem(motor, names, segment_batch(selection.recordings, train))
+    problem = PowertrainProblem(motor, names, segment_playback(selection.recordings, train))
     problem = _torque_limit_in_reach(problem)
     fitted = _fit(problem, request)
     notes = [reason] if reason else []
@@ -734,7 +694,7 @@ def fit_drive(
                      "(a wheel faster than commanded, or against its command)")  # fmt: skip
     kept.update(fitted.kept)
     drive = dataclasses.replace(fitted, notes=[*notes, *fitted.notes])
-    wheel_rmse = _wheel_rmse(segment_batch(selection.recordings, test), drive.params, ground)
+    wheel_rmse = _wheel_rmse(segment_playback(selection.recordings, test), drive.params, ground)
     return Drive(drive, support, wheel_rmse)
 
 
@@ -748,11 +708,15 @@ def _torque_limit_in_reach(problem: PowertrainProblem) -> PowertrainProblem:
     start = problem.start
     if "motor_max_torque" not in problem.names:
         return problem
-    batch = problem.batch
-    rates = np.diff(batch.wheels, axis=1) / batch.period
-    torque = np.abs(start.drive_inertia * rates + np.asarray(start.side_radii) * problem.loads)
-    mask = batch.predicted[:, 1:]
-    seen = float(torque[mask].max(initial=0.0))
+    playback = problem.playback
+    field = VelocityField(ground_model(start))
+    loads = field.side_traction(playback.twist, playback.wheels)
+    steps = np.where(playback.durations > 0.0, playback.durations, np.inf)[:-1, None]
+    rates = np.diff(playback.wheels, axis=0) / steps
+    inside = playback.predicted[1:] & playback.twist_valid[1:] & playback.twist_valid[:-1]
+    held = 0.5 * (loads[1:] + loads[:-1]) * np.asarray(start.side_radii)
+    torque = np.abs(start.drive_inertia * rates + held)[inside]
+    seen = float(torque.max(initial=0.0))
     if not 0.0 < 1.5 * seen < start.motor_max_torque:
         return problem
     moved = problem.narrowed(problem.names)  # its loads shared
@@ -761,7 +725,7 @@ def _torque_limit_in_reach(problem: PowertrainProblem) -> PowertrainProblem:
 
 
 def _wheel_rmse(
-    test: SegmentBatch, fitted: ModelParameters, start: ModelParameters
+    test: Playback, fitted: ModelParameters, start: ModelParameters
 ) -> tuple[float, float] | None:
     """Held-out rim-speed RMSE of the drive with the start and with the fitted values."""
     if not len(test):

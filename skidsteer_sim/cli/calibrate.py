@@ -24,12 +24,11 @@ from skidsteer_sim.bag.streams import Topics, read_streams
 from skidsteer_sim.calibration import (
     FITTABLE,
     PREDICTORS,
-    SAMPLE_RATE,
     Calibration,
     Recording,
     Request,
     calibrate,
-    resample,
+    recording_of,
 )
 from skidsteer_sim.calibration.fitting import SET_LABELS, bound_of
 from skidsteer_sim.calibration.workflow import CLEAR, RESAMPLES, Check, Tried, kinematic_twist
@@ -121,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
             wheel_radius=start.wheel_radius,
             track=start.track_width * node.wheel_separation_multiplier,
         )  # fmt: skip
-        recordings = [resample(read_streams(bag, topics)) for bag in arguments.bags]
+        recordings = [recording_of(read_streams(bag, topics)) for bag in arguments.bags]
         outcome = calibrate(recordings, request)
     except (InputError, BagReadError, OSError, yaml.YAMLError) as error:
         print(f"{PROGRAM}: {error}", file=sys.stderr)
@@ -168,7 +167,7 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
     held = "a held reference (window means)" if any(r.held_reference for r in recordings) else (
         "a reference per sample")  # fmt: skip
     lines = [
-        f"data: {len(recordings)} bag(s), {samples} samples at {SAMPLE_RATE:g} Hz "
+        f"data: {len(recordings)} bag(s), {samples} samples at {_rates(recordings)} "
         f"({seconds:.1f} s), {sum(r.skipped for r in recordings)} non-finite samples skipped; "
         f"{held}",
         _selection_line(outcome),
@@ -207,6 +206,12 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
         )
     lines += [f"note: {note}" for note in outcome.notes]
     return "\n".join(lines)
+
+
+def _rates(recordings: list[Recording]) -> str:
+    """The recordings' wheel rates, as the replay takes them: '100 Hz', or '20-100 Hz'."""
+    rates = sorted({round(recording.sample_rate, 1) for recording in recordings})
+    return f"{rates[0]:g} Hz" if len(rates) == 1 else f"{rates[0]:g}-{rates[-1]:g} Hz"
 
 
 def candidate_lines(check: Check, start_law: str, written_law: str) -> list[str]:

@@ -13,29 +13,216 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections import deque
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
-from skidsteer_sim.model.algebra import DriveLinearisation, Vector3, WheelPair
+from skidsteer_sim.model.algebra import Vector3, WheelPair
+from skidsteer_sim.model.compiled import compiled, variant_method
 from skidsteer_sim.model.parameters import ModelParameters
 from skidsteer_sim.model.registry import Registered, Registry
 from skidsteer_sim.model.state import State
 
 FloatArray = npt.NDArray[np.float64]
-_NO_COUPLING = (0.0, 0.0, 0.0)
 POWERTRAINS: Registry[Powertrain] = Registry("powertrain")
+
+
+# The powertrain kernels' compiled equations, called by the kernel's type (see compiled.py):
+# (rate_left, rate_right) = wheel_rates(drive, command_l, command_r, omega_l, omega_r,
+#     force_l, force_r); (free, slope_l, slope_r) = free_rate_slope(drive, same arguments);
+# ((row_l, row_r), (d_l, d_r)) = wheel_rate_jacobian(drive, commands, omegas, drive terms).
+wheel_rates = variant_method("wheel_rates")
+free_rate_slope = variant_method("free_rate_slope")
+wheel_rate_jacobian = variant_method("wheel_rate_jacobian")
+
+
+class IdealKernel(NamedTuple):
+    """Perfect speed sources: no numbers, no wheel states."""
+
+    unused: float = 0.0  # numba takes no NamedTuple without a field
+
+    @staticmethod
+    def wheel_states() -> int:
+        """How many states the drive adds to the velocities: none."""
+        return 0
+
+    @staticmethod
+    @compiled
+    def wheel_rates(
+        drive: IdealKernel, command_left: float, command_right: float, omega_left: float,
+        omega_right: float, force_left: float, force_right: float,
+    ) -> tuple[float, float]:  # fmt: skip
+        """No wheel states: no rates."""
+        return 0.0, 0.0
+
+    @staticmethod
+    @compiled
+    def free_rate_slope(
+        drive: IdealKernel, command_left: float, command_right: float, omega_left: float,
+        omega_right: float, force_left: float, force_right: float,
+    ) -> tuple[bool, float, float]:  # fmt: skip
+        """Free of the ground, with no rate: (True, 0, 0)."""
+        return True, 0.0, 0.0
+
+    @staticmethod
+    @compiled
+    def wheel_rate_jacobian(
+        drive: IdealKernel, command_left: float, command_right: float, omega_left: float,
+        omega_right: float, terms: FloatArray,
+    ) -> tuple[tuple[Vector3, Vector3], WheelPair]:  # fmt: skip
+        """Zeros."""
+        return ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)), (0.0, 0.0)
+
+
+class MeasuredKernel(NamedTuple):
+    """Measured wheels: states that follow a given course, whatever the load.
+
+    d(omega)/dt = rate + gain (target - omega) on each side: a line (gain 0) or an
+    exponential approach (a replay's recorded wheels between two samples).
+    """
+
+    target_left: float
+    target_right: float
+    gain_left: float
+    gain_right: float
+    rate_left: float
+    rate_right: float
+
+    @staticmethod
+    def wheel_states() -> int:
+        """The two wheel speeds."""
+        return 2
+
+    @staticmethod
+    @compiled
+    def wheel_rates(
+        drive: MeasuredKernel, command_left: float, command_right: float, omega_left: float,
+        omega_right: float, force_left: float, force_right: float,
+    ) -> tuple[float, float]:  # fmt: skip
+        """The course's rates."""
+        left = drive.rate_left + drive.gain_left * (drive.target_left - omega_left)
+        return left, drive.rate_right + drive.gain_right * (drive.target_right - omega_right)
+
+    @staticmethod
+    @compiled
+    def free_rate_slope(
+        drive: MeasuredKernel, command_left: float, command_right: float, omega_left: float,
+        omega_right: float, force_left: float, force_right: float,
+    ) -> tuple[bool, float, float]:  # fmt: skip
+        """Free of the ground: (True, -gain_left, -gain_right)."""
+        return True, -drive.gain_left, -drive.gain_right
+
+    @staticmethod
+    @compiled
+    def wheel_rate_jacobian(
+        drive: MeasuredKernel, command_left: float, command_right: float, omega_left: float,
+        omega_right: float, terms: FloatArray,
+    ) -> tuple[tuple[Vector3, Vector3], WheelPair]:  # fmt: skip
+        """No coupling; each side's own slope."""
+        return ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)), (-drive.gain_left, -drive.gain_right)
+
+
+class MotorKernel(NamedTuple):
+    """A speed loop per side (see :class:`MotorPowertrain`): its numbers and equations."""
+
+    time_constant: float
+    max_torque: float
+    max_speed: float
+    inertia: float
+    radius_left: float
+    radius_right: float
+
+    @staticmethod
+    def wheel_states() -> int:
+        """The two wheel speeds."""
+        return 2
+
+    @staticmethod
+    @compiled
+    def wheel_rates(
+        drive: MotorKernel, command_left: float, command_right: float, omega_left: float,
+        omega_right: float, force_left: float, force_right: float,
+    ) -> tuple[float, float]:  # fmt: skip
+        """(T - r F)/J for each side, T the loop's torque within the limit."""
+        gain = drive.inertia / drive.time_constant
+        top, limit = drive.max_speed, drive.max_torque
+        load_left, load_right = drive.radius_left * force_left, drive.radius_right * force_right
+        left = gain * (max(-top, min(top, command_left)) - omega_left) + load_left
+        right = gain * (max(-top, min(top, command_right)) - omega_right) + load_right
+        return (
+            (max(-limit, min(limit, left)) - load_left) / drive.inertia,
+            (max(-limit, min(limit, right)) - load_right) / drive.inertia,
+        )
+
+    @staticmethod
+    @compiled
+    def free_rate_slope(
+        drive: MotorKernel, command_left: float, command_right: float, omega_left: float,
+        omega_right: float, force_left: float, force_right: float,
+    ) -> tuple[bool, float, float]:  # fmt: skip
+        """(True, -1/tau, -1/tau) while neither drive is at its torque limit; (False, 0, 0) at it.
+
+        Below the limit the wheels follow their own first-order law; at it the ground's load
+        sets the rates.
+        """
+        if (motor_torque(drive, drive.radius_left, command_left, omega_left, force_left)[1]
+                or motor_torque(drive, drive.radius_right, command_right, omega_right,
+                                force_right)[1]):  # fmt: skip
+            return False, 0.0, 0.0
+        slope = -1.0 / drive.time_constant
+        return True, slope, slope
+
+    @staticmethod
+    @compiled
+    def wheel_rate_jacobian(
+        drive: MotorKernel, command_left: float, command_right: float, omega_left: float,
+        omega_right: float, terms: FloatArray,
+    ) -> tuple[tuple[Vector3, Vector3], WheelPair]:  # fmt: skip
+        """d(wheel rates)/d(vx, vy, yaw_rate) per side, and d(own rate)/d(own omega).
+
+        Within the torque limit the rate is (omega_ref - omega)/tau: -1/tau, no coupling.  At
+        the limit it is (+/-T_max - r F)/J: the ground's dependence on the state, times -r/J.
+        ``terms``: the contacts' drive terms per side (vehicle.DRIVE_TERMS), with each side's
+        traction in column 0.
+        """
+        left = _side_jacobian(drive, drive.radius_left, command_left, omega_left, terms[0])
+        right = _side_jacobian(drive, drive.radius_right, command_right, omega_right, terms[1])
+        return (left[0], right[0]), (left[1], right[1])
+
+
+@compiled
+def motor_torque(
+    drive: MotorKernel, radius: float, command: float, omega: float, side_force: float
+) -> tuple[float, bool]:
+    """The torque a side delivers, and whether it is at its limit."""
+    reference = max(-drive.max_speed, min(drive.max_speed, command))
+    wanted = drive.inertia * (reference - omega) / drive.time_constant
+    wanted += radius * side_force
+    limited = max(-drive.max_torque, min(drive.max_torque, wanted))
+    return limited, limited != wanted
+
+
+@compiled
+def _side_jacobian(
+    drive: MotorKernel, radius: float, command: float, omega: float, terms: FloatArray
+) -> tuple[Vector3, float]:
+    if not motor_torque(drive, radius, command, omega, terms[0])[1]:
+        return (0.0, 0.0, 0.0), -1.0 / drive.time_constant
+    gain = -radius / drive.inertia
+    return (gain * terms[4], gain * terms[5], gain * terms[6]), gain * terms[7]
 
 
 class Powertrain(Registered, ABC):
     """From wheel speed commands to wheel speeds; chosen by name (``powertrain``).
 
-    ``state_size`` is the number of wheel states it adds to the velocity state (0 or 2).
+    ``state_size`` is the number of wheel states it adds to the velocity state (0 or 2);
+    ``kernel`` its numbers with their compiled equations.
     """
 
     registry = POWERTRAINS
     state_size: ClassVar[int]
+    kernel: IdealKernel | MotorKernel
 
     @classmethod
     @abstractmethod
@@ -50,28 +237,9 @@ class Powertrain(Registered, ABC):
         self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
     ) -> WheelPair:
         """d(omega_left, omega_right)/dt (none for a powertrain without state)."""
-        del commands, omegas, side_forces
-        return 0.0, 0.0
-
-    def free_rate_slope(
-        self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
-    ) -> float | None:
-        """d(own rate)/d(own omega) while the rates do not depend on the ground; None if they do.
-
-        A powertrain without state has no rates: 0.
-        """
-        del commands, omegas, side_forces
-        return 0.0
-
-    def wheel_rate_jacobian(
-        self, commands: WheelPair, omegas: WheelPair, drive: DriveLinearisation
-    ) -> tuple[tuple[Vector3, Vector3], WheelPair]:
-        """d(wheel rates)/d(vx, vy, yaw_rate) per side, and d(own rate)/d(own omega).
-
-        A powertrain without state has no rates: zeros.
-        """
-        del commands, omegas, drive
-        return (_NO_COUPLING, _NO_COUPLING), (0.0, 0.0)
+        values = (*commands, *omegas, *side_forces)
+        left, right = wheel_rates(self.kernel, *(float(value) for value in values))
+        return float(left), float(right)
 
     def top_speed(self) -> tuple[float, str]:
         """The fastest wheel speed it follows, rad/s, and the parameter that sets it ('' none)."""
@@ -86,6 +254,9 @@ class IdealPowertrain(Powertrain, name="ideal"):
     )
 
     state_size = 0
+
+    def __init__(self) -> None:
+        self.kernel = IdealKernel()
 
     @classmethod
     def from_parameters(cls, params: ModelParameters) -> Powertrain:
@@ -115,6 +286,7 @@ class MotorPowertrain(Powertrain, name="motor"):
     )
 
     state_size = 2
+    kernel: MotorKernel
 
     def __init__(
         self,
@@ -125,11 +297,32 @@ class MotorPowertrain(Powertrain, name="motor"):
         inertia: float,
         side_radii: tuple[float, float],
     ) -> None:
-        self.time_constant = time_constant
-        self.max_torque = max_torque
-        self.max_speed = max_speed
-        self.inertia = inertia
-        self.side_radii = side_radii  # (left, right): a side's ground load acts at its radius
+        self.kernel = MotorKernel(time_constant, max_torque, max_speed, inertia, *side_radii)
+
+    @property
+    def time_constant(self) -> float:
+        """tau, s."""
+        return self.kernel.time_constant
+
+    @property
+    def max_torque(self) -> float:
+        """T_max, N m."""
+        return self.kernel.max_torque
+
+    @property
+    def max_speed(self) -> float:
+        """The top speed, rad/s."""
+        return self.kernel.max_speed
+
+    @property
+    def inertia(self) -> float:
+        """J of a side, kg m^2."""
+        return self.kernel.inertia
+
+    @property
+    def side_radii(self) -> tuple[float, float]:
+        """(left, right) rolling radii: a side's ground load acts at its radius."""
+        return self.kernel.radius_left, self.kernel.radius_right
 
     @classmethod
     def from_parameters(cls, params: ModelParameters) -> Powertrain:
@@ -158,81 +351,9 @@ class MotorPowertrain(Powertrain, name="motor"):
         self, side: int, command: float, omega: float, side_force: float
     ) -> tuple[float, bool]:
         """The torque side 0 (left) or 1 (right) delivers, and whether it is at its limit."""
-        wanted = self.inertia * (self.reference(command) - omega) / self.time_constant
-        wanted += self.side_radii[side] * side_force
-        limited = max(-self.max_torque, min(self.max_torque, wanted))
-        return limited, limited != wanted
-
-    def wheel_rates(
-        self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
-    ) -> WheelPair:
-        """(T - r F)/J for each side (:meth:`torque`, written out: it runs twice a substep)."""
-        (radius_left, radius_right), gain = self.side_radii, self.inertia / self.time_constant
-        top, limit = self.max_speed, self.max_torque
-        load_left, load_right = radius_left * side_forces[0], radius_right * side_forces[1]
-        left = gain * (max(-top, min(top, commands[0])) - omegas[0]) + load_left
-        right = gain * (max(-top, min(top, commands[1])) - omegas[1]) + load_right
-        return (
-            (max(-limit, min(limit, left)) - load_left) / self.inertia,
-            (max(-limit, min(limit, right)) - load_right) / self.inertia,
-        )
-
-    def advance_wheels_of(
-        self, commands: FloatArray, omegas: FloatArray, side_forces: FloatArray, duration: float
-    ) -> FloatArray:
-        """Wheel speeds ``duration`` s later over arrays, commands and load held (calibration).
-
-        While the torque suffices, the exact solution of the first-order law,
-        omega_ref + (omega - omega_ref) exp(-duration/tau); at the limit, one explicit step of
-        (T_max - r F)/J, not beyond that solution.  Meant for durations well below tau.
-        """
-        reference = np.clip(commands, -self.max_speed, self.max_speed)
-        load = np.asarray(self.side_radii) * side_forces
-        wanted = self.inertia * (reference - omegas) / self.time_constant + load
-        limited = np.clip(wanted, -self.max_torque, self.max_torque)
-        free = reference + (omegas - reference) * math.exp(-duration / self.time_constant)
-        driven = omegas + duration * (limited - load) / self.inertia
-        overshoot = (driven - free) * (reference - omegas) > 0.0
-        return np.where((limited != wanted) & ~overshoot, driven, free)
-
-    def free_rate_slope(
-        self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair
-    ) -> float | None:
-        """-1/tau while neither drive is at its torque limit; None at the limit.
-
-        Below the limit the wheels follow their own first-order law; at it the ground's load
-        sets the rates.
-        """
-        if self.any_saturated(commands, omegas, side_forces):
-            return None
-        return -1.0 / self.time_constant
-
-    def any_saturated(self, commands: WheelPair, omegas: WheelPair, side_forces: WheelPair) -> bool:
-        """Whether either drive is at its torque limit."""
-        return (self.torque(0, commands[0], omegas[0], side_forces[0])[1]
-                or self.torque(1, commands[1], omegas[1], side_forces[1])[1])  # fmt: skip
-
-    def wheel_rate_jacobian(
-        self, commands: WheelPair, omegas: WheelPair, drive: DriveLinearisation
-    ) -> tuple[tuple[Vector3, Vector3], WheelPair]:
-        """d(wheel rates)/d(vx, vy, yaw_rate) per side, and d(own rate)/d(own omega).
-
-        Within the torque limit the rate is (omega_ref - omega)/tau: -1/tau, no coupling.  At
-        the limit it is (+/-T_max - r F)/J: the ground's dependence on the state, times -r/J.
-        """
-        left = self._side_jacobian(commands[0], omegas[0], drive, 0)
-        right = self._side_jacobian(commands[1], omegas[1], drive, 1)
-        return (left[0], right[0]), (left[1], right[1])
-
-    def _side_jacobian(
-        self, command: float, omega: float, drive: DriveLinearisation, side: int
-    ) -> tuple[Vector3, float]:
-        if not self.torque(side, command, omega, drive.side_forces[side])[1]:
-            return _NO_COUPLING, -1.0 / self.time_constant
-        gain = -self.side_radii[side] / self.inertia
-        by_velocity = drive.side_by_velocity[side]
-        row = (gain * by_velocity[0], gain * by_velocity[1], gain * by_velocity[2])
-        return row, gain * drive.side_by_omega[side]
+        limited, saturated = motor_torque(self.kernel, self.side_radii[side], float(command),
+                                          float(omega), float(side_force))  # fmt: skip
+        return float(limited), bool(saturated)
 
 
 class CommandDelay:

@@ -28,8 +28,12 @@ class State(NamedTuple):
 
 
 class TickStats(NamedTuple):
-    """Work done for one tick: accepted and rejected substeps; over the max_substeps budget."""
+    """Work done for one tick: accepted and rejected substeps; over the max_substeps budget.
+
+    ``wheel_turns``: the angle each side's wheels turned over the tick (left, right), rad.
+    """
 
     substeps: int
     rejected: int
     over_budget: bool
+    wheel_turns: tuple[float, float] = (0.0, 0.0)

@@ -13,7 +13,7 @@ from skidsteer_sim.model.commands import CommandProfile
 from skidsteer_sim.model.integrator import Integrator
 from skidsteer_sim.model.observables import observe
 from skidsteer_sim.model.powertrain import CommandDelay
-from skidsteer_sim.model.state import State
+from skidsteer_sim.model.state import State, TickStats
 from skidsteer_sim.model.vehicle import VehicleModel, vehicle_model
 
 FloatArray = npt.NDArray[np.float64]
@@ -25,7 +25,8 @@ class Trajectory:
 
     Poses are global (x, y, yaw); velocities body-frame; ``omega_*`` the wheel speeds in
     force (with the ideal powertrain, the commands), ``command_*`` the commands as given;
-    ICR y-coordinates in the body frame with x = skid; forces per wheel 1..2n (columns), N.
+    ICR y-coordinates in the body frame with x = skid; forces per wheel 1..2n (columns), N;
+    the wheel angles integrated over the substeps, as the node's encoders have them.
     """
 
     time: FloatArray
@@ -48,6 +49,8 @@ class Trajectory:
     command_left: FloatArray
     command_right: FloatArray
     substeps: npt.NDArray[np.int64]
+    angle_left: FloatArray  # the wheels' angles, rad: what the node's encoders count
+    angle_right: FloatArray
 
     def final_state(self) -> State:
         """The state at the last sample."""
@@ -88,6 +91,7 @@ def simulate(
     substeps: list[int] = []
     delay = CommandDelay(vehicle.parameters.command_dead_time)
     tick_ns = round(tick * 1e9)  # times as the node computes them, from integer nanoseconds
+    angles = [(0.0, 0.0)]
     for index in range(ticks + 1):
         time = index * tick_ns / 1e9
         given = profile.wheel_speeds_at(time)
@@ -96,8 +100,22 @@ def simulate(
         if index < ticks:
             state, stats = stepper.step(state, commands, tick, vehicle)
             substeps.append(stats.substeps)
+            angles.append(_turned(angles[-1], stats, commands, tick, vehicle))
     substeps.append(0)
-    return _trajectory(rows, substeps, vehicle.parameters.wheel_count)
+    return _trajectory(rows, substeps, vehicle.parameters.wheel_count, angles)
+
+
+def _turned(
+    angles: tuple[float, float],
+    stats: TickStats,
+    commands: tuple[float, float],
+    duration: float,
+    vehicle: VehicleModel,
+) -> tuple[float, float]:
+    """The wheel angles after a tick, as the node's simulator adds them up."""
+    if vehicle.powertrain.state_size:  # integrated with the tick's substeps
+        return angles[0] + stats.wheel_turns[0], angles[1] + stats.wheel_turns[1]
+    return angles[0] + commands[0] * duration, angles[1] + commands[1] * duration
 
 
 def simulate_batch(
@@ -139,6 +157,8 @@ def simulate_batch(
     first = profile.wheel_speeds_at(0.0)
     rows = [_sample(0.0, state, first, vehicle) + first]
     substeps: list[int] = []
+    angles = [(0.0, 0.0)]
+    turned = (0.0, 0.0)
     done, work = 0, 0
     while done < ticks:
         time = done * tick_ns / 1e9
@@ -149,7 +169,9 @@ def simulate_batch(
             end = done + 1
         else:
             end = min(next_output, _first_tick_at(change, tick_ns, done))
-        state, stats = stepper.step(state, commands, (end - done) * tick_ns / 1e9, vehicle)
+        duration = (end - done) * tick_ns / 1e9
+        state, stats = stepper.step(state, commands, duration, vehicle)
+        turned = _turned(turned, stats, commands, duration, vehicle)
         work += stats.substeps
         done = end
         if done == next_output:
@@ -157,9 +179,10 @@ def simulate_batch(
             given = profile.wheel_speeds_at(now)
             rows.append(_sample(now, state, given, vehicle) + given)
             substeps.append(work)
+            angles.append(turned)
             work = 0
     substeps.append(0)
-    return _trajectory(rows, substeps, vehicle.parameters.wheel_count)
+    return _trajectory(rows, substeps, vehicle.parameters.wheel_count, angles)
 
 
 def _first_tick_at(time: float, tick_ns: int, after: int) -> int:
@@ -183,8 +206,13 @@ def _every(run: Trajectory, output_interval: float, tick: float) -> Trajectory:
     }, substeps=np.add.reduceat(run.substeps, rows))  # fmt: skip
 
 
-def _trajectory(rows: Sequence[Sequence[float]], substeps: list[int], wheels: int) -> Trajectory:
-    """A Trajectory of sampled rows (see :func:`_sample`) and the substeps after each."""
+def _trajectory(
+    rows: Sequence[Sequence[float]],
+    substeps: list[int],
+    wheels: int,
+    angles: Sequence[tuple[float, float]],
+) -> Trajectory:
+    """A Trajectory of sampled rows (see :func:`_sample`), the substeps after each, the angles."""
     table = np.array(rows, dtype=float)
     names = (
         "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "omega_left", "omega_right",
@@ -199,6 +227,8 @@ def _trajectory(rows: Sequence[Sequence[float]], substeps: list[int], wheels: in
         command_left=table[:, forces],
         command_right=table[:, forces + 1],
         substeps=np.array(substeps, dtype=np.int64),
+        angle_left=np.array([angle[0] for angle in angles], dtype=float),
+        angle_right=np.array([angle[1] for angle in angles], dtype=float),
     )
 
 

@@ -8,26 +8,47 @@ body-frame twist.  Inputs ``(omega_left, omega_right)``: wheel angular speeds in
 the integrator and the steady-state solver are given, as python-control is given ``updfcn``.
 Models register under the name the parameter ``model`` chooses; :func:`vehicle_model` builds
 the configured one with its tyre law.  All equations use the notation of docs/model.md.
+
+The equations are compiled functions of the model's *kernel* (:class:`VehicleKernel`: the
+contacts' numbers, the tyre law's, the body's and the powertrain's, each a NamedTuple; see
+compiled.py); the classes here build the kernel once and call those same functions.
 """
 
 from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from skidsteer_sim.model.algebra import DriveLinearisation, Matrix3, Vector3, WheelPair
+from skidsteer_sim.model.compiled import compiled, variant_method
 from skidsteer_sim.model.parameters import ModelParameters
-from skidsteer_sim.model.powertrain import POWERTRAINS, IdealPowertrain, Powertrain
+from skidsteer_sim.model.powertrain import (
+    POWERTRAINS,
+    IdealPowertrain,
+    Powertrain,
+    free_rate_slope,
+    wheel_rate_jacobian,
+    wheel_rates,
+)
 from skidsteer_sim.model.registry import Registered, Registry
-from skidsteer_sim.model.tyre import TYRE_FORCE_LAWS, TyreForceLaw
+from skidsteer_sim.model.tyre import TYRE_FORCE_LAWS, TyreForceLaw, tyre_force, tyre_gradient
 
+FloatArray = npt.NDArray[np.float64]
 VEHICLE_MODELS: Registry[VehicleModel] = Registry("vehicle model")
-_ZERO = (0.0, 0.0, 0.0)
+# Per side, the drive terms the contacts' Jacobian also gives (columns of a (2, 8) array):
+# 0 the side's traction, 1-3 d(Fx, Fy, Mz)/d(omega), 4-6 d(traction)/d(vx, vy, yaw_rate),
+# 7 d(traction)/d(own omega).
+DRIVE_TERMS = 8
+# A body kernel's compiled equations, called by its type (see compiled.py).
+constrained = variant_method("constrained")
+acceleration = variant_method("acceleration")
+acceleration_jacobian = variant_method("acceleration_jacobian")
+force_to_acceleration = variant_method("force_to_acceleration")
 
 
 class WheelForces(NamedTuple):
@@ -35,8 +56,7 @@ class WheelForces(NamedTuple):
 
     ``longitudinal[i]`` is F_i along +x, ``lateral[i]`` is P_i along +y, for wheels 1..2n
     (the left side front to back, then the right; four wheels: the paper's 1-4).
-    ``loads[i]`` is the normal load N_i they were found under, where the caller has it (the
-    contacts' ``tyre_forces`` do; rolling resistance takes it from there).
+    ``loads[i]`` is the normal load N_i they were found under.
     """
 
     longitudinal: tuple[float, ...]
@@ -61,281 +81,424 @@ def rim_speeds(omega_left: Any, omega_right: Any, params: ModelParameters) -> tu
     return radius_left * omega_left, radius_right * omega_right
 
 
-def _signed(terms: Sequence[tuple[float, str]], scale: str) -> str:
-    """``c0 v0 + c1 v1 + ...`` as source: +/-1 as a sign, other factors by name."""
-    parts = []
-    for index, (factor, name) in enumerate(terms):
-        if factor in (1.0, -1.0):
-            sign = "+" if factor > 0 else "-"
-            parts.append(f"{sign} {name}" if index else ("" if factor > 0 else "-") + name)
-        else:
-            parts.append(f"{'+ ' if index else ''}{scale}_{index} * {name}")
-    return " ".join(parts)
+class ContactKernel(NamedTuple):
+    """The contacts' numbers: per wheel (in the wheels' order) and for the whole robot.
 
-
-def _moved_loads(contacts: SkidSteerContacts) -> str:
-    """Source of ``wheel_loads(vx, yaw_rate)``: each axle's static load moved across the track.
-
-    Each axle moves gain * vx * r from its inner wheel to its outer one (``com_height``),
-    at most its static load, so no wheel pulls (floats only).
+    ``signs``: each wheel's F in the yaw moment (-1 left, +1 right); ``stations``: each
+    wheel's axle place t along the wheelbase (x = t L/2 - d).
     """
-    axles = range(len(contacts.axle_loads))
-    lines = ["", "def wheel_loads(vx, yaw_rate):", "    moved = transfer_gain * vx * yaw_rate"]
-    lines += [f"    moved_{k} = min(max(moved, -axle_{k}), axle_{k})" for k in axles]
-    left = [f"axle_{k} - moved_{k}" for k in axles]
-    right = [f"axle_{k} + moved_{k}" for k in axles]
-    lines.append(f"    return {', '.join(left + right)}")
-    return "\n".join(lines) + "\n"
+
+    x: FloatArray
+    y: FloatArray
+    sides: npt.NDArray[np.int64]
+    signs: FloatArray
+    stations: FloatArray
+    static_loads: FloatArray
+    axle_loads: FloatArray
+    radius_left: float
+    radius_right: float
+    half_track: float
+    half_base: float
+    com_offset: float
+    transfer_gain: float
+    rolling_resistance: float
+    rolling_floor: float
 
 
-def _written_out(contacts: SkidSteerContacts) -> dict[str, Any]:
-    """The per-wheel arithmetic of eqs. 14-15 written out for these wheels, compiled once.
+def contact_kernel(params: ModelParameters) -> ContactKernel:
+    """The contacts of ``params``."""
+    positions = np.array(wheel_positions(params), dtype=float)
+    sides = np.array(params.wheel_sides, dtype=np.int64)
+    return ContactKernel(
+        positions[:, 0].copy(), positions[:, 1].copy(), sides,
+        np.where(sides == 1, 1.0, -1.0),
+        np.array((*params.axle_stations, *params.axle_stations), dtype=float),
+        np.array(params.wheel_loads, dtype=float), np.array(params.axle_loads, dtype=float),
+        *params.side_radii, 0.5 * params.track_width, 0.5 * params.wheelbase,
+        params.com_offset_x, params.load_transfer_gain, params.rolling_resistance,
+        params.slip_speed_floor,
+    )  # fmt: skip
 
-    As the paper writes it for four wheels (F1 + F2 + F3 + F4, W/2 (-F1 - F2 + F3 + F4) +
-    L/2 (P1 - P2 + P3 - P4)): evaluated as fast as hand-written arithmetic and in the same
-    order for any number of wheels (so four wheels keep the paper's floating-point results);
-    ``generalized_force`` and ``side_sums`` on floats or arrays alike, ``tyre_forces`` on
-    floats (a mass centre above the ground adds ``wheel_loads``, whose lift-off limit is
-    written with min and max).  ``source`` is what was compiled.
+
+@compiled
+def wheel_load(
+    contacts: ContactKernel, wheel: int, vx: float, yaw_rate: float
+) -> tuple[float, float]:
+    """N_i in this state and d(N_i)/d(vx * yaw_rate): static, moved outward in a turn.
+
+    Each axle moves transfer_gain * vx * r from its inner wheel to its outer one
+    (``com_height``), at most its static load, so no wheel pulls.
     """
-    sides, count = contacts.sides, len(contacts.sides)
-    per_side = count // 2
-    f = [f"f{i}" for i in range(count)]
-    p = [f"p{i}" for i in range(count)]
-    rims, slides = ("rim_left", "rim_right"), ("slide_left", "slide_right")
-    calls = "\n".join(
-        f"    f{i}, p{i} = force({rims[side]}, {slides[side]}, vy + x_{i} * yaw_rate, load_{i})"
-        for i, side in enumerate(sides)
-    )
-    offset = "\n    moment -= com_offset * lateral" if contacts.com_offset else ""
-    signs = [1.0 if side else -1.0 for side in sides]  # of F_i in the moment: written as signs
-    turning = _signed(list(zip(signs, f, strict=True)), "sign")
-    across = _signed(list(zip(contacts.stations, p, strict=True)), "station")
-    rolled = ", ".join(f"f{i} + rolling[{side}] * load_{i}" for i, side in enumerate(sides))
-    loads = ", ".join(f"load_{i}" for i in range(count))
-    moving = bool(contacts.transfer_gain)
-    moved = f"\n    {loads}, = wheel_loads(vx, yaw_rate)" if moving else ""
-    found_under = f"({loads},)" if moving else "static_loads"
-    given = f"\n    {loads}, = loads" if moving else ""
-    source = f"""
-def tyre_forces(vx, vy, yaw_rate, omega_left, omega_right):
-    rim_left, rim_right = radius_left * omega_left, radius_right * omega_right
+    gain = contacts.transfer_gain
+    if not gain:
+        return contacts.static_loads[wheel], 0.0
+    axles = len(contacts.axle_loads)
+    axle = wheel % axles
+    cap = contacts.axle_loads[axle]
+    moved = gain * vx * yaw_rate
+    shift = min(max(moved, -cap), cap)
+    slope = gain if abs(moved) < cap else 0.0
+    if wheel < axles:  # left: loses load in a left turn (r > 0)
+        return cap - shift, -slope
+    return cap + shift, slope
+
+
+@compiled
+def rolling_per_newton(contacts: ContactKernel, rolling_speed: float) -> float:
+    """Rolling resistance per newton of load: -c_rr u / max(|u|, floor)."""
+    denominator = max(abs(rolling_speed), contacts.rolling_floor)
+    return -contacts.rolling_resistance * rolling_speed / denominator
+
+
+@compiled
+def rolling_slope(contacts: ContactKernel, rolling_speed: float) -> float:
+    """d(rolling resistance per newton)/du: -c_rr / floor below the floor, 0 above."""
+    if abs(rolling_speed) >= contacts.rolling_floor:
+        return 0.0
+    return -contacts.rolling_resistance / contacts.rolling_floor
+
+
+@compiled
+def tyre_forces_into(
+    contacts: ContactKernel, law: Any, velocity: Vector3, omegas: WheelPair,
+    longitudinal: FloatArray, lateral: FloatArray, loads: FloatArray,
+) -> None:  # fmt: skip
+    """Each wheel's tyre force (eqs. 10-15: F_i, P_i) and load, into the three arrays.
+
+    Each opposes the contact's sliding velocity (u_x - r*omega, u_y), for either wheel
+    direction.
+    """
+    vx, vy, yaw_rate = velocity
+    rim_left, rim_right = contacts.radius_left * omegas[0], contacts.radius_right * omegas[1]
+    slide_left = vx - contacts.half_track * yaw_rate - rim_left
+    slide_right = vx + contacts.half_track * yaw_rate - rim_right
+    for wheel in range(len(contacts.x)):
+        left = contacts.sides[wheel] == 0
+        load = wheel_load(contacts, wheel, vx, yaw_rate)[0]
+        along, across = tyre_force(law, rim_left if left else rim_right,
+                                   slide_left if left else slide_right,
+                                   vy + contacts.x[wheel] * yaw_rate, load)  # fmt: skip
+        longitudinal[wheel], lateral[wheel], loads[wheel] = along, across, load
+
+
+@compiled
+def resultant(
+    contacts: ContactKernel, law: Any, velocity: Vector3, omegas: WheelPair
+) -> tuple[float, float, float, float, float]:
+    """(Fx, Fy, Mz, traction_left, traction_right) of the contact forces in this state.
+
+    The right-hand sides of eq. 14: Fx = sum F_i, Fy = sum P_i, and the yaw moment about the
+    mass centre M = (W/2)(sum_right F_i - sum_left F_i) + (L/2) sum_i t_i P_i - d sum_i P_i
+    (x_i = t_i L/2 - d), the F_i with rolling resistance along each side's contact speed; the
+    tractions are each side's tyre forces alone (what the drive works against).  Summed in
+    the wheels' order, as the paper writes it for four wheels.
+    """
+    vx, vy, yaw_rate = velocity
+    half_track = contacts.half_track
+    rim_left, rim_right = contacts.radius_left * omegas[0], contacts.radius_right * omegas[1]
     slide_left = vx - half_track * yaw_rate - rim_left
-    slide_right = vx + half_track * yaw_rate - rim_right{moved}
-{calls}
-    return WheelForces(({", ".join(f)},), ({", ".join(p)},), {found_under})
+    slide_right = vx + half_track * yaw_rate - rim_right
+    rolling = contacts.rolling_resistance != 0.0
+    roll_left = rolling_per_newton(contacts, vx - half_track * yaw_rate) if rolling else 0.0
+    roll_right = rolling_per_newton(contacts, vx + half_track * yaw_rate) if rolling else 0.0
+    force_x = force_y = turning = across_sum = traction_left = traction_right = 0.0
+    for wheel in range(len(contacts.x)):
+        left = contacts.sides[wheel] == 0
+        load = wheel_load(contacts, wheel, vx, yaw_rate)[0]
+        along, across = tyre_force(law, rim_left if left else rim_right,
+                                   slide_left if left else slide_right,
+                                   vy + contacts.x[wheel] * yaw_rate, load)  # fmt: skip
+        axles = len(contacts.axle_loads)
+        if left:
+            traction_left = along if wheel == 0 else traction_left + along
+        else:
+            traction_right = along if wheel == axles else traction_right + along
+        if rolling:
+            along = along + (roll_left if left else roll_right) * load
+        if wheel == 0:
+            force_x, force_y = along, across
+            turning, across_sum = contacts.signs[0] * along, contacts.stations[0] * across
+        else:
+            force_x, force_y = force_x + along, force_y + across
+            turning += contacts.signs[wheel] * along
+            across_sum += contacts.stations[wheel] * across
+    moment = half_track * turning + contacts.half_base * across_sum
+    if contacts.com_offset:
+        moment -= contacts.com_offset * force_y
+    return force_x, force_y, moment, traction_left, traction_right
 
-def generalized_force(forces):
-    {", ".join(f)}, = forces.longitudinal
-    {", ".join(p)}, = forces.lateral
-    lateral = {" + ".join(p)}
-    moment = half_track * ({turning}) + half_base * ({across}){offset}
-    return {" + ".join(f)}, lateral, moment
 
-def side_sums(values):
-    {", ".join(f)}, = values
-    return {" + ".join(f[:per_side])}, {" + ".join(f[per_side:])}
+@compiled
+def resultant_jacobian(
+    contacts: ContactKernel, law: Any, velocity: Vector3, omegas: WheelPair,
+    terms: FloatArray, with_terms: bool, floor_falling: bool,
+) -> Matrix3:  # fmt: skip
+    """d(Fx, Fy, Mz)/d(vx, vy, yaw_rate) = sum_i B_i^T G_i B_i (+ the loads' own part).
 
-def with_rolling(longitudinal, rolling, loads):
-    {", ".join(f)}, = longitudinal{given}
-    return ({rolled},)
-"""
-    if moving:
-        source += _moved_loads(contacts)
-    names: dict[str, Any] = {
-        "WheelForces": WheelForces, "force": contacts.tyre_law.force,
-        "radius_left": contacts.side_radii[0], "radius_right": contacts.side_radii[1],
-        "half_track": contacts.half_track,
-        "half_base": contacts.half_base, "com_offset": contacts.com_offset,
-        "transfer_gain": contacts.transfer_gain, "static_loads": contacts.loads,
-        **{f"axle_{k}": load for k, load in enumerate(contacts.axle_loads)},
-    }  # fmt: skip
-    for i, ((x_wheel, _y), load) in enumerate(zip(contacts.positions, contacts.loads,
-                                                  strict=True)):  # fmt: skip
-        names |= {f"x_{i}": x_wheel, f"load_{i}": load, f"station_{i}": contacts.stations[i]}
-    exec(compile(source, f"<contacts of {count} wheels>", "exec"), names)
-    names["source"] = source
-    return names
+    B_i = d(sliding_i)/d(v) = [[1, 0, -y_i], [0, 1, x_i]], G_i the tyre law's gradient
+    (its falling slope floored at 0 with ``floor_falling``, the integrator's; exact for
+    Newton's method).  ``with_terms``: the drive terms (:data:`DRIVE_TERMS`) are
+    accumulated into ``terms`` (2, 8) too.  The tyre law's dependence on the rim speed
+    through its denominator D is left out of them (a W-method needs only an approximate
+    Jacobian; docs/model.md).
+    """
+    vx, vy, yaw_rate = velocity
+    side_rims = (contacts.radius_left * omegas[0], contacts.radius_right * omegas[1])
+    radii = (contacts.radius_left, contacts.radius_right)
+    rolling = contacts.rolling_resistance != 0.0
+    a11 = a12 = a13 = a21 = a22 = a23 = a31 = a32 = a33 = 0.0
+    for wheel in range(len(contacts.x)):
+        side = contacts.sides[wheel]
+        x_wheel, y_wheel = contacts.x[wheel], contacts.y[wheel]
+        load, slope = wheel_load(contacts, wheel, vx, yaw_rate)
+        rim_speed, radius = side_rims[side], radii[side]
+        sliding_x = vx - yaw_rate * y_wheel - rim_speed
+        sliding_y = vy + yaw_rate * x_wheel
+        g11, g12, g21, g22 = tyre_gradient(law, rim_speed, sliding_x, sliding_y, load,
+                                            floor_falling)  # fmt: skip
+        if slope:  # the load's own derivative: d(N)/d(vx, vy, r) = slope (r, 0, vx)
+            along, across = tyre_force(law, rim_speed, sliding_x, sliding_y, slope)
+            if with_terms:
+                terms[side, 4] += along * yaw_rate
+                terms[side, 6] += along * vx
+            if rolling:
+                along += slope * rolling_per_newton(contacts, sliding_x + rim_speed)
+            turning = x_wheel * across - y_wheel * along
+            a11, a13 = a11 + along * yaw_rate, a13 + along * vx
+            a21, a23 = a21 + across * yaw_rate, a23 + across * vx
+            a31, a33 = a31 + turning * yaw_rate, a33 + turning * vx
+        if with_terms:
+            terms[side, 1] -= radius * g11
+            terms[side, 2] -= radius * g21
+            terms[side, 3] -= radius * (x_wheel * g21 - y_wheel * g11)
+            terms[side, 4] += g11
+            terms[side, 5] += g12
+            terms[side, 6] += x_wheel * g12 - y_wheel * g11
+            terms[side, 7] -= radius * g11
+        if rolling:
+            g11 += load * rolling_slope(contacts, sliding_x + rim_speed)
+        g13, g23 = x_wheel * g12 - y_wheel * g11, x_wheel * g22 - y_wheel * g21
+        a11 += g11
+        a12 += g12
+        a13 += g13
+        a21 += g21
+        a22 += g22
+        a23 += g23
+        a31 += x_wheel * g21 - y_wheel * g11
+        a32 += x_wheel * g22 - y_wheel * g12
+        a33 += x_wheel * g23 - y_wheel * g13
+    return (a11, a12, a13), (a21, a22, a23), (a31, a32, a33)
+
+
+class VehicleKernel(NamedTuple):
+    """Everything the compiled dynamics need: contacts, tyre law, body, powertrain, and more.
+
+    The integrator's tolerance (m/s of contact speed), contact lever (m) and mean wheel
+    radius (m: a wheel speed's error counts as its rim speed's).
+    """
+
+    contacts: ContactKernel
+    law: Any
+    body: Any
+    drive: Any
+    tolerance: float
+    lever: float
+    wheel_radius: float
+
+
+@compiled
+def velocity_derivative(vehicle: VehicleKernel, velocity: Vector3, omegas: WheelPair) -> Vector3:
+    """d(vx, vy, yaw_rate)/dt at these wheel speeds (eq. 14 or 21 of the contacts' resultant)."""
+    held = constrained(vehicle.body, velocity[0], velocity[1], velocity[2])
+    force_x, force_y, moment, _left, _right = resultant(vehicle.contacts, vehicle.law, held,
+                                                        omegas)  # fmt: skip
+    rates: Vector3 = acceleration(vehicle.body, force_x, force_y, moment, held)
+    return rates
+
+
+@compiled
+def velocity_jacobian(vehicle: VehicleKernel, velocity: Vector3, omegas: WheelPair) -> Matrix3:
+    """d(velocity_derivative)/d(vx, vy, yaw_rate), for the integrator (docs/model.md)."""
+    return exact_velocity_jacobian(vehicle, velocity, omegas, True)
+
+
+@compiled
+def exact_velocity_jacobian(
+    vehicle: VehicleKernel, velocity: Vector3, omegas: WheelPair, floor_falling: bool
+) -> Matrix3:
+    """d(velocity_derivative)/d(vx, vy, yaw_rate); exact unless ``floor_falling``."""
+    held = constrained(vehicle.body, velocity[0], velocity[1], velocity[2])
+    unused = np.zeros((2, DRIVE_TERMS))
+    jacobian = resultant_jacobian(vehicle.contacts, vehicle.law, held, omegas, unused, False,
+                                  floor_falling)  # fmt: skip
+    matrix: Matrix3 = acceleration_jacobian(vehicle.body, jacobian, held)
+    return matrix
+
+
+@compiled
+def driven_rates(
+    vehicle: VehicleKernel, velocity: Vector3, omegas: WheelPair, commands: WheelPair
+) -> tuple[Vector3, WheelPair, WheelPair]:
+    """d(vx, vy, yaw_rate)/dt, d(omega_left, omega_right)/dt, and each side's traction.
+
+    The wheels feel the traction of their contacts only (rolling resistance is the tyre's
+    own loss, not a torque the drive must overcome; docs/model.md).
+    """
+    held = constrained(vehicle.body, velocity[0], velocity[1], velocity[2])
+    force_x, force_y, moment, left, right = resultant(vehicle.contacts, vehicle.law, held,
+                                                      omegas)  # fmt: skip
+    rates = acceleration(vehicle.body, force_x, force_y, moment, held)
+    wheels = wheel_rates(vehicle.drive, commands[0], commands[1], omegas[0], omegas[1], left,
+                         right)  # fmt: skip
+    return rates, wheels, (left, right)
+
+
+@compiled
+def driven_jacobian(
+    vehicle: VehicleKernel, velocity: Vector3, omegas: WheelPair, commands: WheelPair,
+    sides: WheelPair,
+) -> tuple[Matrix3, tuple[Vector3, Vector3], tuple[Vector3, Vector3], WheelPair]:  # fmt: skip
+    """Blocks (A, B columns, C rows, D diagonal) of d(velocities, wheels)/d(the same).
+
+    ``sides``: each side's traction in this state (from :func:`driven_rates`).  While
+    neither drive is at its torque limit the wheels follow their own first-order law (C = 0,
+    D = -1/tau): the coupling is one-way, and B is left out of the W-method's matrix
+    (docs/model.md, "Integration with a powertrain").
+    """
+    zero = (0.0, 0.0, 0.0)
+    free, slope_left, slope_right = free_rate_slope(
+        vehicle.drive, commands[0], commands[1], omegas[0], omegas[1], sides[0], sides[1])
+    if free:
+        return velocity_jacobian(vehicle, velocity, omegas), (zero, zero), (zero, zero), (
+            slope_left, slope_right)  # fmt: skip
+    held = constrained(vehicle.body, velocity[0], velocity[1], velocity[2])
+    terms = np.zeros((2, DRIVE_TERMS))
+    jacobian = resultant_jacobian(vehicle.contacts, vehicle.law, held, omegas, terms, True,
+                                  True)  # fmt: skip
+    terms[0, 0], terms[1, 0] = sides
+    a_block = acceleration_jacobian(vehicle.body, jacobian, held)
+    b_left = force_to_acceleration(vehicle.body, terms[0, 1], terms[0, 2], terms[0, 3])
+    b_right = force_to_acceleration(vehicle.body, terms[1, 1], terms[1, 2], terms[1, 3])
+    c_rows, d_diagonal = wheel_rate_jacobian(vehicle.drive, commands[0], commands[1],
+                                             omegas[0], omegas[1], terms)  # fmt: skip
+    return a_block, (b_left, b_right), c_rows, d_diagonal
 
 
 class SkidSteerContacts:
     """The contacts of a skid-steer, n axles of two wheels: forces, resultant, Jacobian.
 
     Each contact's force is the tyre law's under its axle's normal load (equal loads, the
-    paper's assumption 6, when the mass centre is centred), plus rolling resistance.  The
-    wheels of a side share its wheel speed.  Written out per wheel (:func:`_written_out`):
-
-    - ``tyre_forces(vx, vy, yaw_rate, omega_left, omega_right)``: the tyre laws' forces, F_i
-      (eq. 15) and P_i (eqs. 10-13, corrected labels), each opposing the contact's sliding
-      velocity (u_x - r*omega, u_y), for either wheel direction;
-    - ``generalized_force(forces)``: (sum F_i, sum P_i, yaw moment) about the mass centre,
-      the right-hand sides of eq. 14, M = (W/2)(sum_right F_i - sum_left F_i) +
-      (L/2) sum_i t_i P_i - d sum_i P_i with x_i = t_i L/2 - d; floats or arrays (the
-      vectorised field uses it as it is);
-    - ``side_sums(values)``: (left, right) sums of a per-wheel quantity.
+    paper's assumption 6, when the mass centre is centred, moved outward in a turn when it is
+    raised), plus rolling resistance.  The wheels of a side share its wheel speed.  The
+    equations are the compiled functions above, of ``kernel``.
     """
-
-    tyre_forces: Callable[[float, float, float, float, float], WheelForces]
-    generalized_force: Callable[[WheelForces], Vector3]
-    side_sums: Callable[[Sequence[Any]], tuple[Any, Any]]
 
     def __init__(self, params: ModelParameters, tyre_law: TyreForceLaw) -> None:
         self.tyre_law = tyre_law
+        self.kernel = contact_kernel(params)
         self.loads = params.wheel_loads
         self.axle_loads = params.axle_loads
         self.sides = params.wheel_sides
-        self.stations = (*params.axle_stations, *params.axle_stations)
         self.side_radii = params.side_radii
-        self.half_track = 0.5 * params.track_width
         self.positions = wheel_positions(params)
-        self.half_base = 0.5 * params.wheelbase
-        self.com_offset = params.com_offset_x
         self.transfer_gain = params.load_transfer_gain
         self.rolling_resistance = params.rolling_resistance
-        self.rolling_floor = params.slip_speed_floor
-        written = _written_out(self)
-        self.source: str = written["source"]
-        self.tyre_forces = written["tyre_forces"]
-        self.generalized_force = written["generalized_force"]
-        self.side_sums, self._with_rolling = written["side_sums"], written["with_rolling"]
-        self._moved_loads = written.get("wheel_loads")
-        self._fixed_loads_slopes = (0.0,) * len(self.loads)
 
     def wheel_loads(self, vx: float, yaw_rate: float) -> tuple[float, ...]:
         """Normal load of each wheel in this state, N: static, moved outward in a turn."""
-        if self._moved_loads is None:
-            return self.loads
-        loads: tuple[float, ...] = self._moved_loads(vx, yaw_rate)
-        return loads
+        return tuple(float(wheel_load(self.kernel, wheel, float(vx), float(yaw_rate))[0])
+                     for wheel in range(len(self.sides)))  # fmt: skip
 
-    def _load_slopes(self, vx: float, yaw_rate: float) -> tuple[float, ...]:
-        """d(N_i)/d(vx * yaw_rate) of each wheel: -/+ the gain, 0 where an axle lifted off."""
-        gain, moved = self.transfer_gain, self.transfer_gain * vx * yaw_rate
-        slopes = [gain if abs(moved) < load else 0.0 for load in self.axle_loads]
-        return (*(-slope for slope in slopes), *slopes)
-
-    def with_rolling_resistance(self, tyre: WheelForces, vx: float, yaw_rate: float) -> WheelForces:
-        """The contact forces: tyre forces plus rolling resistance along each rolling speed.
-
-        ``tyre``: from :attr:`tyre_forces`, whose loads the rolling resistance is under.
-        """
-        if not self.rolling_resistance:
-            return tyre
-        half_track = self.half_track
-        rolling = (self._rolling(vx - half_track * yaw_rate),
-                   self._rolling(vx + half_track * yaw_rate))  # fmt: skip
-        longitudinal = self._with_rolling(tyre.longitudinal, rolling, tyre.loads)
-        return WheelForces(longitudinal, tyre.lateral, tyre.loads)
+    def tyre_forces(
+        self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
+    ) -> WheelForces:
+        """The tyre laws' forces F_i (eq. 15), P_i (eqs. 10-13) and the loads they act under."""
+        count = len(self.sides)
+        longitudinal, lateral, loads = np.zeros(count), np.zeros(count), np.zeros(count)
+        tyre_forces_into(self.kernel, self.tyre_law.kernel, _three(vx, vy, yaw_rate),
+                         _two(omega_left, omega_right), longitudinal, lateral, loads)  # fmt: skip
+        return WheelForces(tuple(longitudinal.tolist()), tuple(lateral.tolist()),
+                           tuple(loads.tolist()))  # fmt: skip
 
     def wheel_forces(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> WheelForces:
         """Contact forces on the robot of the wheels in the body frame: tyre and rolling."""
         tyre = self.tyre_forces(vx, vy, yaw_rate, omega_left, omega_right)
-        return self.with_rolling_resistance(tyre, vx, yaw_rate)
+        if not self.rolling_resistance:
+            return tyre
+        half_track = float(self.kernel.half_track)
+        speeds = (vx - half_track * yaw_rate, vx + half_track * yaw_rate)
+        rolling = [float(rolling_per_newton(self.kernel, speed)) for speed in speeds]
+        pairs = zip(tyre.longitudinal, self.sides, tyre.loads, strict=True)
+        longitudinal = tuple(force + rolling[side] * load for force, side, load in pairs)
+        return WheelForces(longitudinal, tyre.lateral, tyre.loads)
 
-    def _rolling(self, rolling_speed: float) -> float:
-        """Rolling resistance per newton of load: -c_rr u / max(|u|, floor)."""
-        denominator = max(abs(rolling_speed), self.rolling_floor)
-        return -self.rolling_resistance * rolling_speed / denominator
+    def generalized_force(self, forces: WheelForces) -> Vector3:
+        """(sum F_i, sum P_i, yaw moment about the mass centre) of given wheel forces (eq. 14)."""
+        kernel = self.kernel
+        turning = sum(float(sign) * force for sign, force
+                      in zip(kernel.signs, forces.longitudinal, strict=True))  # fmt: skip
+        across = sum(float(station) * force for station, force
+                     in zip(kernel.stations, forces.lateral, strict=True))  # fmt: skip
+        lateral = float(sum(forces.lateral))
+        moment = kernel.half_track * turning + kernel.half_base * across
+        return float(sum(forces.longitudinal)), lateral, moment - kernel.com_offset * lateral
 
-    def _rolling_slope(self, rolling_speed: float) -> float:
-        """d(rolling resistance per newton)/du: -c_rr / floor below the floor, 0 above."""
-        if abs(rolling_speed) >= self.rolling_floor:
-            return 0.0
-        return -self.rolling_resistance / self.rolling_floor
+    def side_sums(self, values: Sequence[float]) -> tuple[float, float]:
+        """(left, right) sums of a per-wheel quantity."""
+        half = len(values) // 2
+        return float(sum(values[:half])), float(sum(values[half:]))
 
     def resultant(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> Vector3:
         """(Fx, Fy, Mz) of the contact forces in this state."""
-        forces = self.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right)
-        return self.generalized_force(forces)
+        force_x, force_y, moment, _left, _right = resultant(
+            self.kernel, self.tyre_law.kernel, _three(vx, vy, yaw_rate),
+            _two(omega_left, omega_right))  # fmt: skip
+        return float(force_x), float(force_y), float(moment)
 
     def resultant_jacobian(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> Matrix3:
-        """d(Fx, Fy, Mz)/d(vx, vy, yaw_rate) = sum_i B_i^T G_i B_i, B_i = d(sliding_i)/d(v)."""
-        return self._linearise(vx, vy, yaw_rate, omega_left, omega_right, None)
+        """d(Fx, Fy, Mz)/d(vx, vy, yaw_rate) (:func:`resultant_jacobian`)."""
+        matrix = resultant_jacobian(self.kernel, self.tyre_law.kernel, _three(vx, vy, yaw_rate),
+                                    _two(omega_left, omega_right), np.zeros((2, DRIVE_TERMS)),
+                                    False, True)  # fmt: skip
+        return _floats3(matrix)
 
     def drive_linearisation(
         self, velocity: Vector3, omegas: WheelPair, side_forces: WheelPair
     ) -> tuple[Matrix3, DriveLinearisation]:
-        """The resultant's Jacobian, and how the forces depend on the wheel speeds.
-
-        ``side_forces`` is the traction of each side in this state (the caller has it).  The
-        tyre law's dependence on the rim speed through its denominator D is left out (a
-        W-method needs only an approximate Jacobian; docs/model.md).
-        """
-        sides = [[0.0] * 8, [0.0] * 8]
-        jacobian = self._linearise(*velocity, *omegas, sides)
-        left, right = sides
-        return jacobian, DriveLinearisation(
+        """The resultant's Jacobian, and how the forces depend on the wheel speeds."""
+        terms = np.zeros((2, DRIVE_TERMS))
+        matrix = resultant_jacobian(self.kernel, self.tyre_law.kernel, _three(*velocity),
+                                    _two(*omegas), terms, True, True)  # fmt: skip
+        left, right = terms.tolist()
+        return _floats3(matrix), DriveLinearisation(
             side_forces=side_forces,
             resultant_by_omega=((left[1], left[2], left[3]), (right[1], right[2], right[3])),
             side_by_velocity=((left[4], left[5], left[6]), (right[4], right[5], right[6])),
             side_by_omega=(left[7], right[7]),
         )
 
-    def _linearise(
-        self,
-        vx: float,
-        vy: float,
-        yaw_rate: float,
-        omega_left: float,
-        omega_right: float,
-        sides: list[list[float]] | None,
-    ) -> Matrix3:
-        """The resultant's Jacobian; with ``sides``, also the drive terms, accumulated there.
 
-        Per side (from index 1): d(Fx, Fy, Mz)/d(omega), d(traction)/d(vx, vy, yaw_rate),
-        d(traction)/d(omega).
-        """
-        radii, law = self.side_radii, self.tyre_law
-        side_rims = (radii[0] * omega_left, radii[1] * omega_right)
-        a11 = a12 = a13 = a21 = a22 = a23 = a31 = a32 = a33 = 0.0
-        loads, slopes = self.loads, self._fixed_loads_slopes
-        if self.transfer_gain:
-            loads, slopes = self.wheel_loads(vx, yaw_rate), self._load_slopes(vx, yaw_rate)
-        for side, (x_wheel, y_wheel), load, slope in zip(self.sides, self.positions, loads,
-                                                         slopes, strict=True):  # fmt: skip
-            rim_speed, radius = side_rims[side], radii[side]
-            sliding_x = vx - yaw_rate * y_wheel - rim_speed
-            sliding_y = vy + yaw_rate * x_wheel
-            g11, g12, g21, g22 = law.gradient(rim_speed, sliding_x, sliding_y, load)
-            if slope:  # the load's own derivative: d(N)/d(vx, vy, r) = slope (r, 0, vx)
-                along, across = law.force(rim_speed, sliding_x, sliding_y, slope)
-                if sides is not None:
-                    sides[side][4] += along * yaw_rate
-                    sides[side][6] += along * vx
-                if self.rolling_resistance:
-                    along += slope * self._rolling(sliding_x + rim_speed)
-                turning = x_wheel * across - y_wheel * along
-                a11, a13 = a11 + along * yaw_rate, a13 + along * vx
-                a21, a23 = a21 + across * yaw_rate, a23 + across * vx
-                a31, a33 = a31 + turning * yaw_rate, a33 + turning * vx
-            if sides is not None:
-                terms = sides[side]
-                terms[1] -= radius * g11
-                terms[2] -= radius * g21
-                terms[3] -= radius * (x_wheel * g21 - y_wheel * g11)
-                terms[4] += g11
-                terms[5] += g12
-                terms[6] += x_wheel * g12 - y_wheel * g11
-                terms[7] -= radius * g11
-            if self.rolling_resistance:
-                g11 += load * self._rolling_slope(sliding_x + rim_speed)
-            g13, g23 = x_wheel * g12 - y_wheel * g11, x_wheel * g22 - y_wheel * g21
-            a11 += g11
-            a12 += g12
-            a13 += g13
-            a21 += g21
-            a22 += g22
-            a23 += g23
-            a31 += x_wheel * g21 - y_wheel * g11
-            a32 += x_wheel * g22 - y_wheel * g12
-            a33 += x_wheel * g23 - y_wheel * g13
-        return (a11, a12, a13), (a21, a22, a23), (a31, a32, a33)
+def _three(first: float, second: float, third: float) -> Vector3:
+    """Three floats, as the compiled functions take them (an int would compile anew)."""
+    return float(first), float(second), float(third)
+
+
+def _two(first: float, second: float) -> WheelPair:
+    """Two floats (see :func:`_three`)."""
+    return float(first), float(second)
+
+
+def _floats3(matrix: Any) -> Matrix3:
+    """A 3x3 nested tuple of Python floats."""
+    (a, b, c), (d, e, f), (g, h, i) = matrix
+    return ((float(a), float(b), float(c)), (float(d), float(e), float(f)),
+            (float(g), float(h), float(i)))  # fmt: skip
 
 
 DrivenJacobian = tuple[
@@ -346,11 +509,11 @@ DrivenJacobian = tuple[
 class VehicleModel(Registered, ABC):
     """d(vx, vy, yaw_rate)/dt of a skid-steer and its Jacobian; chosen by name (``model``).
 
-    A model maps the contacts' resultant to accelerations (:meth:`acceleration`, its
-    Jacobian, and its linear part :meth:`force_to_acceleration`); ``free_velocities`` are the
-    indices of (vx, vy, yaw_rate) that are states of the model (the others follow from
-    :meth:`constrained`).  It carries its powertrain, which adds the wheel speeds as states
-    when it has any.
+    A model maps the contacts' resultant to accelerations (its body kernel's
+    ``acceleration``, its Jacobian, and its linear part ``force_to_acceleration``);
+    ``free_velocities`` are the indices of (vx, vy, yaw_rate) that are states of the model
+    (the others follow from ``constrained``).  It carries its powertrain, which adds the
+    wheel speeds as states when it has any, and the :class:`VehicleKernel` of them all.
     """
 
     registry = VEHICLE_MODELS
@@ -367,11 +530,14 @@ class VehicleModel(Registered, ABC):
         self.powertrain = powertrain if powertrain is not None else IdealPowertrain()
         self.mass = params.mass
         self.rotating = 1.0 if params.rotating_frame_terms else 0.0
-        self.derive(params)
+        self.body = self.body_kernel(params)
+        self.kernel = VehicleKernel(self.contacts.kernel, tyre_law.kernel, self.body,
+                                    self.powertrain.kernel, params.substep_tolerance,
+                                    params.contact_lever, params.wheel_radius)  # fmt: skip
 
     @abstractmethod
-    def derive(self, params: ModelParameters) -> None:
-        """The model's own constants from ``params`` (called once, at construction)."""
+    def body_kernel(self, params: ModelParameters) -> Any:
+        """The body's numbers with its compiled equations (called once, at construction)."""
 
     def wheel_forces(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
@@ -380,83 +546,50 @@ class VehicleModel(Registered, ABC):
         return self.contacts.wheel_forces(vx, vy, yaw_rate, omega_left, omega_right)
 
     def constrained(self, vx: float, vy: float, yaw_rate: float) -> Vector3:
-        """The velocity with the model's constraints imposed (none: unchanged)."""
-        return vx, vy, yaw_rate
+        """The velocity with the model's constraints imposed."""
+        held = constrained(self.body, *_three(vx, vy, yaw_rate))
+        return float(held[0]), float(held[1]), float(held[2])
 
-    @abstractmethod
     def acceleration(self, resultant: Vector3, vx: float, vy: float, yaw_rate: float) -> Vector3:
         """d(vx, vy, yaw_rate)/dt under the contacts' resultant (Fx, Fy, Mz)."""
+        rates = acceleration(self.body, *_three(*resultant), _three(vx, vy, yaw_rate))
+        return float(rates[0]), float(rates[1]), float(rates[2])
 
-    @abstractmethod
     def acceleration_jacobian(
         self, resultant_jacobian: Matrix3, vx: float, vy: float, yaw_rate: float
     ) -> Matrix3:
         """d(acceleration)/d(vx, vy, yaw_rate) given d(resultant)/d(vx, vy, yaw_rate)."""
+        rows = tuple(_three(*row) for row in resultant_jacobian)
+        return _floats3(acceleration_jacobian(self.body, rows, _three(vx, vy, yaw_rate)))
 
-    @abstractmethod
     def force_to_acceleration(self, change: Vector3) -> Vector3:
         """The acceleration change of a resultant change (the map's linear part)."""
+        rates = force_to_acceleration(self.body, *_three(*change))
+        return float(rates[0]), float(rates[1]), float(rates[2])
 
     def velocity_derivative(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> Vector3:
         """d(vx, vy, yaw_rate)/dt at these wheel speeds."""
-        vx, vy, yaw_rate = self.constrained(vx, vy, yaw_rate)
-        return self.acceleration(
-            self.contacts.resultant(vx, vy, yaw_rate, omega_left, omega_right), vx, vy, yaw_rate
-        )
+        rates = velocity_derivative(self.kernel, _three(vx, vy, yaw_rate),
+                                    _two(omega_left, omega_right))  # fmt: skip
+        return float(rates[0]), float(rates[1]), float(rates[2])
 
     def velocity_jacobian(
         self, vx: float, vy: float, yaw_rate: float, omega_left: float, omega_right: float
     ) -> Matrix3:
         """d(velocity_derivative)/d(vx, vy, yaw_rate), for the integrator (docs/model.md)."""
-        constrained = self.constrained(vx, vy, yaw_rate)
-        jacobian = self.contacts.resultant_jacobian(*constrained, omega_left, omega_right)
-        return self.acceleration_jacobian(jacobian, *constrained)
+        return _floats3(velocity_jacobian(self.kernel, _three(vx, vy, yaw_rate),
+                                          _two(omega_left, omega_right)))  # fmt: skip
 
     def driven_rates(
         self, velocity: Vector3, omegas: WheelPair, commands: WheelPair
     ) -> tuple[Vector3, WheelPair, WheelPair]:
-        """d(vx, vy, yaw_rate)/dt, d(omega_left, omega_right)/dt, and each side's traction.
-
-        The wheels feel the traction of their contacts only (rolling resistance is the
-        tyre's own loss, not a torque the drive must overcome; docs/model.md).
-        """
-        vx, vy, yaw_rate = self.constrained(*velocity)
-        contacts = self.contacts
-        tyre = contacts.tyre_forces(vx, vy, yaw_rate, *omegas)
-        forces = contacts.with_rolling_resistance(tyre, vx, yaw_rate)
-        accelerations = self.acceleration(contacts.generalized_force(forces), vx, vy, yaw_rate)
-        sides = contacts.side_sums(tyre.longitudinal)
-        wheels = self.powertrain.wheel_rates(commands, omegas, sides)
-        return accelerations, wheels, sides
-
-    def driven_jacobian(
-        self,
-        velocity: Vector3,
-        omegas: WheelPair,
-        commands: WheelPair,
-        side_forces: WheelPair,
-    ) -> DrivenJacobian:
-        """Blocks (A, B columns, C rows, D diagonal) of d(velocities, wheels)/d(the same).
-
-        ``side_forces``: each side's traction in this state (from :meth:`driven_rates`).
-        While neither drive is at its torque limit the wheels follow their own first-order
-        law (C = 0, D = -1/tau): the coupling is one-way, and B is left out of the W-method's
-        matrix (docs/model.md, "Integration with a powertrain").
-        """
-        powertrain = self.powertrain
-        free = powertrain.free_rate_slope(commands, omegas, side_forces)
-        if free is not None:
-            a_block = self.velocity_jacobian(*velocity, *omegas)
-            return a_block, (_ZERO, _ZERO), (_ZERO, _ZERO), (free, free)
-        vx, vy, yaw_rate = self.constrained(*velocity)
-        jacobian, drive = self.contacts.drive_linearisation((vx, vy, yaw_rate), omegas, side_forces)
-        a_block = self.acceleration_jacobian(jacobian, vx, vy, yaw_rate)
-        left, right = drive.resultant_by_omega
-        b_columns = (self.force_to_acceleration(left), self.force_to_acceleration(right))
-        c_rows, d_diagonal = powertrain.wheel_rate_jacobian(commands, omegas, drive)
-        return a_block, b_columns, c_rows, d_diagonal
+        """d(vx, vy, yaw_rate)/dt, d(omega_left, omega_right)/dt, and each side's traction."""
+        rates, wheels, sides = driven_rates(self.kernel, _three(*velocity), _two(*omegas),
+                                            _two(*commands))  # fmt: skip
+        return (tuple(float(value) for value in rates), (float(wheels[0]), float(wheels[1])),
+                (float(sides[0]), float(sides[1])))  # type: ignore[return-value]  # fmt: skip
 
 
 class PlanarRigidBody(VehicleModel, name="full"):
@@ -472,35 +605,61 @@ class PlanarRigidBody(VehicleModel, name="full"):
 
     free_velocities = (0, 1, 2)
 
-    def derive(self, params: ModelParameters) -> None:
-        """The yaw inertia I."""
+    def body_kernel(self, params: ModelParameters) -> RigidBodyKernel:
+        """The mass, the yaw inertia I and the rotating-frame switch."""
         self.inertia = params.yaw_inertia
+        return RigidBodyKernel(params.mass, params.yaw_inertia, self.rotating)
 
-    def acceleration(self, resultant: Vector3, vx: float, vy: float, yaw_rate: float) -> Vector3:
+
+class RigidBodyKernel(NamedTuple):
+    """The full model's numbers: m, I and 1 (0) with (without) the rotating-frame terms."""
+
+    mass: float
+    inertia: float
+    rotating: float
+
+    @staticmethod
+    @compiled
+    def constrained(body: RigidBodyKernel, vx: float, vy: float, yaw_rate: float) -> Vector3:
+        """No constraint: unchanged."""
+        return vx, vy, yaw_rate
+
+    @staticmethod
+    @compiled
+    def acceleration(
+        body: RigidBodyKernel, force_x: float, force_y: float, moment: float, velocity: Vector3
+    ) -> Vector3:
         """Eq. 14 solved for the accelerations."""
-        force_x, force_y, moment = resultant
-        mass, rotating = self.mass, self.rotating
+        vx, vy, yaw_rate = velocity
+        mass, rotating = body.mass, body.rotating
         return (
             force_x / mass + rotating * vy * yaw_rate,
             force_y / mass - rotating * vx * yaw_rate,
-            moment / self.inertia,
+            moment / body.inertia,
         )
 
+    @staticmethod
+    @compiled
     def acceleration_jacobian(
-        self, resultant_jacobian: Matrix3, vx: float, vy: float, yaw_rate: float
+        body: RigidBodyKernel, resultant_jacobian: Matrix3, velocity: Vector3
     ) -> Matrix3:
         """The resultant's Jacobian over the mass matrix, plus the rotating-frame terms."""
+        vx, vy, yaw_rate = velocity
         (fx_vx, fx_vy, fx_r), (fy_vx, fy_vy, fy_r), (m_vx, m_vy, m_r) = resultant_jacobian
-        mass, rotating, inertia = self.mass, self.rotating, self.inertia
+        mass, rotating, inertia = body.mass, body.rotating, body.inertia
         return (
             (fx_vx / mass, fx_vy / mass + rotating * yaw_rate, fx_r / mass + rotating * vy),
             (fy_vx / mass - rotating * yaw_rate, fy_vy / mass, fy_r / mass - rotating * vx),
             (m_vx / inertia, m_vy / inertia, m_r / inertia),
         )
 
-    def force_to_acceleration(self, change: Vector3) -> Vector3:
+    @staticmethod
+    @compiled
+    def force_to_acceleration(
+        body: RigidBodyKernel, force_x: float, force_y: float, moment: float
+    ) -> Vector3:
         """(dFx/m, dFy/m, dMz/I)."""
-        return change[0] / self.mass, change[1] / self.mass, change[2] / self.inertia
+        return force_x / body.mass, force_y / body.mass, moment / body.inertia
 
 
 class OperativeConstraintModel(VehicleModel, name="reduced"):
@@ -516,31 +675,55 @@ class OperativeConstraintModel(VehicleModel, name="reduced"):
 
     free_velocities = (0, 2)
 
-    def derive(self, params: ModelParameters) -> None:
+    def body_kernel(self, params: ModelParameters) -> OperativeConstraintKernel:
         """S and the yaw inertia about the constrained ICR axis, I + m S^2."""
         self.skid = params.reduced_model_skid
         self.inertia = params.yaw_inertia + params.mass * self.skid * self.skid
+        return OperativeConstraintKernel(params.mass, params.yaw_inertia, self.inertia,
+                                         self.skid, self.rotating)  # fmt: skip
 
-    def constrained(self, vx: float, vy: float, yaw_rate: float) -> Vector3:
+
+class OperativeConstraintKernel(NamedTuple):
+    """The reduced model's numbers: m, I, I + m S^2, S and the rotating-frame switch."""
+
+    mass: float
+    yaw_inertia: float
+    inertia: float
+    skid: float
+    rotating: float
+
+    @staticmethod
+    @compiled
+    def constrained(
+        body: OperativeConstraintKernel, vx: float, vy: float, yaw_rate: float
+    ) -> Vector3:
         """(vx, -S r, r): the operative constraint of eq. 18."""
-        return vx, -self.skid * yaw_rate, yaw_rate
+        return vx, -body.skid * yaw_rate, yaw_rate
 
-    def acceleration(self, resultant: Vector3, vx: float, vy: float, yaw_rate: float) -> Vector3:
+    @staticmethod
+    @compiled
+    def acceleration(
+        body: OperativeConstraintKernel, force_x: float, force_y: float, moment: float,
+        velocity: Vector3,
+    ) -> Vector3:  # fmt: skip
         """Eq. 21 with the rotating-frame terms (docs/model.md, reduced model)."""
-        force_x, force_y, moment = resultant
-        skid, mass, rotating = self.skid, self.mass, self.rotating
+        vx, _vy, yaw_rate = velocity
+        skid, mass, rotating = body.skid, body.mass, body.rotating
         yaw_acceleration = (moment - skid * force_y + rotating * mass * skid * vx * yaw_rate) / (
-            self.parameters.yaw_inertia + mass * skid * skid
+            body.yaw_inertia + mass * skid * skid
         )
         dvx = force_x / mass - rotating * skid * yaw_rate * yaw_rate
         return dvx, -skid * yaw_acceleration, yaw_acceleration
 
+    @staticmethod
+    @compiled
     def acceleration_jacobian(
-        self, resultant_jacobian: Matrix3, vx: float, vy: float, yaw_rate: float
+        body: OperativeConstraintKernel, resultant_jacobian: Matrix3, velocity: Vector3
     ) -> Matrix3:
         """Vy = -S r is substituted: d/dr picks up -S d/dvy."""
+        vx, _vy, yaw_rate = velocity
         (fx_vx, fx_vy, fx_r), (fy_vx, fy_vy, fy_r), (m_vx, m_vy, m_r) = resultant_jacobian
-        skid, mass, rotating, inertia = self.skid, self.mass, self.rotating, self.inertia
+        skid, mass, rotating, inertia = body.skid, body.mass, body.rotating, body.inertia
         row_r = (
             (m_vx - skid * fy_vx + rotating * mass * skid * yaw_rate) / inertia,
             0.0,
@@ -554,10 +737,14 @@ class OperativeConstraintModel(VehicleModel, name="reduced"):
         )
         return row_vx, (-skid * row_r[0], 0.0, -skid * row_r[2]), row_r
 
-    def force_to_acceleration(self, change: Vector3) -> Vector3:
+    @staticmethod
+    @compiled
+    def force_to_acceleration(
+        body: OperativeConstraintKernel, force_x: float, force_y: float, moment: float
+    ) -> Vector3:
         """(dFx/m, -S dr, dr) with dr = (dMz - S dFy) / (I + m S^2)."""
-        yaw = (change[2] - self.skid * change[1]) / self.inertia
-        return change[0] / self.mass, -self.skid * yaw, yaw
+        yaw = (moment - body.skid * force_y) / body.inertia
+        return force_x / body.mass, -body.skid * yaw, yaw
 
 
 def vehicle_model(params: ModelParameters | None = None) -> VehicleModel:

@@ -237,7 +237,10 @@ class Simulator:
             following = guard_bound(state_speed(candidate, self.parameters))
             self.speed_limit = max(self.nominal_limit, min(self.speed_limit, following))
         end = powertrain.wheel_speeds(candidate, self.commands)
-        left, right = 0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])  # mean over the tick
+        if powertrain.state_size:  # the wheels' turns over the tick, integrated with its substeps
+            left, right = (turn / duration for turn in self.last_stats.wheel_turns)
+        else:  # held at the commands
+            left, right = 0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])
         self.wheel_angles = (
             self.wheel_angles[0] + left * duration,
             self.wheel_angles[1] + right * duration,
