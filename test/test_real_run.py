@@ -123,7 +123,7 @@ def test_each_shipped_terrain_layers_on_the_warthog_preset(terrain: str) -> None
 
     path = ROOT / "config" / "terrains" / f"warthog_{terrain}.yaml"
     text = path.read_text()
-    assert text.count("/**:") == 1 and "DRIVE" in text and "Held out" in text
+    assert text.count("/**:") == 1 and "DRIVE" in text and "the fit did not see" in text
     values = ros_parameters_of(path)
     start, _node = tables_from_params_file(WARTHOG)
     layered = model_parameters(**{**{name: getattr(start, name) for name in values}, **values})

@@ -407,10 +407,14 @@ class FitOutcome:
 
 
 class _Problem:
-    """What both problems share: the start parameters and the names of the fitted ones."""
+    """What both problems share: start parameters, fitted names, the residuals' axes.
+
+    ``axes``: how many axes the residuals cycle through (each with its own noise).
+    """
 
     start: ModelParameters
     names: tuple[str, ...]
+    axes: int = 1
 
     def parameters(self, values: FloatArray) -> ModelParameters:
         """The start parameters with these fitted values."""
@@ -453,6 +457,7 @@ class GroundProblem(_Problem):
     ) -> None:
         self.start, self.names = start, tuple(names)
         self.steady, self.playback = steady, playback
+        self.axes = 3  # vx, vy, yaw rate of each window
         self.scale = scale or AxisScale.contact_speeds(start)
         self.weights = np.sqrt(steady.samples)[:, None] if steady is not None else None
 
@@ -499,6 +504,7 @@ class PowertrainProblem(_Problem):
         if playback.commands is None:
             raise CalibrationError("the powertrain needs the commands (--commands)")
         self.start, self.names, self.playback = params, tuple(names), playback
+        self.axes = 2  # each side's rim speed at each sample
         firsts = playback.span_firsts()
         starts = span_starts(params, playback)
         measured = playback.twist_valid[firsts]
@@ -612,15 +618,34 @@ def fit(
     solution = least_squares(residuals, initial, jac=jacobian, bounds=(lower, upper),
                              x_scale="jac", xtol=1e-5, ftol=1e-5, max_nfev=budget)  # fmt: skip
     matrix = np.asarray(solution.jac, dtype=float)
-    count, size = matrix.shape
-    variance = 2.0 * float(solution.cost) / max(count - size, 1)
-    covariance = variance * np.linalg.pinv(matrix.T @ matrix)
+    count = matrix.shape[0]
+    covariance = _covariance(matrix, np.asarray(solution.fun, dtype=float), problem.axes)
     uncertainties = np.sqrt(np.clip(np.diag(covariance), 0.0, None))
     # A column of zeros (the residuals ignore the parameter there): nothing is known of it.
     uncertainties[~(np.abs(matrix).max(axis=0) > 0.0)] = math.inf
     rms = math.sqrt(2.0 * float(solution.cost) / max(count, 1))
     return FitOutcome(problem.names, np.asarray(solution.x, dtype=float), uncertainties, rms,
                       evaluations, covariance)  # fmt: skip
+
+
+def _covariance(jacobian: FloatArray, residual: FloatArray, axes: int) -> FloatArray:
+    """The fitted values' covariance, each axis of the residuals with its own noise.
+
+    The residuals cycle through ``axes`` axes (vx, vy, yaw rate of a window; a rim speed of
+    each side), whose noise differs (a lidar's yaw rate is noisier than its speed): the
+    least-squares estimate's covariance is then J+ S J+^T, S the residuals' variance per axis
+    (its sum of squares over its share of the degrees of freedom) and J+ the Jacobian's
+    pseudo-inverse, not one pooled variance times (J^T J)^-1.
+    """
+    count, size = jacobian.shape
+    axis = np.arange(count) % max(axes, 1)
+    variance = np.zeros(count)
+    for which in range(max(axes, 1)):
+        mine = axis == which
+        freedom = max(int(mine.sum()) * (count - size) / max(count, 1), 1.0)
+        variance[mine] = float(np.sum(residual[mine] ** 2)) / freedom
+    inverse = np.linalg.pinv(jacobian)
+    return np.asarray((inverse * variance) @ inverse.T, dtype=float)
 
 
 def unexcited(jacobian: FloatArray, values: FloatArray, names: Sequence[str]) -> list[str]:

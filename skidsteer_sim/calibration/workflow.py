@@ -272,7 +272,9 @@ class Fitted:
     notes: list[str]
 
 
-def fit_ground(request: Request, data: Evidence) -> tuple[Fitted, Check]:
+def fit_ground(
+    request: Request, data: Evidence, crossed: Evidence | None = None
+) -> tuple[Fitted, Check]:
     """The ground's fit on the training windows, and its held-out check.
 
     With the default names, each of CANDIDATES is fitted and the one with the lowest cost on
@@ -280,36 +282,67 @@ def fit_ground(request: Request, data: Evidence) -> tuple[Fitted, Check]:
     and the windows they did not see are what says whether they earned their place.  A fit
     that is not better than the start values there is given up for them by the caller.  The
     check also weighs the kept candidate against the next best one (:func:`lead_over`).
+    ``crossed``: the same windows with the two halves swapped; each candidate is then fitted
+    on either half too and judged by its costs on the halves it did not see, added up
+    (two-fold cross-validation: every window votes, not half of them, and a few dozen
+    held-out windows decide less by chance).  The fit kept is the training half's.
     """
     start_cost = held_out_cost(request.start, data)
     candidates = _candidates(request)
-    results: list[tuple[Tried, Fitted]] = []
-    for candidate, (fitted, held) in zip(candidates, fit_all(candidates, request, data),
-                                         strict=True):  # fmt: skip
+    folds = fit_all(candidates, request, data)
+    other = fit_all(candidates, request, crossed) if crossed is not None else None
+    if crossed is not None and other is not None:
+        crossed_start = held_out_cost(request.start, crossed)
+        start_cost += crossed_start
+        folds = [(fitted, _summed(held, swapped[1], crossed_start))
+                 for (fitted, held), swapped in zip(folds, other, strict=True)]  # fmt: skip
+    results: list[tuple[Tried, Fitted, Fitted | None]] = []
+    for index, (candidate, (fitted, held)) in enumerate(zip(candidates, folds, strict=True)):
         law = candidate.tyre_force_law or request.start.tyre_force_law
-        results.append((Tried(candidate.names, law, start_cost if held is None else held), fitted))
+        tried = Tried(candidate.names, law, start_cost if held is None else held)
+        results.append((tried, fitted, other[index][0] if other is not None else None))
     if not results:
         return Fitted(request.start, None, {}, []), Check(start_cost, start_cost, (), ())
     ranked = sorted(results, key=lambda result: result[0].cost)  # stable: first tried on a tie
-    best, fitted = ranked[0]
+    best, fitted, fitted_crossed = ranked[0]
     names = fitted.outcome.names if fitted.outcome else ()
-    tried = tuple(entry for entry, _fitted in results)
-    runner_up = next(((entry, rival) for entry, rival in ranked[1:] if rival.outcome is not None),
-                     None)  # fmt: skip
+    entries = tuple(entry for entry, _fitted, _crossed in results)
+    runner_up = next((result for result in ranked[1:] if result[1].outcome is not None), None)
     if fitted.outcome is None or runner_up is None:
-        return fitted, Check(start_cost, best.cost, names, tried)
-    entry, rival = runner_up
-    return fitted, Check(start_cost, best.cost, names, tried, entry,
-                         lead_over(fitted.params, rival.params, data))  # fmt: skip
+        return fitted, Check(start_cost, best.cost, names, entries)
+    entry, rival, rival_crossed = runner_up
+    lead = lead_over(
+        (fitted.params, rival.params, data),
+        (fitted_crossed.params, rival_crossed.params, crossed)
+        if crossed is not None and fitted_crossed is not None and rival_crossed is not None
+        else None)  # fmt: skip
+    return fitted, Check(start_cost, best.cost, names, entries, entry, lead)
 
 
-def lead_over(kept: ModelParameters, other: ModelParameters, data: Evidence) -> float:
-    """The share of resamplings of the held-out windows in which ``kept`` costs less.
+def _summed(held: float | None, crossed: float | None, crossed_start: float) -> float | None:
+    """A candidate's cost over both halves: None where its fit moved nothing on the first.
 
-    The candidates' costs are sums over a few dozen windows, some of which neither model
-    explains: this says whether the kept one's lower cost outlasts another draw of them.
+    A half on which the data moved none of its names counts at the start values' cost.
     """
-    ours, theirs = window_costs(kept, data), window_costs(other, data)
+    if held is None:
+        return None
+    return held + (crossed_start if crossed is None else crossed)
+
+
+Rivals = tuple[ModelParameters, ModelParameters, Evidence]
+
+
+def lead_over(first: Rivals, crossed: Rivals | None = None) -> float:
+    """The share of resamplings of the held-out windows in which the kept fit costs less.
+
+    ``first``, ``crossed``: (kept, other, evidence) of each half; each window is judged by
+    the fits that did not see it.  The candidates' costs are sums over a few dozen windows,
+    some of which neither model explains: this says whether the kept one's lower cost
+    outlasts another draw of them.
+    """
+    halves = [first] if crossed is None else [first, crossed]
+    ours = np.concatenate([window_costs(kept, data) for kept, _other, data in halves])
+    theirs = np.concatenate([window_costs(other, data) for _kept, other, data in halves])
     return float(share_of_draws_lower(theirs, ours))
 
 
@@ -456,6 +489,28 @@ def _excited(
     for name in weak:
         kept[name] = f"not excited, kept at the start value ({EXCITATION_HINTS[name]})"
     return [name for name in names if name not in weak]
+
+
+def untrusted(outcome: FitOutcome) -> dict[str, str]:
+    """The fitted values whose one-sigma uncertainty the Jacobian cannot give, and why.
+
+    At a bound of the table the fit is constrained, not a minimum; poorly identified (more
+    than POORLY_IDENTIFIED of itself) or in a pair the data cannot separate, the linearised
+    uncertainty is not the spread of such fits.  The report prints no number for them.
+    """
+    reasons: dict[str, str] = {}
+    correlation = outcome.correlation
+    for index, name in enumerate(outcome.names):
+        bound, value = bound_of(name), float(outcome.values[index])
+        if any(math.isfinite(limit) and abs(value - limit) <= AT_BOUND * max(1.0, abs(limit))
+               for limit in (bound.lower, bound.upper)):  # fmt: skip
+            reasons[name] = "at a bound"
+        elif not outcome.relative(index) <= POORLY_IDENTIFIED:
+            reasons[name] = "poorly identified"
+        elif any(abs(correlation[index, other]) >= CORRELATED
+                 for other in range(len(outcome.names)) if other != index):  # fmt: skip
+            reasons[name] = "correlated"
+    return reasons
 
 
 def _notes(outcome: FitOutcome, fitted: ModelParameters, request: Request) -> list[str]:
@@ -866,7 +921,10 @@ def calibrate(recordings: list[Recording], request: Request) -> Calibration:
     """Fit the request's parameters to the recordings and score the fit on the held-out part."""
     selection = select(recordings, request.holdout)
     data = evidence(selection, request.start)
-    ground, verdict = fit_ground(request, data)
+    crossed = None
+    if request.holdout == 0.5 and selection.held.any() and not selection.held.all():
+        crossed = evidence(dataclasses.replace(selection, held=~selection.held), request.start)
+    ground, verdict = fit_ground(request, data, crossed)
     kept, notes = dict(ground.kept), list(ground.notes)
     checked = ground.params
     if ground.outcome is not None and not verdict.better:

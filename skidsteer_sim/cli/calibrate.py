@@ -30,8 +30,15 @@ from skidsteer_sim.calibration import (
     calibrate,
     recording_of,
 )
-from skidsteer_sim.calibration.fitting import SET_LABELS, bound_of
-from skidsteer_sim.calibration.workflow import CLEAR, RESAMPLES, Check, Tried, kinematic_twist
+from skidsteer_sim.calibration.fitting import SET_LABELS, FitOutcome, bound_of
+from skidsteer_sim.calibration.workflow import (
+    CLEAR,
+    RESAMPLES,
+    Check,
+    Tried,
+    kinematic_twist,
+    untrusted,
+)
 from skidsteer_sim.cli.figures import require_matplotlib
 from skidsteer_sim.cli.params_file import ros_parameters_of, tables_from_params_file
 from skidsteer_sim.errors import InputError
@@ -140,6 +147,15 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _sigma(fitted: FitOutcome, index: int, doubtful: dict[str, str]) -> str:
+    """The one-sigma column: the number, or n/a where the Jacobian cannot give it.
+
+    A note under the table says why.
+    """
+    name = fitted.names[index]
+    return "n/a" if name in doubtful else f"{fitted.uncertainties[index]:.2g}"
+
+
 def _unit(name: str) -> str:
     return bound_of(name).unit
 
@@ -177,10 +193,11 @@ def report(outcome: Calibration, recordings: list[Recording], elapsed: float) ->
     for fitted in (outcome.ground, outcome.powertrain):
         if fitted is None:
             continue
+        doubtful = untrusted(fitted)
         for index, name in enumerate(fitted.names):
             lines.append(
                 f"{name:<24} {getattr(outcome.start, name):>10.4g} {fitted.values[index]:>10.4g} "
-                f"{fitted.uncertainties[index]:>12.2g}  {_unit(name)}"
+                f"{_sigma(fitted, index, doubtful):>12}  {_unit(name)}"
             )
     if outcome.fitted.tyre_force_law != outcome.start.tyre_force_law:
         lines.append(f"{'tyre_force_law':<24} {outcome.start.tyre_force_law:>10} "
@@ -223,7 +240,7 @@ def candidate_lines(check: Check, start_law: str, written_law: str) -> list[str]
     if len(check.tried) < 2:
         return []
     chosen = (check.names, written_law) if check.better else None
-    lines = ["candidates (held-out cost, lower is better):",
+    lines = ["candidates (held-out cost, both halves in turn; lower is better):",
              f"  {start_law:<16} {'the start values':<28} {check.start_cost:.5g}"
              f"{'' if check.better else '  kept'}"]  # fmt: skip
     for entry in check.tried:
@@ -267,10 +284,12 @@ def write_params_file(path: Path, source: Path, outcome: Calibration, bags: list
     for fitted in (outcome.ground, outcome.powertrain):
         if fitted is None:
             continue
+        doubtful = untrusted(fitted)
         for index, name in enumerate(fitted.names):
             values[name] = float(fitted.values[index])
-            lines.append(f"#   {name}: {fitted.values[index]:.6g} +/- "
-                         f"{fitted.uncertainties[index]:.2g} {_unit(name)}")  # fmt: skip
+            spread = (f"(no uncertainty: {doubtful[name]})" if name in doubtful
+                      else f"+/- {fitted.uncertainties[index]:.2g}")  # fmt: skip
+            lines.append(f"#   {name}: {fitted.values[index]:.6g} {_unit(name)} {spread}")
     if outcome.fitted.tyre_force_law != outcome.start.tyre_force_law:
         values["tyre_force_law"] = outcome.fitted.tyre_force_law
         lines.append(f"#   tyre_force_law: {outcome.fitted.tyre_force_law} (the start's was "

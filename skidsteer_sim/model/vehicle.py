@@ -168,17 +168,30 @@ def tyre_forces_into(
     Each opposes the contact's sliding velocity (u_x - r*omega, u_y), for either wheel
     direction.
     """
-    vx, vy, yaw_rate = velocity
-    rim_left, rim_right = contacts.radius_left * omegas[0], contacts.radius_right * omegas[1]
-    slide_left = vx - contacts.half_track * yaw_rate - rim_left
-    slide_right = vx + contacts.half_track * yaw_rate - rim_right
     for wheel in range(len(contacts.x)):
-        left = contacts.sides[wheel] == 0
-        load = wheel_load(contacts, wheel, vx, yaw_rate)[0]
-        along, across = tyre_force(law, rim_left if left else rim_right,
-                                   slide_left if left else slide_right,
-                                   vy + contacts.x[wheel] * yaw_rate, load)  # fmt: skip
+        along, across, load = contact_force(contacts, law, wheel, velocity, omegas)
         longitudinal[wheel], lateral[wheel], loads[wheel] = along, across, load
+
+
+@compiled
+def contact_force(
+    contacts: ContactKernel, law: Any, wheel: int, velocity: Vector3, omegas: WheelPair
+) -> tuple[float, float, float]:
+    """(F_i, P_i, N_i) of one wheel: the tyre law's force under the wheel's load.
+
+    The sliding velocity is (u_x - r*omega, u_y) at the contact: u_x = vx -/+ (W/2) r on the
+    left / right, u_y = vy + x_i r.
+    """
+    vx, vy, yaw_rate = velocity
+    if contacts.sides[wheel] == 0:
+        rim = contacts.radius_left * omegas[0]
+        slide = vx - contacts.half_track * yaw_rate - rim
+    else:
+        rim = contacts.radius_right * omegas[1]
+        slide = vx + contacts.half_track * yaw_rate - rim
+    load = wheel_load(contacts, wheel, vx, yaw_rate)[0]
+    along, across = tyre_force(law, rim, slide, vy + contacts.x[wheel] * yaw_rate, load)
+    return along, across, load
 
 
 @compiled
@@ -193,21 +206,15 @@ def resultant(
     tractions are each side's tyre forces alone (what the drive works against).  Summed in
     the wheels' order, as the paper writes it for four wheels.
     """
-    vx, vy, yaw_rate = velocity
+    vx, _vy, yaw_rate = velocity
     half_track = contacts.half_track
-    rim_left, rim_right = contacts.radius_left * omegas[0], contacts.radius_right * omegas[1]
-    slide_left = vx - half_track * yaw_rate - rim_left
-    slide_right = vx + half_track * yaw_rate - rim_right
     rolling = contacts.rolling_resistance != 0.0
     roll_left = rolling_per_newton(contacts, vx - half_track * yaw_rate) if rolling else 0.0
     roll_right = rolling_per_newton(contacts, vx + half_track * yaw_rate) if rolling else 0.0
     force_x = force_y = turning = across_sum = traction_left = traction_right = 0.0
     for wheel in range(len(contacts.x)):
         left = contacts.sides[wheel] == 0
-        load = wheel_load(contacts, wheel, vx, yaw_rate)[0]
-        along, across = tyre_force(law, rim_left if left else rim_right,
-                                   slide_left if left else slide_right,
-                                   vy + contacts.x[wheel] * yaw_rate, load)  # fmt: skip
+        along, across, load = contact_force(contacts, law, wheel, velocity, omegas)
         axles = len(contacts.axle_loads)
         if left:
             traction_left = along if wheel == 0 else traction_left + along
