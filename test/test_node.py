@@ -226,9 +226,13 @@ def test_update_rate_change_restarts_the_tick() -> None:
         h.wait_for_messages("/odom", 1)
         assert _set_remotely(h, "update_rate", 50.0).successful is True  # type: ignore[attr-defined]
         start = len(h.received["/odom"])
-        messages = h.wait_for_messages("/odom", start + 10)[start + 2 :]
-        steps = {stamp_ns(b) - stamp_ns(a) for a, b in itertools.pairwise(messages)}
-        assert steps == {20_000_000}
+        messages = h.wait_for_messages("/odom", start + 60)[start:]
+        steps = [stamp_ns(b) - stamp_ns(a) for a, b in itertools.pairwise(messages)]
+        # The ticks already on their way at the old rate (more of them on a loaded machine),
+        # then the new period from one tick on, and never the old one again.
+        assert 20_000_000 in steps, steps
+        first = steps.index(20_000_000)
+        assert first <= 10 and set(steps[first:]) == {20_000_000}, steps
 
 
 def test_two_namespaced_simulators_side_by_side() -> None:

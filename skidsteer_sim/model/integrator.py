@@ -348,6 +348,15 @@ class Integrator:
         """Forget the remembered substep length (after a jump of the state)."""
         self._proposed = math.nan
 
+    @staticmethod
+    def prepare(model: VehicleModel) -> None:
+        """Load (or compile) the tick for ``model``'s variants now, not at the first tick.
+
+        The first call of a compiled function loads its machine code from the cache, which
+        takes a few tenths of a second: a node that starts its clock first would begin late.
+        """
+        tick(model.kernel, _tuple(State()), (0.0, 0.0), 1e-3, math.nan, _NONE)
+
     def step(
         self,
         state: State,

@@ -181,6 +181,7 @@ class Simulator:
             twist_noise=build_twist_noise(node_params),
         )
         simulator.derive_limits(model_params, node_params)
+        Integrator.prepare(simulator.model)
         return simulator
 
     @property
@@ -196,6 +197,7 @@ class Simulator:
         rate and the pose are kept.
         """
         self.model = vehicle_model(model_params)
+        Integrator.prepare(self.model)
         state = self.state
         vx, vy, yaw_rate = self.model.constrained(state.vx, state.vy, state.yaw_rate)
         self.state = state._replace(vx=vx, vy=vy, yaw_rate=yaw_rate)
